@@ -1,0 +1,35 @@
+cmake_minimum_required(VERSION 3.16)
+project(trajswarm VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TRAJSWARM_BUILD_TESTS "Build unit and integration tests" ON)
+option(TRAJSWARM_BUILD_BENCHMARKS "Build benchmarks (needs KDL, pagmo2, Google Benchmark)" ON)
+
+add_compile_options(-Wall -Wextra -Werror)
+
+# Where the shipped robot models and scenarios live; baked in as defaults for the CLI and tests.
+set(TRAJSWARM_DEPLOY_DIR "${CMAKE_CURRENT_SOURCE_DIR}/deploy")
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(urdfdom REQUIRED)
+find_package(fcl REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(common)
+add_subdirectory(services)
+
+if(TRAJSWARM_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

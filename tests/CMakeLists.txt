@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+
+# Every tests/unit/test_*.cpp is its own test executable, registered with ctest.
+file(GLOB TRAJSWARM_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/test_*.cpp)
+
+# Tests that compare against an independent oracle (KDL) link it; only tests and benchmarks do.
+find_library(OROCOS_KDL_LIBRARY orocos-kdl REQUIRED)
+find_library(KDL_PARSER_LIBRARY kdl_parser REQUIRED)
+find_package(fcl REQUIRED)
+
+foreach(test_source ${TRAJSWARM_UNIT_TESTS})
+  get_filename_component(test_name ${test_source} NAME_WE)
+  add_executable(${test_name} ${test_source})
+  target_link_libraries(${test_name} PRIVATE trajswarm_core GTest::gtest_main Threads::Threads
+    fcl ${OROCOS_KDL_LIBRARY} ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
+  target_compile_definitions(${test_name} PRIVATE
+    TRAJSWARM_CLI_PATH="$<TARGET_FILE:trajswarm>")
+  add_test(NAME ${test_name} COMMAND ${test_name})
+  set_tests_properties(${test_name} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# Shell-level tests of the command-line tool.
+file(GLOB TRAJSWARM_CLI_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_*.sh)
+foreach(test_script ${TRAJSWARM_CLI_TESTS})
+  get_filename_component(test_name ${test_script} NAME_WE)
+  add_test(NAME cli_${test_name} COMMAND bash ${test_script} $<TARGET_FILE:trajswarm>
+    ${TRAJSWARM_DEPLOY_DIR})
+  set_tests_properties(cli_${test_name} PROPERTIES TIMEOUT 300)
+endforeach()
+
+if(TRAJSWARM_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

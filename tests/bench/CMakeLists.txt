@@ -1,0 +1,9 @@
+find_package(benchmark REQUIRED)
+# Every tests/bench/bench_*.cpp is a benchmark program (not a ctest test: benchmarks report figures).
+file(GLOB TRAJSWARM_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(bench_source ${TRAJSWARM_BENCHMARKS})
+  get_filename_component(bench_name ${bench_source} NAME_WE)
+  add_executable(${bench_name} ${bench_source})
+  target_link_libraries(${bench_name} PRIVATE trajswarm_core benchmark::benchmark Threads::Threads
+    fcl ${OROCOS_KDL_LIBRARY} ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model)
+endforeach()
