@@ -1,0 +1,111 @@
+#include "trajswarm/obstacle.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "trajswarm/error.hpp"
+
+namespace trajswarm {
+
+namespace {
+
+// Loose enough for rotations read from text files with ~10 digits, tight enough to reject a
+// scaled or sheared matrix that would silently distort distances.
+constexpr double kRotationTolerance = 1e-9;
+
+[[noreturn]] void fail(const Obstacle& obstacle, const std::string& field,
+                       const std::string& problem) {
+    std::ostringstream message;
+    message << "obstacle '" << obstacle.name << "' (" << to_string(obstacle.shape) << "): " << field
+            << " " << problem;
+    throw Error(message.str());
+}
+
+void require_positive(const Obstacle& obstacle, const std::string& field, double value) {
+    if (!std::isfinite(value) || !(value > 0.0)) {
+        std::ostringstream problem;
+        problem << "must be positive and finite, got " << value;
+        fail(obstacle, field, problem.str());
+    }
+}
+
+ObstacleQuery prepare_query(const Obstacle& obstacle) {
+    ObstacleQuery query;
+    query.shape = obstacle.shape;
+    query.local_from_world = obstacle.pose.rotation.transpose();
+    query.origin = obstacle.pose.translation;
+    switch (obstacle.shape) {
+        case ObstacleShape::Sphere:
+            query.half_size = Eigen::Vector3d(obstacle.radius, 0.0, 0.0);
+            break;
+        case ObstacleShape::Box:
+            query.half_size = obstacle.half_extents;
+            break;
+        case ObstacleShape::Cylinder:
+            query.half_size = Eigen::Vector3d(obstacle.radius, 0.5 * obstacle.length, 0.0);
+            break;
+    }
+    return query;
+}
+
+}  // namespace
+
+const char* to_string(ObstacleShape shape) {
+    switch (shape) {
+        case ObstacleShape::Sphere:
+            return "sphere";
+        case ObstacleShape::Box:
+            return "box";
+        case ObstacleShape::Cylinder:
+            return "cylinder";
+    }
+    return "unknown shape";
+}
+
+void validate_obstacle(const Obstacle& obstacle) {
+    switch (obstacle.shape) {
+        case ObstacleShape::Sphere:
+            require_positive(obstacle, "radius", obstacle.radius);
+            break;
+        case ObstacleShape::Box:
+            require_positive(obstacle, "half_extents.x", obstacle.half_extents.x());
+            require_positive(obstacle, "half_extents.y", obstacle.half_extents.y());
+            require_positive(obstacle, "half_extents.z", obstacle.half_extents.z());
+            break;
+        case ObstacleShape::Cylinder:
+            require_positive(obstacle, "radius", obstacle.radius);
+            require_positive(obstacle, "length", obstacle.length);
+            break;
+        default:
+            fail(obstacle, "shape", "is not sphere, box or cylinder");
+    }
+    if (!obstacle.pose.translation.allFinite()) {
+        fail(obstacle, "pose.translation", "must be finite");
+    }
+    const Eigen::Matrix3d& rotation = obstacle.pose.rotation;
+    if (!rotation.allFinite()) {
+        fail(obstacle, "pose.rotation", "must be finite");
+    }
+    const double orthogonality_error =
+        (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+    if (orthogonality_error > kRotationTolerance) {
+        std::ostringstream problem;
+        problem << "is not orthonormal (max |R^T R - I| = " << orthogonality_error << ")";
+        fail(obstacle, "pose.rotation", problem.str());
+    }
+    if (std::abs(rotation.determinant() - 1.0) > kRotationTolerance) {
+        fail(obstacle, "pose.rotation", "is a reflection, not a rotation (det R = -1)");
+    }
+}
+
+ObstacleQuery make_obstacle_query(const Obstacle& obstacle) {
+    validate_obstacle(obstacle);
+    return prepare_query(obstacle);
+}
+
+double signed_distance(const Obstacle& obstacle, const Eigen::Vector3d& sphere_centre,
+                       double sphere_radius) {
+    return signed_distance(prepare_query(obstacle), sphere_centre, sphere_radius);
+}
+
+}  // namespace trajswarm
