@@ -1,0 +1,124 @@
+#pragma once
+// Minimal little-endian binary writer/reader for optimiser snapshots. Doubles are stored as their
+// IEEE-754 bit patterns, so a restored value is bit-identical (NaN payloads and -0.0 included).
+// A reader that runs out of bytes or meets an implausible length throws Error instead of reading
+// past the end, so a truncated or corrupt snapshot is reported, never undefined behaviour.
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "trajswarm/error.hpp"
+
+namespace trajswarm {
+
+class ByteWriter {
+  public:
+    void write_u8(std::uint8_t value) { bytes_.push_back(value); }
+
+    void write_u64(std::uint64_t value) {
+        for (int shift = 0; shift < 64; shift += 8) {
+            bytes_.push_back(static_cast<std::uint8_t>(value >> shift));
+        }
+    }
+
+    void write_f64(double value) {
+        std::uint64_t bits = 0;
+        std::memcpy(&bits, &value, sizeof bits);
+        write_u64(bits);
+    }
+
+    void write_string(const std::string& text) {
+        write_u64(text.size());
+        bytes_.insert(bytes_.end(), text.begin(), text.end());
+    }
+
+    void write_f64_vector(const std::vector<double>& values) {
+        write_u64(values.size());
+        for (double value : values) {
+            write_f64(value);
+        }
+    }
+
+    const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+    std::vector<std::uint8_t> release() { return std::move(bytes_); }
+
+  private:
+    std::vector<std::uint8_t> bytes_;
+};
+
+class ByteReader {
+  public:
+    explicit ByteReader(const std::vector<std::uint8_t>& bytes) : bytes_(bytes) {}
+
+    std::uint8_t read_u8() {
+        require(1);
+        return bytes_[position_++];
+    }
+
+    std::uint64_t read_u64() {
+        require(8);
+        std::uint64_t value = 0;
+        for (int shift = 0; shift < 64; shift += 8) {
+            value |= static_cast<std::uint64_t>(bytes_[position_++]) << shift;
+        }
+        return value;
+    }
+
+    double read_f64() {
+        const std::uint64_t bits = read_u64();
+        double value = 0.0;
+        std::memcpy(&value, &bits, sizeof value);
+        return value;
+    }
+
+    std::string read_string() {
+        const std::uint64_t size = read_length(1);
+        std::string text(bytes_.begin() + static_cast<std::ptrdiff_t>(position_),
+                         bytes_.begin() + static_cast<std::ptrdiff_t>(position_ + size));
+        position_ += size;
+        return text;
+    }
+
+    std::vector<double> read_f64_vector() {
+        const std::uint64_t size = read_length(8);
+        std::vector<double> values(size);
+        for (double& value : values) {
+            value = read_f64();
+        }
+        return values;
+    }
+
+    // Reads an element count and checks that that many elements of element_bytes can follow.
+    std::uint64_t read_length(std::uint64_t element_bytes) {
+        const std::uint64_t size = read_u64();
+        if (element_bytes != 0 && size > remaining() / element_bytes) {
+            throw Error("corrupt snapshot: length " + std::to_string(size) + " at byte " +
+                        std::to_string(position_) + " exceeds the remaining data");
+        }
+        return size;
+    }
+
+    std::size_t remaining() const { return bytes_.size() - position_; }
+
+    void expect_end() const {
+        if (remaining() != 0) {
+            throw Error("corrupt snapshot: " + std::to_string(remaining()) +
+                        " unexpected trailing bytes");
+        }
+    }
+
+  private:
+    void require(std::size_t count) const {
+        if (remaining() < count) {
+            throw Error("corrupt snapshot: truncated at byte " + std::to_string(position_));
+        }
+    }
+
+    const std::vector<std::uint8_t>& bytes_;
+    std::size_t position_ = 0;
+};
+
+}  // namespace trajswarm
