@@ -13,32 +13,55 @@ constexpr double kTwoPi = 2.0 * M_PI;
 // Slack on joint limits so that a configuration exactly at a limit survives the round trip.
 constexpr double kLimitSlack = 1e-10;
 
+// Wraps into [-pi, pi]; the angles here are sums of a few atan2 results, so a loop of one or two
+// steps is cheaper than std::remainder.
 double wrap_angle(double a) {
-    return std::remainder(a, kTwoPi);
+    while (a > M_PI)
+        a -= kTwoPi;
+    while (a < -M_PI)
+        a += kTwoPi;
+    return a;
 }
 
-Eigen::Matrix3d rotation_about(const Eigen::Vector3d& axis, double angle) {
-    return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+// An angle carried as its cosine and sine, so that sums of atan2 results need no sin/cos calls.
+struct CosSin {
+    double c = 1, s = 0;
+    // The direction of (x, y), exactly as std::atan2(y, x) sees it (including signed zeros).
+    static CosSin of(double y, double x) {
+        const double n = std::sqrt(x * x + y * y);
+        if (n == 0)
+            return {std::copysign(1.0, x), std::copysign(0.0, y)};
+        return {x / n, y / n};
+    }
+    CosSin operator-(const CosSin& o) const { return {c * o.c + s * o.s, s * o.c - c * o.s}; }
+    CosSin operator+(const CosSin& o) const { return {c * o.c - s * o.s, s * o.c + c * o.s}; }
+};
+
+// r * RotZ(angle) given the angle's cosine and sine: only the first two columns change.
+Eigen::Matrix3d times_rot_z(const Eigen::Matrix3d& r, double c, double s) {
+    Eigen::Matrix3d out;
+    out.col(0) = c * r.col(0) + s * r.col(1);
+    out.col(1) = c * r.col(1) - s * r.col(0);
+    out.col(2) = r.col(2);
+    return out;
 }
 
-// Paden-Kahan subproblem 1: the angle of the rotation about unit `axis` taking p onto q
-// (projected on the plane normal to the axis).
-double rotation_angle_onto(const Eigen::Vector3d& axis, const Eigen::Vector3d& p,
-                           const Eigen::Vector3d& q) {
-    const Eigen::Vector3d u = p - axis * axis.dot(p);
-    const Eigen::Vector3d v = q - axis * axis.dot(q);
-    return std::atan2(axis.dot(u.cross(v)), u.dot(v));
+// Rodrigues: v rotated about unit `axis` by the angle whose cosine and sine are c, s.
+Eigen::Vector3d rotate(const Eigen::Vector3d& axis, double c, double s, const Eigen::Vector3d& v) {
+    return v * c + axis.cross(v) * s + axis * (axis.dot(v) * (1.0 - c));
 }
 
 // The in-limit 2*pi equivalent of angle nearest `reference`; false if none is in limits.
 bool representative(double angle, const JointLimits& limits, double reference, double& out) {
-    const double k_min = std::ceil((limits.lower - kLimitSlack - angle) / kTwoPi);
-    const double k_max = std::floor((limits.upper + kLimitSlack - angle) / kTwoPi);
-    if (k_min > k_max)
+    double v = angle + kTwoPi * std::nearbyint((reference - angle) * (1.0 / kTwoPi));
+    // The in-limit equivalents are contiguous: step towards the range until inside or past it.
+    while (v > limits.upper + kLimitSlack)
+        v -= kTwoPi;
+    while (v < limits.lower - kLimitSlack)
+        v += kTwoPi;
+    if (v > limits.upper + kLimitSlack)
         return false;
-    double k = std::round((reference - angle) / kTwoPi);
-    k = std::min(std::max(k, k_min), k_max);
-    out = std::min(std::max(angle + k * kTwoPi, limits.lower), limits.upper);
+    out = std::min(std::max(v, limits.lower), limits.upper);
     return true;
 }
 
@@ -158,10 +181,27 @@ InverseKinematics::InverseKinematics(const RobotModel& model) : model_(&model) {
     k5_ = (o4 * o5).col(2);
     k6_ = (o4 * o5 * o6).col(2);
     wrist_rest_ = o4 * o5 * o6 * model.aligned_tip().rotation;
+    elbow_angle0_cos_ = std::cos(elbow_angle0_);
+    elbow_angle0_sin_ = std::sin(elbow_angle0_);
+    forearm_angle0_cos_ = std::cos(forearm_angle0_);
+    forearm_angle0_sin_ = std::sin(forearm_angle0_);
+    k4_dot_k5_ = k4_.dot(k5_);
+    k5_dot_k6_ = k5_.dot(k6_);
+    k45_cross_ = k4_.cross(k5_);
+    k45_cross_sq_ = k45_cross_.squaredNorm();
+    k6_off_k5_ = k6_ - k5_ * k5_dot_k6_;
+    if (k6_off_k5_.norm() < 1e-9)
+        throw Error("inverse kinematics: axes 5 and 6 are parallel");
+    k6_normal_ = (k5_ - k6_ * k5_dot_k6_);
+    if (k6_normal_.norm() < 1e-6)
+        k6_normal_ = k4_ - k6_ * k6_.dot(k4_);
+    k6_normal_.normalize();
+    orthogonal_wrist_ = std::abs(k4_dot_k5_) < 1e-12 && std::abs(k5_dot_k6_) < 1e-12 &&
+                        k4_.cross(k6_).norm() < 1e-12;
 }
 
-int InverseKinematics::solve_raw(const Transform& flange,
-                                 std::array<IkSolution, 8>& raw_out) const {
+int InverseKinematics::solve_raw(const Transform& flange, std::array<IkSolution, 8>& raw_out,
+                                 int wanted) const {
     // Returns a bitmask of valid branches; raw_out[b] holds branch b.
     const RobotModel& model = *model_;
     const Eigen::Vector3d wrist = flange * wrist_in_flange_;
@@ -175,9 +215,16 @@ int InverseKinematics::solve_raw(const Transform& flange,
         return 0;
     const double rho_abs = std::sqrt(std::max(0.0, radial_sq));
     const double azimuth = std::atan2(wy, wx);
+    const CosSin azimuth_cs = CosSin::of(wy, wx);
+    // The target rotation with the wrist's fixed part removed, shared by every branch.
+    const Eigen::Matrix3d target = flange.rotation * wrist_rest_.transpose();
     int valid = 0;
     for (int back = 0; back < 2; ++back) {
+        // Branch bits: 1 shoulder, 2 elbow, 4 wrist; skip arm solutions nobody asked for.
+        if (!(wanted & (back ? 0xAA : 0x55)))
+            continue;
         const double rho = back ? -rho_abs : rho_abs;
+        const CosSin q1_cs = azimuth_cs - CosSin::of(b, rho);
         const double q1 = wrap_angle(azimuth - std::atan2(b, rho));
         const double px = rho - shoulder_x_, pz = h - shoulder_z_;
         const double dist_sq = px * px + pz * pz;
@@ -185,52 +232,79 @@ int InverseKinematics::solve_raw(const Transform& flange,
         if (std::abs(cos_gamma) > 1.0 + 1e-12)
             continue;
         cos_gamma = std::min(1.0, std::max(-1.0, cos_gamma));
+        const double sin_gamma_abs = std::sqrt(std::max(0.0, 1.0 - cos_gamma * cos_gamma));
         const double gamma_abs = std::acos(cos_gamma);
         const double phi = std::atan2(pz, px);
+        const CosSin elbow0_minus_phi =
+            CosSin{elbow_angle0_cos_, elbow_angle0_sin_} - CosSin::of(pz, px);
+        const Eigen::Matrix3d r1 = times_rot_z(model.aligned_origin(0).rotation, q1_cs.c, q1_cs.s);
         for (int down = 0; down < 2; ++down) {
+            const int arm_bits = back | (down << 1);
+            if (!(wanted & ((1 << arm_bits) | (1 << (arm_bits | 4)))))
+                continue;
             // Elbow above the shoulder-wrist line: gamma < 0 in front, > 0 behind.
             const bool negative_gamma = (back == 0) == (down == 0);
             const double gamma = negative_gamma ? -gamma_abs : gamma_abs;
-            const double alpha = phi - std::atan2(l3 * std::sin(gamma), l2 + l3 * std::cos(gamma));
+            const double sin_gamma = negative_gamma ? -sin_gamma_abs : sin_gamma_abs;
+            const double delta_y = l3 * sin_gamma, delta_x = l2 + l3 * cos_gamma;
+            const double alpha = phi - std::atan2(delta_y, delta_x);
             const double q2 = wrap_angle(elbow_angle0_ - alpha);
             const double q3 = wrap_angle(axis3_sign_ * (forearm_angle0_ - gamma));
-
-            // Rotation of aligned frame 3.
-            Eigen::Matrix3d r3 = Eigen::Matrix3d::Identity();
-            const double q123[3] = {q1, q2, q3};
-            for (int j = 0; j < 3; ++j) {
-                r3 = r3 * model.aligned_origin(j).rotation *
-                     rotation_about(Eigen::Vector3d::UnitZ(), q123[j]);
-            }
-            const Eigen::Matrix3d g = r3.transpose() * flange.rotation * wrist_rest_.transpose();
+            const CosSin q2_cs = elbow0_minus_phi + CosSin::of(delta_y, delta_x);
+            CosSin q3_cs =
+                CosSin{forearm_angle0_cos_, forearm_angle0_sin_} - CosSin{cos_gamma, sin_gamma};
+            q3_cs.s *= axis3_sign_;
+            const Eigen::Matrix3d r2 =
+                times_rot_z(r1 * model.aligned_origin(1).rotation, q2_cs.c, q2_cs.s);
+            const Eigen::Matrix3d r3 =
+                times_rot_z(r2 * model.aligned_origin(2).rotation, q3_cs.c, q3_cs.s);
+            const Eigen::Matrix3d g = r3.transpose() * target;
 
             // Subproblem 2: Rot(k4, q4) Rot(k5, q5) k6 = g k6.
-            const Eigen::Vector3d p = k6_, q = g * k6_;
-            const double c12 = k4_.dot(k5_);
+            const Eigen::Vector3d q = g * k6_;
+            const double c12 = k4_dot_k5_;
             const double denom = c12 * c12 - 1.0;
-            const double a = (c12 * k5_.dot(p) - k4_.dot(q)) / denom;
-            const double bb = (c12 * k4_.dot(q) - k5_.dot(p)) / denom;
-            const Eigen::Vector3d n = k4_.cross(k5_);
-            const double g_sq =
-                (p.squaredNorm() - a * a - bb * bb - 2.0 * a * bb * c12) / n.squaredNorm();
+            const double k4q = k4_.dot(q);
+            const double a = (c12 * k5_dot_k6_ - k4q) / denom;
+            const double bb = (c12 * k4q - k5_dot_k6_) / denom;
+            const double g_sq = (1.0 - a * a - bb * bb - 2.0 * a * bb * c12) / k45_cross_sq_;
             if (g_sq < -1e-12)
                 continue;
             const double g_abs = std::sqrt(std::max(0.0, g_sq));
+            const Eigen::Vector3d q_off_k4 = q - k4_ * k4q;
+            const Eigen::Vector3d gv = g * k6_normal_;
             std::array<double, 3> wrist_angles[2];
             for (int sign = 0; sign < 2; ++sign) {
-                const Eigen::Vector3d c = a * k4_ + bb * k5_ + (sign ? -g_abs : g_abs) * n;
-                const double q5 = rotation_angle_onto(k5_, p, c);
-                const double q4 = rotation_angle_onto(k4_, c, q);
-                const Eigen::Matrix3d hm = rotation_about(k5_, -q5) * rotation_about(k4_, -q4) * g;
-                Eigen::Vector3d v = k5_ - k6_ * k6_.dot(k5_);
-                if (v.norm() < 1e-6)
-                    v = k4_ - k6_ * k6_.dot(k4_);
-                const double q6 = rotation_angle_onto(k6_, v, hm * v);
-                wrist_angles[sign] = {wrap_angle(q4), wrap_angle(q5), wrap_angle(q6)};
+                if (sign == 1 && orthogonal_wrist_) {
+                    // Middle axis normal to the outer ones, outer ones aligned at rest:
+                    // (q4, q5, q6) and (q4 + pi, -q5, q6 + pi) give the same rotation.
+                    const auto& w0 = wrist_angles[0];
+                    wrist_angles[1] = {wrap_angle(w0[0] + M_PI), -w0[1], wrap_angle(w0[2] + M_PI)};
+                    break;
+                }
+                const Eigen::Vector3d c = a * k4_ + bb * k5_ + (sign ? -g_abs : g_abs) * k45_cross_;
+                // q5 takes k6 onto c about k5; q4 takes c onto q about k4 (subproblem 1 each).
+                const Eigen::Vector3d c_off_k5 = c - k5_ * k5_.dot(c);
+                const double s5 = k5_.dot(k6_off_k5_.cross(c_off_k5)),
+                             c5 = k6_off_k5_.dot(c_off_k5);
+                const Eigen::Vector3d c_off_k4 = c - k4_ * k4_.dot(c);
+                const double s4 = k4_.dot(c_off_k4.cross(q_off_k4)), c4 = c_off_k4.dot(q_off_k4);
+                const double n5 = std::sqrt(s5 * s5 + c5 * c5), n4 = std::sqrt(s4 * s4 + c4 * c4);
+                // q6: Rot(k6, q6) v = Rot(k5, -q5) Rot(k4, -q4) g v for v normal to k6.
+                const Eigen::Vector3d w4 =
+                    rotate(k4_, n4 > 0 ? c4 / n4 : 1.0, n4 > 0 ? -s4 / n4 : 0.0, gv);
+                const Eigen::Vector3d w =
+                    rotate(k5_, n5 > 0 ? c5 / n5 : 1.0, n5 > 0 ? -s5 / n5 : 0.0, w4);
+                const Eigen::Vector3d w_off_k6 = w - k6_ * k6_.dot(w);
+                const double q6 =
+                    std::atan2(k6_.dot(k6_normal_.cross(w_off_k6)), k6_normal_.dot(w_off_k6));
+                wrist_angles[sign] = {std::atan2(s4, c4), std::atan2(s5, c5), q6};
             }
             // noflip is the solution with the larger q5 (q5 >= 0 for orthogonal wrists).
             const int noflip_index = wrist_angles[0][1] >= wrist_angles[1][1] ? 0 : 1;
             for (int flip = 0; flip < 2; ++flip) {
+                if (!(wanted & (1 << (arm_bits | (flip << 2)))))
+                    continue;
                 const auto& wa = wrist_angles[flip ? 1 - noflip_index : noflip_index];
                 const int bits = back | (down << 1) | (flip << 2);
                 IkSolution& s = raw_out[bits];
@@ -275,7 +349,7 @@ bool InverseKinematics::solve_nearest(const Transform& flange, const double* ref
                                       double* q_out, const IkBranch* only_branch,
                                       IkBranch* branch_out) const {
     std::array<IkSolution, 8> raw;
-    const int valid = solve_raw(flange, raw);
+    const int valid = solve_raw(flange, raw, only_branch ? 1 << only_branch->bits : 0xFF);
     const auto& limits = model_->limits();
     double best = std::numeric_limits<double>::infinity();
     for (int bits = 0; bits < 8; ++bits) {

@@ -78,7 +78,8 @@ class InverseKinematics {
 
   private:
     // Raw solutions for all 8 branches, angles in (-pi, pi], with a reachability flag.
-    int solve_raw(const Transform& flange, std::array<IkSolution, 8>& raw) const;
+    // Returns a bitmask of the valid branches; `wanted` masks the branches to compute.
+    int solve_raw(const Transform& flange, std::array<IkSolution, 8>& raw, int wanted = 0xFF) const;
 
     const RobotModel* model_;
     IkGeometry geometry_;
@@ -93,6 +94,12 @@ class InverseKinematics {
     // Wrist: axes in the (aligned) frame 3 at q4 = q5 = q6 = 0, and the fixed rotation after.
     Eigen::Vector3d k4_, k5_, k6_;
     Eigen::Matrix3d wrist_rest_;
+    // Subproblem constants precomputed from the wrist axes.
+    double k4_dot_k5_ = 0, k5_dot_k6_ = 0, k45_cross_sq_ = 1;
+    Eigen::Vector3d k45_cross_, k6_off_k5_, k6_normal_;
+    bool orthogonal_wrist_ = false;
+    double elbow_angle0_cos_ = 1, elbow_angle0_sin_ = 0;
+    double forearm_angle0_cos_ = 1, forearm_angle0_sin_ = 0;
 };
 
 }  // namespace trajswarm

@@ -1,0 +1,46 @@
+// `trajswarm`: one binary, subcommands. Parsing errors and bad input exit with code 2 and a
+// message; internal failures with 1.
+#include <functional>
+#include <iostream>
+
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+
+#include "cli_common.hpp"
+#include "robot_command.hpp"
+#include "trajswarm/error.hpp"
+
+int main(int argc, char** argv) {
+    // Logs go to stderr so that stdout carries only the JSON/CSV a caller parses.
+    spdlog::set_default_logger(spdlog::stderr_color_mt("trajswarm"));
+    spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
+
+    CLI::App app{"trajswarm: optimal trajectories for 6-axis arms (NURBS + metaheuristics)"};
+    app.require_subcommand(1);
+    std::function<int()> action;
+    trajswarm::cli::add_robot_command(app, action);
+
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        app.exit(e);
+        return trajswarm::cli::kUsageExitCode;
+    }
+    try {
+        return action ? action() : trajswarm::cli::kUsageExitCode;
+    } catch (const trajswarm::cli::UsageError& e) {
+        spdlog::error("{}", e.what());
+        return trajswarm::cli::kUsageExitCode;
+    } catch (const trajswarm::Error& e) {
+        spdlog::error("{}", e.what());
+        return trajswarm::cli::kUsageExitCode;
+    } catch (const std::exception& e) {
+        spdlog::critical("internal error: {}", e.what());
+        return 1;
+    }
+}
