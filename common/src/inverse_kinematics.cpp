@@ -347,11 +347,13 @@ int InverseKinematics::solve(const Transform& flange, IkSolutionSet& out) const 
 
 bool InverseKinematics::solve_nearest(const Transform& flange, const double* reference,
                                       double* q_out, const IkBranch* only_branch,
-                                      IkBranch* branch_out) const {
+                                      IkBranch* branch_out, bool* outside_limits) const {
     std::array<IkSolution, 8> raw;
     const int valid = solve_raw(flange, raw, only_branch ? 1 << only_branch->bits : 0xFF);
     const auto& limits = model_->limits();
     double best = std::numeric_limits<double>::infinity();
+    if (outside_limits)
+        *outside_limits = false;
     for (int bits = 0; bits < 8; ++bits) {
         if (!(valid & (1 << bits)))
             continue;
@@ -364,6 +366,8 @@ bool InverseKinematics::solve_nearest(const Transform& flange, const double* ref
             ok = representative(raw[bits].joints[j], limits[j], reference[j], q[j]);
             dist += (q[j] - reference[j]) * (q[j] - reference[j]);
         }
+        if (!ok && outside_limits)
+            *outside_limits = true;
         if (!ok || !(dist < best))
             continue;
         best = dist;
@@ -372,6 +376,8 @@ bool InverseKinematics::solve_nearest(const Transform& flange, const double* ref
         if (branch_out)
             branch_out->bits = static_cast<std::uint8_t>(bits);
     }
+    if (outside_limits && best < std::numeric_limits<double>::infinity())
+        *outside_limits = false;
     return best < std::numeric_limits<double>::infinity();
 }
 

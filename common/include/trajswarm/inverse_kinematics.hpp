@@ -65,8 +65,10 @@ class InverseKinematics {
     // The solution nearest `reference` (sum of squared joint differences), choosing for each joint
     // the 2*pi equivalent within limits nearest the reference. With `only_branch`, only that
     // branch is considered. Returns false if no in-limit solution exists.
+    // If `outside_limits` is given, it is set when a solution exists but only outside the limits.
     bool solve_nearest(const Transform& flange, const double* reference, double* q_out,
-                       const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr) const;
+                       const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr,
+                       bool* outside_limits = nullptr) const;
 
     // The branch label of joint vector q (the branch whose solution reproduces q).
     IkBranch branch_of(const double* q) const;

@@ -1,0 +1,169 @@
+#include "trajswarm/trajectory_cost.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "trajswarm/error.hpp"
+
+namespace trajswarm {
+
+CostModel::CostModel(const Scenario& scenario)
+    : scenario_(scenario), path_(scenario_.path), ik_(scenario_.robot) {
+    if (scenario_.samples < 3) {
+        throw Error("cost: at least 3 samples are needed for a rest-to-rest timing, got " +
+                    std::to_string(scenario_.samples));
+    }
+    for (const Obstacle& obstacle : scenario_.obstacles) {
+        obstacles_.push_back(make_obstacle_query(obstacle));
+    }
+    for (const JointLimits& l : scenario_.robot.limits()) {
+        velocity_limits_.push_back(l.velocity);
+        acceleration_limits_.push_back(l.acceleration);
+    }
+}
+
+CostWorkspace::CostWorkspace(const CostModel& model)
+    : curve(model.path().make_curve()),
+      kinematics(model.robot()),
+      joints(6, model.samples()),
+      positions(3, model.samples()),
+      orientations(4, model.samples()),
+      reachable(static_cast<std::size_t>(model.samples()), 0),
+      timing(6, model.samples()) {}
+
+// Clearance of every robot sphere to every obstacle at the configuration in `kinematics` (after
+// forward_kinematics). Adds the obstacle penalty terms; sets `colliding` on any penetration.
+double sample_clearance(const CostModel& model, const KinematicsData& kinematics, double inv_margin,
+                        double& obstacle_penalty, bool& colliding) {
+    const RobotModel& robot = model.robot();
+    const auto& spheres = robot.collision_spheres();
+    const auto& sphere_centres = robot.aligned_sphere_centres();
+    const double margin = model.scenario().penalties.clearance_margin;
+    double clearance = std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < spheres.size(); ++s) {
+        const Eigen::Vector3d centre = kinematics.frames[spheres[s].link_index] * sphere_centres[s];
+        for (const ObstacleQuery& obstacle : model.obstacle_queries()) {
+            const double d = signed_distance(obstacle, centre, spheres[s].radius);
+            clearance = std::min(clearance, d);
+            if (d < margin) {
+                const double r = 1.0 - d * inv_margin;
+                obstacle_penalty += r * r;
+            }
+            colliding |= d < 0;
+        }
+    }
+    return clearance;
+}
+
+double configuration_clearance(const CostModel& model, const double* q, CostWorkspace& ws) {
+    forward_kinematics(model.robot(), q, ws.kinematics);
+    double unused_penalty = 0;
+    bool unused_colliding = false;
+    return sample_clearance(model, ws.kinematics, 1.0 / model.scenario().penalties.clearance_margin,
+                            unused_penalty, unused_colliding);
+}
+
+CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& ws) {
+    const Scenario& sc = model.scenario_;
+    const RobotModel& robot = sc.robot;
+    const PenaltySettings& pen = sc.penalties;
+    const int n = sc.samples;
+    const double inv_threshold = 1.0 / pen.manipulability_threshold;
+    const double inv_margin = 1.0 / pen.clearance_margin;
+
+    model.path_.build(x, ws.curve);
+
+    CostBreakdown out;
+    out.min_clearance = std::numeric_limits<double>::infinity();
+    out.min_manipulability = std::numeric_limits<double>::infinity();
+    const double* previous = sc.start_joints.data();
+    for (int k = 0; k < n; ++k) {
+        const double u = static_cast<double>(k) / (n - 1);
+        const Eigen::Vector3d p = ws.curve.point(u);
+        const Eigen::Quaterniond q = model.path_.orientation_at(u);
+        ws.positions.col(k) = p;
+        ws.orientations.col(k) << q.w(), q.x(), q.y(), q.z();
+        double* qk = ws.joints.col(k).data();
+        bool ok = true;
+        if (k == 0) {
+            // The path starts exactly at the start pose; its configuration is given.
+            for (int j = 0; j < 6; ++j)
+                qk[j] = sc.start_joints[j];
+        } else {
+            Transform target;
+            target.rotation = q.toRotationMatrix();
+            target.translation = p;
+            bool outside_limits = false;
+            ok =
+                model.ik_.solve_nearest(target, previous, qk, &sc.branch, nullptr, &outside_limits);
+            if (!ok) {
+                // Hold the previous configuration so the rest of the path stays comparable.
+                for (int j = 0; j < 6; ++j)
+                    qk[j] = previous[j];
+                if (outside_limits) {
+                    ++out.joint_limit_samples;
+                } else {
+                    ++out.unreachable_samples;
+                }
+            }
+            for (int j = 0; j < 6; ++j)
+                out.joint_distance += std::abs(qk[j] - previous[j]);
+            out.cartesian_length += (p - ws.positions.col(k - 1)).norm();
+        }
+        ws.reachable[static_cast<std::size_t>(k)] = ok ? 1 : 0;
+        previous = qk;
+
+        forward_kinematics(robot, qk, ws.kinematics);
+        compute_jacobian(robot, ws.kinematics);
+        const double m = manipulability(ws.kinematics);
+        out.min_manipulability = std::min(out.min_manipulability, m);
+        if (m < pen.manipulability_threshold) {
+            const double r = 1.0 - m * inv_threshold;
+            out.singularity += r * r;
+        }
+
+        bool colliding = false;
+        out.min_clearance =
+            std::min(out.min_clearance,
+                     sample_clearance(model, ws.kinematics, inv_margin, out.obstacle, colliding));
+        if (colliding)
+            ++out.colliding_samples;
+    }
+
+    out.execution_time = time_parameterize(ws.joints, model.velocity_limits_.data(),
+                                           model.acceleration_limits_.data(), ws.timing);
+    out.penalty = pen.unreachable * out.unreachable_samples +
+                  pen.joint_limit * out.joint_limit_samples + pen.collision * out.colliding_samples;
+    const CostWeights& w = sc.weights;
+    out.total = w.execution_time * out.execution_time + w.joint_distance * out.joint_distance +
+                w.cartesian_length * out.cartesian_length + w.singularity * out.singularity +
+                w.obstacle * out.obstacle + out.penalty;
+    out.feasible = out.unreachable_samples == 0 && out.joint_limit_samples == 0 &&
+                   out.colliding_samples == 0 && std::isfinite(out.total);
+    return out;
+}
+
+CostBreakdown evaluate_checked(const CostModel& model, const std::vector<double>& x,
+                               CostWorkspace& workspace) {
+    if (static_cast<int>(x.size()) != model.dimension()) {
+        throw Error("decision vector: expected " + std::to_string(model.dimension()) +
+                    " values, got " + std::to_string(x.size()));
+    }
+    const auto& lower = model.path().lower_bounds();
+    const auto& upper = model.path().upper_bounds();
+    for (std::size_t i = 0; i < x.size(); ++i) {
+        if (!std::isfinite(x[i])) {
+            throw Error("decision vector: value " + std::to_string(i) + " is not finite");
+        }
+        if (x[i] < lower[static_cast<Eigen::Index>(i)] ||
+            x[i] > upper[static_cast<Eigen::Index>(i)]) {
+            throw Error("decision vector: value " + std::to_string(i) + " (" +
+                        std::to_string(x[i]) + ") is outside its bounds [" +
+                        std::to_string(lower[static_cast<Eigen::Index>(i)]) + ", " +
+                        std::to_string(upper[static_cast<Eigen::Index>(i)]) + "]");
+        }
+    }
+    return evaluate(model, x.data(), workspace);
+}
+
+}  // namespace trajswarm
