@@ -11,7 +11,7 @@ find_package(fcl REQUIRED)
 foreach(test_source ${TRAJSWARM_UNIT_TESTS})
   get_filename_component(test_name ${test_source} NAME_WE)
   add_executable(${test_name} ${test_source})
-  target_link_libraries(${test_name} PRIVATE trajswarm_core GTest::gtest_main Threads::Threads
+  target_link_libraries(${test_name} PRIVATE trajswarm_service_core trajswarm_core GTest::gtest_main Threads::Threads
     fcl ${OROCOS_KDL_LIBRARY} ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model nlohmann_json::nlohmann_json)
   target_compile_definitions(${test_name} PRIVATE
     TRAJSWARM_CLI_PATH="$<TARGET_FILE:trajswarm>")

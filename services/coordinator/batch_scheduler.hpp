@@ -1,0 +1,78 @@
+#pragma once
+// Splits one optimiser iteration into batches for workers, tracks which batch is where, re-issues
+// batches whose deadline passed, ignores duplicate answers, and hands the costs back in
+// candidate-id order. Pure logic: time is passed in, no transport, no threads.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "trajswarm/optimizer.hpp"
+
+namespace trajswarm::coordinator {
+
+struct SchedulerConfig {
+    std::size_t batch_size = 16;        // candidates per batch
+    double min_deadline_seconds = 2.0;  // never expect an answer sooner than this
+    double deadline_factor = 4.0;       // deadline = factor x expected time (measured speed)
+    double initial_seconds_per_candidate = 0.01;  // before any answer was measured
+};
+
+struct WorkBatch {
+    std::uint64_t batch_id = 0;
+    std::uint64_t iteration = 0;
+    std::vector<std::uint64_t> candidate_ids;
+    std::vector<double> values;  // row-major, candidate_ids.size() x dimension
+    std::uint32_t dimension = 0;
+    std::string assigned_worker;  // empty until dispatched
+    double deadline = 0;          // absolute time
+    int attempts = 0;
+};
+
+class BatchScheduler {
+  public:
+    explicit BatchScheduler(SchedulerConfig config = {});
+
+    // Starts an iteration from the optimiser's ask(); batch ids continue from `first_batch_id`
+    // (monotonic across iterations and restarts, so a late answer is never confused).
+    void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
+                         std::uint64_t first_batch_id);
+
+    // The next batch to send to `worker` at time `now`: a never-sent batch, else one whose
+    // deadline passed (preferably held by another worker). nullptr if none.
+    const WorkBatch* dispatch(const std::string& worker, double now);
+
+    // Records an answer. Returns false (and changes nothing) for an unknown batch, a batch of
+    // another iteration, or a duplicate. Costs are matched to ids, not to positions.
+    bool record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
+                const std::vector<double>& costs, double evaluation_seconds);
+
+    // Forgets the assignment of every batch held by `worker` (it left): they become due now.
+    void release_worker(const std::string& worker);
+
+    bool iteration_complete() const;
+    bool idle() const { return batches_.empty(); }
+    // All costs of the iteration, in candidate-id order (call when complete).
+    void results(std::vector<std::uint64_t>& ids, std::vector<double>& costs) const;
+
+    std::uint64_t next_batch_id() const { return next_batch_id_; }
+    std::uint64_t iteration() const { return iteration_; }
+    std::size_t outstanding(const std::string& worker) const;
+    std::size_t undispatched() const;
+    int reissued() const { return reissued_; }
+    double seconds_per_candidate() const { return seconds_per_candidate_; }
+    double deadline_seconds(std::size_t candidates) const;
+
+  private:
+    SchedulerConfig config_;
+    std::uint64_t iteration_ = 0;
+    std::uint64_t next_batch_id_ = 0;
+    std::map<std::uint64_t, WorkBatch> batches_;    // this iteration's batches by id
+    std::map<std::uint64_t, double> costs_;         // candidate id -> cost received
+    std::map<std::uint64_t, bool> batch_answered_;  // batch id -> answered
+    std::size_t expected_ = 0;
+    double seconds_per_candidate_;
+    int reissued_ = 0;
+};
+
+}  // namespace trajswarm::coordinator

@@ -1,0 +1,138 @@
+// The coordinator's batch scheduling: splitting, dispatch, deadlines and re-issue, duplicates,
+// results in candidate-id order whatever the answer order.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "coordinator/batch_scheduler.hpp"
+#include "trajswarm/error.hpp"
+
+using namespace trajswarm;
+using namespace trajswarm::coordinator;
+
+namespace {
+
+std::vector<Candidate> candidates(std::size_t n, std::uint64_t first_id = 100) {
+    std::vector<Candidate> out;
+    for (std::size_t i = 0; i < n; ++i)
+        out.push_back({first_id + i, {double(i), double(i) * 2}});
+    return out;
+}
+
+std::vector<double> costs_for(const WorkBatch& b) {
+    std::vector<double> c;
+    for (auto id : b.candidate_ids)
+        c.push_back(static_cast<double>(id) * 0.5);
+    return c;
+}
+
+}  // namespace
+
+TEST(BatchScheduler, SplitsIntoBatchesAndCompletesInIdOrder) {
+    SchedulerConfig config;
+    config.batch_size = 16;
+    BatchScheduler s(config);
+    s.start_iteration(3, candidates(40), 7);
+    EXPECT_EQ(s.undispatched(), 3u);  // 16 + 16 + 8
+    std::vector<WorkBatch> sent;
+    while (const WorkBatch* b = s.dispatch("w1", 0.0))
+        sent.push_back(*b);
+    ASSERT_EQ(sent.size(), 3u);
+    EXPECT_EQ(sent[0].batch_id, 7u);
+    EXPECT_EQ(sent[2].candidate_ids.size(), 8u);
+    EXPECT_EQ(sent[1].values.size(), 32u);
+    EXPECT_EQ(sent[1].values[2], 17.0);  // candidate 17's first coordinate
+    EXPECT_EQ(s.next_batch_id(), 10u);
+    // Answer in reverse order, with shuffled ids inside a batch.
+    std::mt19937 rng(1);
+    for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
+        std::vector<std::uint64_t> ids = it->candidate_ids;
+        std::shuffle(ids.begin(), ids.end(), rng);
+        std::vector<double> c;
+        for (auto id : ids)
+            c.push_back(static_cast<double>(id) * 0.5);
+        EXPECT_FALSE(s.iteration_complete());
+        EXPECT_TRUE(s.record(it->batch_id, ids, c, 0.1));
+    }
+    ASSERT_TRUE(s.iteration_complete());
+    std::vector<std::uint64_t> ids;
+    std::vector<double> c;
+    s.results(ids, c);
+    ASSERT_EQ(ids.size(), 40u);
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        EXPECT_EQ(ids[i], 100 + i);
+        EXPECT_EQ(c[i], static_cast<double>(ids[i]) * 0.5);
+    }
+}
+
+TEST(BatchScheduler, DuplicatesAndForeignAnswersAreIgnored) {
+    BatchScheduler s;
+    s.start_iteration(0, candidates(10), 0);
+    const WorkBatch b = *s.dispatch("w1", 0.0);
+    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));  // duplicate
+    EXPECT_FALSE(s.record(999, b.candidate_ids, costs_for(b), 0.1));         // unknown batch
+    std::vector<std::uint64_t> wrong = b.candidate_ids;
+    wrong[0] = 12345;
+    EXPECT_FALSE(s.record(b.batch_id, wrong, costs_for(b), 0.1));
+    EXPECT_TRUE(s.iteration_complete());
+    // A late answer to the previous iteration's batch after a new iteration started.
+    s.start_iteration(1, candidates(10, 200), s.next_batch_id());
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));
+}
+
+TEST(BatchScheduler, OverdueBatchGoesToAnotherWorkerAndFirstAnswerWins) {
+    SchedulerConfig config;
+    config.batch_size = 5;
+    config.min_deadline_seconds = 1.0;
+    BatchScheduler s(config);
+    s.start_iteration(0, candidates(10), 0);
+    const WorkBatch a = *s.dispatch("w1", 0.0);
+    const WorkBatch b = *s.dispatch("w1", 0.0);
+    EXPECT_EQ(s.dispatch("w2", 0.5), nullptr);  // nothing new, nothing overdue
+    EXPECT_EQ(s.outstanding("w1"), 2u);
+    EXPECT_TRUE(s.record(a.batch_id, a.candidate_ids, costs_for(a), 0.05));
+    // w1 dies holding b; after its deadline b is re-issued to w2.
+    const WorkBatch* again = s.dispatch("w2", 10.0);
+    ASSERT_NE(again, nullptr);
+    EXPECT_EQ(again->batch_id, b.batch_id);
+    EXPECT_EQ(again->assigned_worker, "w2");
+    EXPECT_EQ(again->attempts, 2);
+    EXPECT_EQ(s.reissued(), 1);
+    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.05));
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.05));  // w1's late answer
+    EXPECT_TRUE(s.iteration_complete());
+}
+
+TEST(BatchScheduler, ReleasedWorkerBatchesAreDueImmediately) {
+    BatchScheduler s;
+    s.start_iteration(0, candidates(20), 0);
+    const WorkBatch a = *s.dispatch("w1", 0.0);
+    s.release_worker("w1");
+    const WorkBatch* again = s.dispatch("w2", 0.0);
+    ASSERT_NE(again, nullptr);
+    // First the never-sent batch, then the released one.
+    EXPECT_NE(again->batch_id, a.batch_id);
+    const WorkBatch* released = s.dispatch("w2", 0.0);
+    ASSERT_NE(released, nullptr);
+    EXPECT_EQ(released->batch_id, a.batch_id);
+}
+
+TEST(BatchScheduler, DeadlineFollowsMeasuredSpeed) {
+    SchedulerConfig config;
+    config.batch_size = 10;
+    config.min_deadline_seconds = 0.5;
+    config.deadline_factor = 4.0;
+    BatchScheduler s(config);
+    s.start_iteration(0, candidates(100), 0);
+    for (int i = 0; i < 10; ++i) {
+        const WorkBatch b = *s.dispatch("w", 0.0);
+        // 10 candidates in 2 s: 0.2 s each.
+        s.record(b.batch_id, b.candidate_ids, costs_for(b), 2.0);
+    }
+    EXPECT_NEAR(s.seconds_per_candidate(), 0.2, 0.01);
+    EXPECT_NEAR(s.deadline_seconds(10), 8.0, 0.5);
+    EXPECT_GE(s.deadline_seconds(1), 0.5);
+    EXPECT_THROW(BatchScheduler(SchedulerConfig{0, 1, 1, 1}), Error);
+}
