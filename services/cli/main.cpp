@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli_common.hpp"
+#include "evaluate_command.hpp"
 #include "robot_command.hpp"
 #include "trajswarm/error.hpp"
 
@@ -20,6 +21,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     std::function<int()> action;
     trajswarm::cli::add_robot_command(app, action);
+    trajswarm::cli::add_evaluate_command(app, action);
 
     try {
         app.parse(argc, argv);

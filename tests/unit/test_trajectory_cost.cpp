@@ -261,3 +261,49 @@ TEST(TrajectoryCost, CheckedEvaluationRejectsBadVectors) {
     out_x[0] = 99;
     EXPECT_THROW(evaluate_checked(model, out_x, ws), Error);
 }
+
+namespace {
+
+Scenario shipped(const std::string& name) {
+    return load_scenario(test::deploy_path("scenarios/" + name + ".yaml"));
+}
+
+// The initial guess with every free control point raised to at least `z`: a detour over the
+// obstacles of the shipped scenarios.
+Eigen::VectorXd lifted_guess(const CostModel& model, double z) {
+    Eigen::VectorXd x = model.path().initial_guess();
+    const int free_points = static_cast<int>(model.path().free_indices().size());
+    for (int k = 0; k < free_points; ++k)
+        x[3 * k + 2] = std::max(x[3 * k + 2], z);
+    return x;
+}
+
+}  // namespace
+
+TEST(TrajectoryCost, DefaultGuessCollidesInObstacleScenariosAndADetourIsFeasible) {
+    for (const std::string name : {"one_obstacle", "two_obstacles"}) {
+        SCOPED_TRACE(name);
+        const Scenario sc = shipped(name);
+        const CostModel model(sc);
+        CostWorkspace ws(model);
+        const Eigen::VectorXd guess = model.path().initial_guess();
+        const CostBreakdown initial = evaluate(model, guess.data(), ws);
+        EXPECT_FALSE(initial.feasible);
+        EXPECT_GT(initial.obstacle, 0);
+        EXPECT_GT(initial.colliding_samples, 0);
+        EXPECT_LT(initial.min_clearance, 0);
+        const Eigen::VectorXd detour = lifted_guess(model, 0.95);
+        const CostBreakdown lifted = evaluate(model, detour.data(), ws);
+        EXPECT_TRUE(lifted.feasible);
+        EXPECT_GT(lifted.min_clearance, 0);
+        EXPECT_LT(lifted.total, initial.total);
+    }
+    // Without obstacles the default guess is feasible.
+    const Scenario free = shipped("free");
+    const CostModel model(free);
+    CostWorkspace ws(model);
+    const Eigen::VectorXd guess = model.path().initial_guess();
+    const CostBreakdown c = evaluate(model, guess.data(), ws);
+    EXPECT_TRUE(c.feasible);
+    EXPECT_EQ(c.obstacle, 0);
+}
