@@ -29,7 +29,14 @@ find_package(Threads REQUIRED)
 add_subdirectory(common)
 add_subdirectory(services)
 
+# DDS transport of the distributed planner (Fast DDS 2.9, packaged as fastrtps).
+find_package(fastcdr REQUIRED)
+find_package(fastrtps 2.9 REQUIRED)
+add_subdirectory(idl)
+add_subdirectory(common/dds)
+
 if(TRAJSWARM_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  add_subdirectory(tests/dds)
 endif()

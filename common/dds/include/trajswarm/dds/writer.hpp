@@ -1,0 +1,120 @@
+#pragma once
+// Writer<T>: a DataWriter (and its own Publisher) on T's topic with T's QoS class, deleted on
+// destruction. Thread safe: Fast DDS serialises writes internally.
+#include <chrono>
+#include <cstddef>
+#include <string>
+#include <utility>
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+
+#include "trajswarm/dds/dds_error.hpp"
+#include "trajswarm/dds/match_counter.hpp"
+#include "trajswarm/dds/participant.hpp"
+#include "trajswarm/dds/qos.hpp"
+#include "trajswarm/dds/topics.hpp"
+
+namespace trajswarm::dds {
+
+template <typename T>
+class Writer {
+  public:
+    using Traits = TopicTraits<T>;
+
+    explicit Writer(
+        ParticipantHandle participant,
+        const eprosima::fastdds::dds::DataWriterQos& qos = writer_qos(Traits::qos_class))
+        : participant_(std::move(participant)) {
+        if (!participant_)
+            throw DdsError(std::string("Writer on '") + Traits::name + "': no participant");
+        auto* topic = ensure_topic<T>(*participant_);
+        publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+        if (publisher_ == nullptr) {
+            throw DdsError(std::string("create_publisher failed for '") + Traits::name + "'");
+        }
+        writer_ = publisher_->create_datawriter(
+            topic, qos, &listener_, eprosima::fastdds::dds::StatusMask::publication_matched());
+        if (writer_ == nullptr) {
+            participant_->delete_publisher(publisher_);
+            throw DdsError(std::string("create_datawriter failed for '") + Traits::name +
+                           "' (inconsistent QoS? max_samples must be >= max_instances * "
+                           "max_samples_per_instance)");
+        }
+    }
+
+    ~Writer() {
+        writer_->set_listener(nullptr);
+        publisher_->delete_datawriter(writer_);
+        participant_->delete_publisher(publisher_);
+    }
+
+    Writer(const Writer&) = delete;
+    Writer& operator=(const Writer&) = delete;
+
+    // Publishes one sample. Throws DdsError if its key is too long or Fast DDS refuses it (e.g. a
+    // full history of unacknowledged samples for longer than max_blocking_time).
+    void write(const T& sample) {
+        check_key(sample);
+        const auto code =
+            writer_->write(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL);
+        if (code != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+            throw DdsError(std::string("write on '") + Traits::name + "' failed (return code " +
+                           std::to_string(code()) + ")");
+        }
+    }
+
+    // Keyed topics: marks the sample's instance as gone, so late joiners no longer receive it.
+    void dispose(const T& sample) {
+        check_key(sample);
+        const auto code =
+            writer_->dispose(const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL);
+        if (code != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+            throw DdsError(std::string("dispose on '") + Traits::name + "' failed (return code " +
+                           std::to_string(code()) + ")");
+        }
+    }
+
+    // True once `count` readers are matched. Write to VOLATILE topics only after this.
+    bool wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) const {
+        return listener_.matched.wait_for(count, timeout);
+    }
+    std::size_t matched_readers() const { return listener_.matched.count(); }
+
+    // True once every matched reader acknowledged every sample written so far. Call before a
+    // process exits, or its last samples may never leave.
+    bool wait_for_acknowledgments(std::chrono::milliseconds timeout) {
+        const auto seconds = std::chrono::duration<double>(timeout).count();
+        return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds)) ==
+               eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+    }
+
+    eprosima::fastdds::dds::DataWriter& data_writer() { return *writer_; }
+
+  private:
+    struct Listener : eprosima::fastdds::dds::DataWriterListener {
+        void on_publication_matched(
+            eprosima::fastdds::dds::DataWriter*,
+            const eprosima::fastdds::dds::PublicationMatchedStatus& status) override {
+            matched.update(status.current_count);
+        }
+        MatchCounter matched;
+    };
+
+    static void check_key(const T& sample) {
+        const std::string* key = Traits::key(sample);
+        if (key != nullptr && key->size() > kMaxKeyLength) {
+            throw DdsError(std::string("key of a '") + Traits::name + "' sample is " +
+                           std::to_string(key->size()) + " characters; at most " +
+                           std::to_string(kMaxKeyLength) + " are allowed");
+        }
+    }
+
+    ParticipantHandle participant_;
+    Listener listener_;
+    eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+    eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+};
+
+}  // namespace trajswarm::dds

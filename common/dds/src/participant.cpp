@@ -1,0 +1,237 @@
+#include "trajswarm/dds/participant.hpp"
+
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include <fastdds/rtps/common/Locator.h>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
+#include <spdlog/spdlog.h>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+#include "trajswarm/dds/dds_error.hpp"
+
+namespace trajswarm::dds {
+
+namespace {
+
+using eprosima::fastdds::dds::DomainParticipant;
+using eprosima::fastdds::dds::DomainParticipantFactory;
+using eprosima::fastdds::dds::DomainParticipantQos;
+using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+using eprosima::fastdds::rtps::TransportDescriptorInterface;
+using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+using eprosima::fastdds::rtps::UDPv6TransportDescriptor;
+using eprosima::fastrtps::rtps::IPLocator;
+using eprosima::fastrtps::rtps::Locator_t;
+using eprosima::fastrtps::rtps::LocatorList_t;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+bool is_loopback_ipv4(const std::string& address) {
+    return address.rfind("127.", 0) == 0;
+}
+
+bool is_loopback_locator(const Locator_t& locator) {
+    if (locator.kind == LOCATOR_KIND_SHM)
+        return true;
+    return locator.kind == LOCATOR_KIND_UDPv4 && is_loopback_ipv4(IPLocator::toIPv4string(locator));
+}
+
+std::string describe(const Locator_t& locator) {
+    std::ostringstream out;
+    out << locator;
+    return out.str();
+}
+
+void require_loopback(const LocatorList_t& locators, const std::string& what,
+                      const std::string& source) {
+    for (const Locator_t& locator : locators) {
+        if (!is_loopback_locator(locator)) {
+            throw DdsError(source + ": " + what + " contains " + describe(locator) +
+                           ", which is not 127.x or shared memory (loopback-only policy)");
+        }
+    }
+}
+
+void require_empty(const LocatorList_t& locators, const std::string& what,
+                   const std::string& source) {
+    if (!locators.empty()) {
+        throw DdsError(source + ": " + what +
+                       " must be empty under the loopback-only policy, has " +
+                       describe(*locators.begin()));
+    }
+}
+
+void check_loopback_transport(const TransportDescriptorInterface& descriptor, std::size_t index,
+                              const std::string& source) {
+    const std::string which = source + ": user transport #" + std::to_string(index);
+    if (dynamic_cast<const SharedMemTransportDescriptor*>(&descriptor) != nullptr)
+        return;
+    const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(&descriptor);
+    if (udp == nullptr) {
+        throw DdsError(which + " is neither SHM nor UDPv4; only those are allowed on loopback");
+    }
+    if (udp->interfaceWhiteList.empty()) {
+        throw DdsError(which +
+                       " (UDPv4) has no interfaceWhiteList; without one it binds and multicasts on "
+                       "every interface. Whitelist 127.0.0.1");
+    }
+    for (const std::string& address : udp->interfaceWhiteList) {
+        if (!is_loopback_ipv4(address)) {
+            throw DdsError(which + " (UDPv4) whitelists '" + address +
+                           "', which is not a 127.x address");
+        }
+    }
+}
+
+// The descriptors in a profile's QoS are shared with Fast DDS's profile cache: replace, never edit.
+template <typename Descriptor>
+bool raise_peers_range(std::shared_ptr<TransportDescriptorInterface>& descriptor) {
+    auto typed = std::dynamic_pointer_cast<Descriptor>(descriptor);
+    if (!typed)
+        return false;
+    auto copy = std::make_shared<Descriptor>(*typed);
+    copy->maxInitialPeersRange = kMinInitialPeersRange;
+    descriptor = copy;
+    return true;
+}
+
+void raise_initial_peers_range(DomainParticipantQos& qos, const std::string& source) {
+    for (auto& descriptor : qos.transport().user_transports) {
+        if (descriptor->max_initial_peers_range() >= kMinInitialPeersRange)
+            continue;
+        if (!raise_peers_range<UDPv4TransportDescriptor>(descriptor) &&
+            !raise_peers_range<UDPv6TransportDescriptor>(descriptor) &&
+            !raise_peers_range<SharedMemTransportDescriptor>(descriptor)) {
+            spdlog::warn("{}: cannot raise maxInitialPeersRange of a transport of unknown kind",
+                         source);
+        }
+    }
+}
+
+bool file_is_readable(const std::string& path) {
+    return std::ifstream(path).good();
+}
+
+// Fast DDS resolves profile names across every file loaded in the process; make sure the one we
+// take really is defined in the requested file (catches a renamed or misspelt profile).
+bool file_mentions_profile(const std::string& path, const std::string& profile) {
+    std::ifstream in(path);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return text.find("profile_name=\"" + profile + "\"") != std::string::npos ||
+           text.find("profile_name='" + profile + "'") != std::string::npos;
+}
+
+}  // namespace
+
+void check_transport_policy(const DomainParticipantQos& qos, const std::string& source,
+                            bool allow_non_loopback) {
+    const auto& transport = qos.transport();
+    if (transport.use_builtin_transports) {
+        throw DdsError(source +
+                       ": use_builtin_transports is true (<useBuiltinTransports> missing or true). "
+                       "Fast DDS's builtin transports announce by multicast on every network "
+                       "interface; set <useBuiltinTransports>false</useBuiltinTransports> and list "
+                       "explicit <userTransports>");
+    }
+    if (transport.user_transports.empty()) {
+        throw DdsError(source +
+                       ": no user transport in the participant profile (<userTransports>)");
+    }
+    if (allow_non_loopback)
+        return;
+
+    for (std::size_t i = 0; i < transport.user_transports.size(); ++i) {
+        check_loopback_transport(*transport.user_transports[i], i, source);
+    }
+    const auto& wire = qos.wire_protocol();
+    const auto& builtin = wire.builtin;
+    if (builtin.initialPeersList.empty()) {
+        throw DdsError(source +
+                       ": initialPeersList is empty; Fast DDS would then discover by multicast. "
+                       "Set the initial peer 127.0.0.1");
+    }
+    if (builtin.metatrafficUnicastLocatorList.empty()) {
+        throw DdsError(
+            source +
+            ": metatrafficUnicastLocatorList is empty; Fast DDS would then add multicast "
+            "discovery locators. Set 127.0.0.1");
+    }
+    require_loopback(builtin.initialPeersList, "initialPeersList", source);
+    require_loopback(builtin.metatrafficUnicastLocatorList, "metatrafficUnicastLocatorList",
+                     source);
+    require_loopback(wire.default_unicast_locator_list, "defaultUnicastLocatorList", source);
+    require_empty(builtin.metatrafficMulticastLocatorList, "metatrafficMulticastLocatorList",
+                  source);
+    require_empty(wire.default_multicast_locator_list, "defaultMulticastLocatorList", source);
+    for (const auto& server : builtin.discovery_config.m_DiscoveryServers) {
+        require_loopback(server.metatrafficUnicastLocatorList, "a discovery server's locators",
+                         source);
+        require_empty(server.metatrafficMulticastLocatorList,
+                      "a discovery server's multicast locators", source);
+    }
+    if (!builtin.metatraffic_external_unicast_locators.empty() ||
+        !wire.default_external_unicast_locators.empty()) {
+        throw DdsError(source +
+                       ": external locators are not allowed under the loopback-only policy");
+    }
+}
+
+DomainParticipantQos load_participant_qos(const DdsSettings& settings) {
+    const std::string& path = settings.profile_path;
+    const std::string source = "DDS profile '" + path + "'";
+    if (path.empty())
+        throw DdsError("DDS profile path is empty");
+    if (!file_is_readable(path)) {
+        throw DdsError(source + " does not exist or is not readable");
+    }
+    auto* factory = DomainParticipantFactory::get_instance();
+    if (factory->load_XML_profiles_file(path) != ReturnCode::RETCODE_OK) {
+        throw DdsError(source +
+                       " could not be loaded (invalid XML, or a profile/transport id already "
+                       "loaded from another file)");
+    }
+    if (!file_mentions_profile(path, settings.participant_profile)) {
+        throw DdsError(source + " defines no participant profile_name=\"" +
+                       settings.participant_profile + "\"");
+    }
+    DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(settings.participant_profile, qos) !=
+        ReturnCode::RETCODE_OK) {
+        throw DdsError(source + ": participant profile '" + settings.participant_profile +
+                       "' not found");
+    }
+    check_transport_policy(qos, source, settings.allow_non_loopback);
+    raise_initial_peers_range(qos, source);
+    return qos;
+}
+
+ParticipantHandle make_participant(const DdsSettings& settings, const std::string& name) {
+    if (settings.domain < 0 || settings.domain > kMaxDomainId) {
+        throw DdsError("DDS domain " + std::to_string(settings.domain) + " is outside [0, " +
+                       std::to_string(kMaxDomainId) + "]");
+    }
+    DomainParticipantQos qos = load_participant_qos(settings);
+    qos.name(name);
+    auto* factory = DomainParticipantFactory::get_instance();
+    DomainParticipant* participant = factory->create_participant(
+        static_cast<eprosima::fastdds::dds::DomainId_t>(settings.domain), qos);
+    if (participant == nullptr) {
+        throw DdsError("create_participant failed for '" + name + "' on domain " +
+                       std::to_string(settings.domain) + " with profile '" + settings.profile_path +
+                       "'");
+    }
+    spdlog::debug("DDS participant '{}' on domain {} (profile {})", name, settings.domain,
+                  settings.profile_path);
+    return ParticipantHandle(participant, [](DomainParticipant* p) {
+        p->delete_contained_entities();
+        DomainParticipantFactory::get_instance()->delete_participant(p);
+    });
+}
+
+}  // namespace trajswarm::dds
