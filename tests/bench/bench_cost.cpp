@@ -5,6 +5,8 @@
 // Reproduce: see docs/benchmarks.md.
 #include <benchmark/benchmark.h>
 
+#include <memory>
+
 #include "trajswarm/trajectory_cost.hpp"
 
 using namespace trajswarm;
