@@ -29,21 +29,30 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       positions(3, model.samples()),
       orientations(4, model.samples()),
       reachable(static_cast<std::size_t>(model.samples()), 0),
-      timing(6, model.samples()) {}
+      timing(6, model.samples()),
+      sphere_centres(model.robot().collision_spheres().size()),
+      previous_sphere_centres(model.robot().collision_spheres().size()),
+      pair_distances(model.robot().collision_spheres().size() * model.obstacle_queries().size()),
+      previous_pair_distances(pair_distances.size()) {}
 
 // Clearance of every robot sphere to every obstacle at the configuration in `kinematics` (after
 // forward_kinematics). Adds the obstacle penalty terms; sets `colliding` on any penetration.
+// Leaves the sphere centres and the pair distances (sphere-major) in `centres` / `distances`.
 double sample_clearance(const CostModel& model, const KinematicsData& kinematics, double inv_margin,
-                        double& obstacle_penalty, bool& colliding) {
+                        double& obstacle_penalty, bool& colliding, Eigen::Vector3d* centres,
+                        double* distances) {
     const RobotModel& robot = model.robot();
     const auto& spheres = robot.collision_spheres();
     const auto& sphere_centres = robot.aligned_sphere_centres();
     const double margin = model.scenario().penalties.clearance_margin;
+    const auto& obstacles = model.obstacle_queries();
     double clearance = std::numeric_limits<double>::infinity();
     for (std::size_t s = 0; s < spheres.size(); ++s) {
         const Eigen::Vector3d centre = kinematics.frames[spheres[s].link_index] * sphere_centres[s];
-        for (const ObstacleQuery& obstacle : model.obstacle_queries()) {
-            const double d = signed_distance(obstacle, centre, spheres[s].radius);
+        centres[s] = centre;
+        for (std::size_t o = 0; o < obstacles.size(); ++o) {
+            const double d = signed_distance(obstacles[o], centre, spheres[s].radius);
+            distances[s * obstacles.size() + o] = d;
             clearance = std::min(clearance, d);
             if (d < margin) {
                 const double r = 1.0 - d * inv_margin;
@@ -55,12 +64,39 @@ double sample_clearance(const CostModel& model, const KinematicsData& kinematics
     return clearance;
 }
 
+// Between two samples a sphere moves about the chord between its centres (length L); its signed
+// distance f to a convex obstacle is 1-Lipschitz in the centre, so along the chord
+// f >= (f_k + f_k+1 - L) / 2. A segment where some pair, clear at both ends, fails
+// f_k + f_k+1 > L is "uncertified": the path may tunnel through the obstacle between samples.
+// Counts it and adds (v / margin)^2, v = (L - f_k - f_k+1) / 2, to the obstacle criterion.
+void sweep_segment(const CostModel& model, const CostWorkspace& ws, double inv_margin,
+                   CostBreakdown& out) {
+    const std::size_t n_obstacles = model.obstacle_queries().size();
+    bool uncertified = false;
+    for (std::size_t s = 0; s < ws.sphere_centres.size(); ++s) {
+        const double travel = (ws.sphere_centres[s] - ws.previous_sphere_centres[s]).norm();
+        for (std::size_t o = 0; o < n_obstacles; ++o) {
+            const double before = ws.previous_pair_distances[s * n_obstacles + o];
+            const double after = ws.pair_distances[s * n_obstacles + o];
+            const double slack = before + after - travel;
+            if (before >= 0 && after >= 0 && slack <= 0) {
+                uncertified = true;
+                const double depth = -0.5 * slack * inv_margin;
+                out.obstacle += depth * depth;
+            }
+        }
+    }
+    if (uncertified)
+        ++out.uncertified_segments;
+}
+
 double configuration_clearance(const CostModel& model, const double* q, CostWorkspace& ws) {
     forward_kinematics(model.robot(), q, ws.kinematics);
     double unused_penalty = 0;
     bool unused_colliding = false;
     return sample_clearance(model, ws.kinematics, 1.0 / model.scenario().penalties.clearance_margin,
-                            unused_penalty, unused_colliding);
+                            unused_penalty, unused_colliding, ws.sphere_centres.data(),
+                            ws.pair_distances.data());
 }
 
 CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& ws) {
@@ -125,7 +161,12 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
         bool colliding = false;
         out.min_clearance =
             std::min(out.min_clearance,
-                     sample_clearance(model, ws.kinematics, inv_margin, out.obstacle, colliding));
+                     sample_clearance(model, ws.kinematics, inv_margin, out.obstacle, colliding,
+                                      ws.sphere_centres.data(), ws.pair_distances.data()));
+        if (k > 0)
+            sweep_segment(model, ws, inv_margin, out);
+        std::swap(ws.sphere_centres, ws.previous_sphere_centres);
+        std::swap(ws.pair_distances, ws.previous_pair_distances);
         if (colliding)
             ++out.colliding_samples;
     }
@@ -133,7 +174,8 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     out.execution_time = time_parameterize(ws.joints, model.velocity_limits_.data(),
                                            model.acceleration_limits_.data(), ws.timing);
     out.penalty = pen.unreachable * out.unreachable_samples +
-                  pen.joint_limit * out.joint_limit_samples + pen.collision * out.colliding_samples;
+                  pen.joint_limit * out.joint_limit_samples +
+                  pen.collision * (out.colliding_samples + out.uncertified_segments);
     const CostWeights& w = sc.weights;
     out.total = w.execution_time * out.execution_time + w.joint_distance * out.joint_distance +
                 w.cartesian_length * out.cartesian_length + w.singularity * out.singularity +

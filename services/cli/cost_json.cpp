@@ -27,7 +27,8 @@ nlohmann::ordered_json breakdown_to_json(const CostBreakdown& c, const CostWeigh
                      {"penalty", c.penalty}};
     j["violations"] = {{"unreachable_samples", c.unreachable_samples},
                        {"joint_limit_samples", c.joint_limit_samples},
-                       {"colliding_samples", c.colliding_samples}};
+                       {"colliding_samples", c.colliding_samples},
+                       {"uncertified_segments", c.uncertified_segments}};
     j["min_clearance_m"] = number(c.min_clearance);
     j["min_manipulability"] = number(c.min_manipulability);
     return j;

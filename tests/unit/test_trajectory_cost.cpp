@@ -307,3 +307,31 @@ TEST(TrajectoryCost, DefaultGuessCollidesInObstacleScenariosAndADetourIsFeasible
     EXPECT_TRUE(c.feasible);
     EXPECT_EQ(c.obstacle, 0);
 }
+
+TEST(TrajectoryCost, TunnellingBetweenSamplesIsPenalised) {
+    // Four samples: the tool jumps about half a metre between samples, over a small ball placed on
+    // the chord between two of them. Every sample is clear; the segment is not certified.
+    Scenario probe = scenario_through(kStart, kVia, kGoal);
+    probe.samples = 4;
+    const CostModel probe_model(probe);
+    CostWorkspace probe_ws(probe_model);
+    const Eigen::VectorXd x = probe_model.path().initial_guess();
+    evaluate(probe_model, x.data(), probe_ws);
+    const Eigen::Vector3d mid = 0.5 * (probe_ws.positions.col(1) + probe_ws.positions.col(2));
+
+    Scenario sc = scenario_through(kStart, kVia, kGoal, {sphere_obstacle("pebble", mid, 0.04)});
+    sc.samples = 4;
+    const CostModel model(sc);
+    CostWorkspace ws(model);
+    const CostBreakdown c = evaluate(model, x.data(), ws);
+    EXPECT_EQ(c.colliding_samples, 0);
+    EXPECT_GT(c.min_clearance, 0);
+    EXPECT_GE(c.uncertified_segments, 1);
+    EXPECT_GE(c.penalty, sc.penalties.collision * c.uncertified_segments);
+    EXPECT_GT(c.obstacle, 0);
+    // The same path sampled densely does collide: the penalty was warranted.
+    sc.samples = 256;
+    const CostModel dense_model(sc);
+    CostWorkspace dense_ws(dense_model);
+    EXPECT_GT(evaluate(dense_model, x.data(), dense_ws).colliding_samples, 0);
+}

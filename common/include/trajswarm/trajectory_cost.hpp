@@ -24,11 +24,14 @@ struct CostBreakdown {
     double joint_distance = 0;    // rad, sum over samples and joints of |dq|
     double cartesian_length = 0;  // m, length of the sampled tool path
     double singularity = 0;       // dimensionless, sum of (1 - m/m0)^2 where m < m0
-    double obstacle = 0;          // dimensionless, sum of (1 - d/margin)^2 where d < margin
+    // dimensionless: sum of (1 - d/margin)^2 where d < margin, plus the sweep term of every
+    // uncertified segment (see docs/cost.md)
+    double obstacle = 0;
     // Hard violations (counts of samples) and their weighted penalty.
     int unreachable_samples = 0;
     int joint_limit_samples = 0;
     int colliding_samples = 0;
+    int uncertified_segments = 0;  // segments between samples not shown clear of obstacles
     double penalty = 0;
     // Diagnostics.
     double min_clearance = 0;       // m, over samples, robot spheres and obstacles (+inf if none)
@@ -74,6 +77,9 @@ class CostWorkspace {
     Eigen::Matrix4Xd orientations;         // unit quaternions (w, x, y, z), 4 x samples
     std::vector<unsigned char> reachable;  // per sample
     TimeParameterizationWorkspace timing;
+    // Collision spheres' centres and sphere-obstacle distances at the current and previous sample.
+    std::vector<Eigen::Vector3d> sphere_centres, previous_sphere_centres;
+    std::vector<double> pair_distances, previous_pair_distances;
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
