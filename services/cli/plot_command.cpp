@@ -1,0 +1,131 @@
+#include "plot_command.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <stdexcept>
+
+#include "cli_common.hpp"
+
+extern char** environ;
+
+namespace trajswarm::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Debian's interpreter, where python3-matplotlib and python3-yaml are installed
+// (deploy/packages.txt); a python3 found first on PATH (a virtualenv) may lack them.
+constexpr const char* kPython = "/usr/bin/python3";
+
+struct PlotOptions {
+    std::string result_dir;
+    std::string comparison_dir;
+    std::string scenario;
+    std::string out_dir;
+};
+
+std::string tools_dir() {
+    return std::string(TRAJSWARM_DEPLOY_DIR) + "/tools";
+}
+
+void check_result_dir(const std::string& dir) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw UsageError("--result: '" + dir + "' is not a directory");
+    for (const char* file : {"trajectory.csv", "history.csv", "result.json"}) {
+        if (!fs::is_regular_file(fs::path(dir) / file, ec))
+            throw UsageError("--result: '" + dir + "' is not a result directory (no " + file + ")");
+    }
+}
+
+void check_comparison_dir(const std::string& dir) {
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec))
+        throw UsageError("--comparison: '" + dir + "' is not a directory");
+    for (const auto& entry : fs::directory_iterator(dir, ec)) {
+        if (entry.is_directory(ec) && fs::is_regular_file(entry.path() / "result.json", ec))
+            return;
+    }
+    throw UsageError("--comparison: '" + dir +
+                     "' holds no result directory (expected DIR/<algorithm>/result.json)");
+}
+
+int run_plot(const PlotOptions& o) {
+    const bool comparison = !o.comparison_dir.empty();
+    if (comparison == !o.result_dir.empty())
+        throw UsageError("plot: give exactly one of --result DIR and --comparison DIR");
+    if (comparison)
+        check_comparison_dir(o.comparison_dir);
+    else
+        check_result_dir(o.result_dir);
+    std::error_code ec;
+    if (!o.scenario.empty() && !fs::is_regular_file(o.scenario, ec))
+        throw UsageError("--scenario: no such file '" + o.scenario + "'");
+
+    std::vector<std::string> arguments{
+        tools_dir() + (comparison ? "/plot_comparison.py" : "/plot_result.py"),
+        comparison ? o.comparison_dir : o.result_dir};
+    if (!o.scenario.empty())
+        arguments.insert(arguments.end(), {"--scenario", o.scenario});
+    if (!o.out_dir.empty())
+        arguments.insert(arguments.end(), {"--out", o.out_dir});
+    const int status = run_program(kPython, arguments);
+    // The scripts exit 2 on bad input (their message is already on stderr), like this tool.
+    if (status == 0 || status == kUsageExitCode)
+        return status;
+    throw std::runtime_error(arguments[0] + " failed with exit status " + std::to_string(status));
+}
+
+}  // namespace
+
+int run_program(const std::string& program, const std::vector<std::string>& arguments) {
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(program.c_str()));
+    for (const std::string& a : arguments)
+        argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    // Whatever this process buffered must come out before the child's output.
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    pid_t pid = 0;
+    const int spawn_error =
+        posix_spawn(&pid, program.c_str(), nullptr, nullptr, argv.data(), environ);
+    if (spawn_error != 0)
+        throw std::runtime_error("cannot run " + program + ": " + std::strerror(spawn_error));
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR)
+            throw std::runtime_error("waitpid on " + program + ": " + std::strerror(errno));
+    }
+    if (WIFEXITED(status))
+        return WEXITSTATUS(status);
+    if (WIFSIGNALED(status))
+        throw std::runtime_error(program + " killed by signal " + std::to_string(WTERMSIG(status)));
+    throw std::runtime_error(program + " ended abnormally");
+}
+
+void add_plot_command(CLI::App& app, std::function<int()>& action) {
+    auto options = std::make_shared<PlotOptions>();
+    CLI::App* sub = app.add_subcommand(
+        "plot", "draw the PNG plots of a result directory, or compare the algorithms' results");
+    auto* result = sub->add_option("--result", options->result_dir,
+                                   "result directory written by `trajswarm plan --out`");
+    auto* comparison = sub->add_option(
+        "--comparison", options->comparison_dir,
+        "folder holding one result directory per algorithm (e.g. out/two_obstacles)");
+    result->excludes(comparison);
+    sub->add_option("--scenario", options->scenario,
+                    "scenario YAML (default: the scenario path recorded in result.json)");
+    sub->add_option("--out", options->out_dir, "folder for the plots (default: the input folder)");
+    sub->callback([options, &action] { action = [options] { return run_plot(*options); }; });
+}
+
+}  // namespace trajswarm::cli
