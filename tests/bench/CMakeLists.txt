@@ -1,4 +1,6 @@
 find_package(benchmark REQUIRED)
+# pagmo2 only for the optimiser comparison (issue 4); nothing else links it.
+find_package(pagmo REQUIRED)
 # Every tests/bench/bench_*.cpp is a benchmark program (not a ctest test: benchmarks report figures).
 file(GLOB TRAJSWARM_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(bench_source ${TRAJSWARM_BENCHMARKS})
@@ -7,3 +9,4 @@ foreach(bench_source ${TRAJSWARM_BENCHMARKS})
   target_link_libraries(${bench_name} PRIVATE trajswarm_core benchmark::benchmark Threads::Threads
     fcl ${OROCOS_KDL_LIBRARY} ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model)
 endforeach()
+target_link_libraries(bench_pagmo_comparison PRIVATE Pagmo::pagmo)
