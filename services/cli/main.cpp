@@ -12,6 +12,7 @@
 #include "plot_command.hpp"
 #include "robot_command.hpp"
 #include "trajswarm/error.hpp"
+#include "worker_command.hpp"
 
 int main(int argc, char** argv) {
     // Logs go to stderr so that stdout carries only the JSON/CSV a caller parses.
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
     std::function<int()> action;
     trajswarm::cli::add_robot_command(app, action);
     trajswarm::cli::add_evaluate_command(app, action);
+    trajswarm::cli::add_worker_command(app, action);
     trajswarm::cli::add_plot_command(app, action);
 
     try {

@@ -1,0 +1,125 @@
+#include "worker_command.hpp"
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "cli_common.hpp"
+#include "trajswarm/dds/dds_error.hpp"
+#include "trajswarm/dds/settings.hpp"
+#include "trajswarm/error.hpp"
+#include "workers/worker.hpp"
+
+namespace trajswarm::cli {
+namespace {
+
+struct WorkerCommandOptions {
+    int threads = 0;
+    int domain = 0;
+    std::string profile;
+    std::string name;
+};
+
+sigset_t stop_signals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    return set;
+}
+
+// SIGINT/SIGTERM are blocked in every thread (Fast DDS's included, which inherit the mask) and
+// taken by one thread with sigwait(): it may then call request_stop(), which a signal handler
+// could not. A second signal during the shutdown exits at once.
+class StopSignalThread {
+  public:
+    explicit StopSignalThread(worker::Worker& worker)
+        : thread_([this, &worker] {
+              const sigset_t set = stop_signals();
+              bool stopping = false;
+              while (true) {
+                  int signal_number = 0;
+                  if (sigwait(&set, &signal_number) != 0)
+                      continue;
+                  if (finished_.load())
+                      return;
+                  if (stopping) {
+                      spdlog::warn("second {}: exiting now", strsignal(signal_number));
+                      std::_Exit(1);
+                  }
+                  spdlog::info("{}: stopping", strsignal(signal_number));
+                  stopping = true;
+                  worker.request_stop();
+              }
+          }) {}
+
+    ~StopSignalThread() {
+        finished_ = true;
+        pthread_kill(thread_.native_handle(), SIGTERM);
+        thread_.join();
+    }
+
+    StopSignalThread(const StopSignalThread&) = delete;
+    StopSignalThread& operator=(const StopSignalThread&) = delete;
+
+  private:
+    std::atomic<bool> finished_{false};
+    std::thread thread_;
+};
+
+int run_worker(const WorkerCommandOptions& o) {
+    if (o.threads < 0)
+        throw UsageError("--threads must be at least 1 (or 0 for one per hardware thread)");
+    if (o.domain < 0 || o.domain > dds::kMaxDomainId) {
+        throw UsageError("--domain must be in [0, " + std::to_string(dds::kMaxDomainId) + "]");
+    }
+    worker::WorkerOptions options;
+    options.threads = static_cast<std::size_t>(o.threads);
+    options.dds.domain = o.domain;
+    if (!o.profile.empty())
+        options.dds.profile_path = o.profile;
+    options.worker_id = o.name;
+
+    // Before any thread exists, so that every thread inherits the mask.
+    const sigset_t set = stop_signals();
+    if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0)
+        throw Error("worker: cannot block SIGINT/SIGTERM");
+    std::unique_ptr<worker::Worker> worker;
+    try {
+        worker = std::make_unique<worker::Worker>(options);
+    } catch (const dds::DdsError& e) {
+        throw Error(std::string("worker: DDS setup failed: ") + e.what());
+    }
+    {
+        StopSignalThread signals(*worker);
+        worker->run();
+    }
+    worker.reset();
+    return 0;
+}
+
+}  // namespace
+
+void add_worker_command(CLI::App& app, std::function<int()>& action) {
+    auto options = std::make_shared<WorkerCommandOptions>();
+    CLI::App* sub = app.add_subcommand(
+        "worker", "evaluate candidate batches for the distributed planner (until SIGINT/SIGTERM)");
+    sub->add_option("--threads", options->threads,
+                    "evaluation threads (default 0: one per hardware thread)");
+    sub->add_option("--domain", options->domain, "DDS domain id (default 0)");
+    sub->add_option("--profile", options->profile,
+                    "Fast DDS XML profile (default $TRAJSWARM_DDS_PROFILE or "
+                    "deploy/dds/loopback.xml)");
+    sub->add_option("--name", options->name, "worker id (default <hostname>-<pid>)");
+    sub->callback([options, &action] { action = [options] { return run_worker(*options); }; });
+}
+
+}  // namespace trajswarm::cli

@@ -1,0 +1,129 @@
+#pragma once
+// Pieces shared by the worker tests: the started `trajswarm worker` processes, a minimal
+// coordinator's samples (Problem, CandidateBatch), the in-process reference evaluation, and
+// collectors for what the workers publish.
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <trajswarm_idl/trajswarm.h>
+
+#include "trajswarm/dds/participant.hpp"
+#include "trajswarm/dds/reader.hpp"
+#include "trajswarm/random.hpp"
+#include "trajswarm/scenario.hpp"
+#include "trajswarm/trajectory_cost.hpp"
+#include "workers/keyed_reader.hpp"
+
+namespace trajswarm::worker::test {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+
+// A started child process (fork + exec, descriptors >= 3 closed in the child: Fast DDS sockets
+// are inherited otherwise). Killed by SIGKILL and reaped on destruction unless already reaped;
+// `fastdds shm clean` then removes the segments a killed process leaves.
+class ChildProcess {
+  public:
+    explicit ChildProcess(const std::vector<std::string>& argv);
+    ~ChildProcess();
+    ChildProcess(const ChildProcess&) = delete;
+    ChildProcess& operator=(const ChildProcess&) = delete;
+
+    pid_t pid() const { return pid_; }
+    bool running() const { return pid_ > 0; }
+    void send_signal(int signal_number) const;
+    // The exit code (128 + signal if killed), or nullopt if it did not exit within `timeout`.
+    std::optional<int> wait(milliseconds timeout);
+
+  private:
+    pid_t pid_ = -1;
+};
+
+// `trajswarm worker --threads T --domain D --name NAME`.
+std::vector<std::string> worker_command(int domain, int threads, const std::string& name);
+
+void clean_shared_memory();
+
+// The scenario file's sources and its built cost model (the in-process reference).
+struct ReferenceProblem {
+    explicit ReferenceProblem(const std::string& scenario_path);
+    ScenarioSources sources;
+    Scenario scenario;
+    CostModel model;
+};
+
+trajswarm_idl::Problem make_problem(const std::string& request_id, std::uint64_t revision,
+                                    const ReferenceProblem& reference);
+
+// Uniform in the path model's bounds; the first candidate is the initial guess if `with_guess`.
+std::vector<std::vector<double>> random_candidates(const CostModel& model, Random& random,
+                                                   std::size_t count, bool with_guess);
+
+trajswarm_idl::CandidateBatch make_batch(const std::string& request_id, std::uint64_t revision,
+                                         std::uint64_t batch_id, const std::string& assigned,
+                                         const std::vector<std::vector<double>>& candidates,
+                                         std::uint64_t first_candidate_id);
+
+// Every field of `got` against `sent` and an in-process evaluate() of each candidate, bit for
+// bit (memcmp); returns what differs (empty: identical).
+std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& got,
+                                          const trajswarm_idl::CandidateBatch& sent,
+                                          const CostModel& model,
+                                          const std::string& expected_worker);
+
+// Every EvaluationBatch received, by (request_id, batch_id), in arrival order.
+class EvaluationCollector {
+  public:
+    explicit EvaluationCollector(dds::ParticipantHandle participant);
+    // Takes samples until every (request, batch) of `expected` arrived or `timeout` passed.
+    void collect_until(const std::set<std::pair<std::string, std::uint64_t>>& expected,
+                       milliseconds timeout);
+    void collect_for(milliseconds duration);
+    const std::vector<trajswarm_idl::EvaluationBatch>& received() const { return received_; }
+    std::vector<const trajswarm_idl::EvaluationBatch*> answers(const std::string& request_id,
+                                                               std::uint64_t batch_id) const;
+    dds::Reader<trajswarm_idl::EvaluationBatch>& reader() { return reader_; }
+
+  private:
+    dds::Reader<trajswarm_idl::EvaluationBatch> reader_;
+    std::vector<trajswarm_idl::EvaluationBatch> received_;
+};
+
+// Every WorkerStatus event (samples, disposals), per worker id, from Fast DDS's listener thread.
+class StatusLog {
+  public:
+    explicit StatusLog(dds::ParticipantHandle participant);
+    std::vector<trajswarm_idl::WorkerStatus> samples(const std::string& worker_id) const;
+    bool disposed(const std::string& worker_id) const;
+    // True once a sample of `worker_id` satisfying `predicate` arrived.
+    template <typename Predicate>
+    bool wait_for(const std::string& worker_id, milliseconds timeout, Predicate predicate) const {
+        const auto deadline = Clock::now() + timeout;
+        while (Clock::now() < deadline) {
+            for (const auto& sample : samples(worker_id))
+                if (predicate(sample))
+                    return true;
+            std::this_thread::sleep_for(milliseconds(20));
+        }
+        return false;
+    }
+
+  private:
+    void on_event(InstanceEvent<trajswarm_idl::WorkerStatus>&& event);
+    mutable std::mutex mutex_;
+    std::map<std::string, std::vector<trajswarm_idl::WorkerStatus>> samples_;
+    std::set<std::string> disposed_;
+    KeyedReader<trajswarm_idl::WorkerStatus> reader_;
+};
+
+}  // namespace trajswarm::worker::test

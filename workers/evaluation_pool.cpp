@@ -1,0 +1,201 @@
+#include "workers/evaluation_pool.hpp"
+
+#include <exception>
+#include <utility>
+
+#include <spdlog/spdlog.h>
+
+#include "trajswarm/error.hpp"
+
+namespace trajswarm::worker {
+
+using Clock = std::chrono::steady_clock;
+
+struct EvaluationPool::Job {
+    std::shared_ptr<CachedProblem> problem;
+    trajswarm_idl::CandidateBatch batch;
+    trajswarm_idl::EvaluationBatch result;
+    // sequence<boolean> is a std::vector<bool>: its bits cannot be written by several threads.
+    std::vector<unsigned char> feasible;
+    std::size_t candidates = 0;
+    std::size_t next = 0;      // next candidate to hand out (under the pool's mutex)
+    std::size_t finished = 0;  // candidates done (under the pool's mutex)
+    bool failed = false;       // an evaluation threw: the batch is not answered
+    Clock::time_point started;
+};
+
+namespace {
+
+trajswarm_idl::EvaluationBatch empty_result(const trajswarm_idl::CandidateBatch& batch,
+                                            const std::string& worker_id, std::size_t n) {
+    trajswarm_idl::EvaluationBatch result;
+    result.request_id(batch.request_id());
+    result.problem_revision(batch.problem_revision());
+    result.iteration(batch.iteration());
+    result.batch_id(batch.batch_id());
+    result.worker_id(worker_id);
+    result.candidate_ids(batch.candidate_ids());
+    result.totals().resize(n);
+    result.execution_time().resize(n);
+    result.joint_distance().resize(n);
+    result.cartesian_length().resize(n);
+    result.singularity().resize(n);
+    result.obstacle().resize(n);
+    result.unreachable_samples().resize(n);
+    result.joint_limit_samples().resize(n);
+    result.colliding_samples().resize(n);
+    result.penalty().resize(n);
+    result.min_clearance().resize(n);
+    result.min_manipulability().resize(n);
+    result.feasible().resize(n);
+    result.evaluation_seconds(0.0);
+    return result;
+}
+
+void store(trajswarm_idl::EvaluationBatch& result, std::vector<unsigned char>& feasible,
+           std::size_t i, const CostBreakdown& cost) {
+    result.totals()[i] = cost.total;
+    result.execution_time()[i] = cost.execution_time;
+    result.joint_distance()[i] = cost.joint_distance;
+    result.cartesian_length()[i] = cost.cartesian_length;
+    result.singularity()[i] = cost.singularity;
+    result.obstacle()[i] = cost.obstacle;
+    result.unreachable_samples()[i] = static_cast<std::uint32_t>(cost.unreachable_samples);
+    result.joint_limit_samples()[i] = static_cast<std::uint32_t>(cost.joint_limit_samples);
+    result.colliding_samples()[i] = static_cast<std::uint32_t>(cost.colliding_samples);
+    result.penalty()[i] = cost.penalty;
+    result.min_clearance()[i] = cost.min_clearance;
+    result.min_manipulability()[i] = cost.min_manipulability;
+    feasible[i] = cost.feasible ? 1 : 0;
+}
+
+}  // namespace
+
+EvaluationPool::EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done)
+    : worker_id_(std::move(worker_id)), on_done_(std::move(on_done)) {
+    if (threads < 1)
+        throw Error("evaluation pool: at least one thread is needed");
+    threads_.reserve(threads);
+    for (std::size_t k = 0; k < threads; ++k)
+        threads_.emplace_back([this, k] { run_thread(k); });
+}
+
+EvaluationPool::~EvaluationPool() {
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        stopping_ = true;
+        queue_.clear();
+    }
+    work_available_.notify_all();
+    for (auto& thread : threads_)
+        thread.join();
+}
+
+void EvaluationPool::submit(std::shared_ptr<CachedProblem> problem,
+                            trajswarm_idl::CandidateBatch batch) {
+    if (!problem || !problem->ok() || problem->workspaces.size() < threads_.size())
+        throw Error("evaluation pool: problem without a model or a workspace per thread");
+    auto job = std::make_shared<Job>();
+    job->candidates = batch.candidate_ids().size();
+    job->result = empty_result(batch, worker_id_, job->candidates);
+    job->feasible.assign(job->candidates, 0);
+    job->problem = std::move(problem);
+    job->batch = std::move(batch);
+    if (job->candidates == 0) {
+        on_done_(std::move(job->result));
+        return;
+    }
+    {
+        std::lock_guard<std::mutex> lock(mutex_);
+        queue_.push_back(std::move(job));
+        ++outstanding_;
+    }
+    work_available_.notify_all();
+}
+
+std::size_t EvaluationPool::discard_unstarted() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::size_t discarded = 0;
+    for (auto it = queue_.begin(); it != queue_.end();) {
+        if ((*it)->next == 0) {
+            it = queue_.erase(it);
+            ++discarded;
+        } else {
+            ++it;
+        }
+    }
+    outstanding_ -= discarded;
+    if (outstanding_ == 0)
+        idle_.notify_all();
+    return discarded;
+}
+
+std::size_t EvaluationPool::outstanding() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return outstanding_;
+}
+
+bool EvaluationPool::wait_until_idle(std::chrono::milliseconds timeout) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    return idle_.wait_for(lock, timeout, [&] { return outstanding_ == 0; });
+}
+
+EvaluationPool::Counters EvaluationPool::counters() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {evaluations_, std::chrono::duration<double>(busy_).count()};
+}
+
+void EvaluationPool::run_thread(std::size_t index) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    while (true) {
+        work_available_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+        if (stopping_)
+            return;
+        std::shared_ptr<Job> job = queue_.front();
+        const std::size_t i = job->next++;
+        if (i == 0)
+            job->started = Clock::now();
+        if (job->next == job->candidates)
+            queue_.pop_front();
+        lock.unlock();
+
+        const auto dimension = static_cast<std::size_t>(job->batch.dimension());
+        const auto begin = Clock::now();
+        bool ok = true;
+        try {
+            const CostBreakdown cost =
+                evaluate(*job->problem->model, job->batch.values().data() + i * dimension,
+                         *job->problem->workspaces[index]);
+            store(job->result, job->feasible, i, cost);
+        } catch (const std::exception& e) {
+            ok = false;
+            spdlog::error("request {} batch {}: evaluating candidate {} failed: {}",
+                          job->batch.request_id(), job->batch.batch_id(),
+                          job->batch.candidate_ids()[i], e.what());
+        }
+        const auto end = Clock::now();
+
+        lock.lock();
+        busy_ += end - begin;
+        ++evaluations_;
+        job->failed = job->failed || !ok;
+        if (++job->finished == job->candidates)
+            finish(*job, lock);
+    }
+}
+
+void EvaluationPool::finish(Job& job, std::unique_lock<std::mutex>& lock) {
+    job.result.evaluation_seconds(
+        std::chrono::duration<double>(Clock::now() - job.started).count());
+    for (std::size_t i = 0; i < job.candidates; ++i)
+        job.result.feasible()[i] = job.feasible[i] != 0;
+    // The completion queues the result elsewhere: never hold the pool's lock while calling out.
+    lock.unlock();
+    if (!job.failed)
+        on_done_(std::move(job.result));
+    lock.lock();
+    if (--outstanding_ == 0)
+        idle_.notify_all();
+}
+
+}  // namespace trajswarm::worker
