@@ -1,11 +1,16 @@
 #include "trajswarm/dds/participant.hpp"
 
+#include <arpa/inet.h>
+#include <ifaddrs.h>
+#include <net/if.h>
+
 #include <fstream>
 #include <iterator>
 #include <memory>
 #include <sstream>
 #include <string>
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/UDPv6TransportDescriptor.h>
@@ -27,6 +32,7 @@ using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
 using eprosima::fastdds::rtps::TransportDescriptorInterface;
 using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
 using eprosima::fastdds::rtps::UDPv6TransportDescriptor;
+using eprosima::fastrtps::rtps::DiscoveryProtocol_t;
 using eprosima::fastrtps::rtps::IPLocator;
 using eprosima::fastrtps::rtps::Locator_t;
 using eprosima::fastrtps::rtps::LocatorList_t;
@@ -89,6 +95,145 @@ void check_loopback_transport(const TransportDescriptorInterface& descriptor, st
     }
 }
 
+// One definite unicast IPv4 address: not 0.0.0.0 (every interface), not multicast, not broadcast.
+bool is_specific_unicast_ipv4(const std::string& address) {
+    if (!IPLocator::isIPv4(address))
+        return false;
+    Locator_t locator(LOCATOR_KIND_UDPv4, 0);
+    if (!IPLocator::setIPv4(locator, address))
+        return false;
+    return !IPLocator::isAny(locator) && !IPLocator::isMulticast(locator) &&
+           address != "255.255.255.255";
+}
+
+bool is_specific_unicast_locator(const Locator_t& locator) {
+    if (locator.kind == LOCATOR_KIND_SHM)
+        return true;
+    return locator.kind == LOCATOR_KIND_UDPv4 &&
+           is_specific_unicast_ipv4(IPLocator::toIPv4string(locator));
+}
+
+void require_unicast(const LocatorList_t& locators, const std::string& what,
+                     const std::string& source) {
+    for (const Locator_t& locator : locators) {
+        if (!is_specific_unicast_locator(locator)) {
+            throw DdsError(source + ": " + what + " contains " + describe(locator) +
+                           ", which is not one definite unicast UDPv4 address or shared memory "
+                           "(Discovery Server policy: no multicast, no 0.0.0.0)");
+        }
+    }
+}
+
+// A deliberate LAN deployment names where discovery happens: the participant is a Discovery
+// Server client with explicit servers, or a server itself (its listening locators are checked
+// like every other locator).
+bool uses_explicit_discovery_servers(const DomainParticipantQos& qos) {
+    const auto& discovery = qos.wire_protocol().builtin.discovery_config;
+    switch (discovery.discoveryProtocol) {
+        case DiscoveryProtocol_t::CLIENT:
+        case DiscoveryProtocol_t::SUPER_CLIENT:
+            return !discovery.m_DiscoveryServers.empty();
+        case DiscoveryProtocol_t::SERVER:
+        case DiscoveryProtocol_t::BACKUP:
+            return true;
+        default:
+            return false;
+    }
+}
+
+void check_discovery_server_transport(const TransportDescriptorInterface& descriptor,
+                                      std::size_t index, const std::string& source) {
+    const std::string which = source + ": user transport #" + std::to_string(index);
+    if (dynamic_cast<const SharedMemTransportDescriptor*>(&descriptor) != nullptr)
+        return;
+    const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(&descriptor);
+    if (udp == nullptr) {
+        throw DdsError(which + " is neither SHM nor UDPv4; only those are allowed");
+    }
+    if (udp->interfaceWhiteList.empty()) {
+        throw DdsError(which +
+                       " (UDPv4) has no interfaceWhiteList; without one it binds and sends on "
+                       "every interface. Whitelist this host's LAN address");
+    }
+    for (const std::string& address : udp->interfaceWhiteList) {
+        if (!is_specific_unicast_ipv4(address)) {
+            throw DdsError(which + " (UDPv4) whitelists '" + address +
+                           "', which is not one definite unicast IPv4 address");
+        }
+    }
+}
+
+// The Discovery Server (LAN) policy: unicast only, to and from explicitly named addresses.
+void check_discovery_server_policy(const DomainParticipantQos& qos, const std::string& source) {
+    const auto& transport = qos.transport();
+    for (std::size_t i = 0; i < transport.user_transports.size(); ++i) {
+        check_discovery_server_transport(*transport.user_transports[i], i, source);
+    }
+    const auto& wire = qos.wire_protocol();
+    const auto& builtin = wire.builtin;
+    if (builtin.metatrafficUnicastLocatorList.empty()) {
+        throw DdsError(
+            source +
+            ": metatrafficUnicastLocatorList is empty; Fast DDS would then add multicast "
+            "discovery locators. Set this host's LAN address");
+    }
+    require_unicast(builtin.metatrafficUnicastLocatorList, "metatrafficUnicastLocatorList", source);
+    require_unicast(builtin.initialPeersList, "initialPeersList", source);
+    require_unicast(wire.default_unicast_locator_list, "defaultUnicastLocatorList", source);
+    require_empty(builtin.metatrafficMulticastLocatorList, "metatrafficMulticastLocatorList",
+                  source);
+    require_empty(wire.default_multicast_locator_list, "defaultMulticastLocatorList", source);
+    for (const auto& server : builtin.discovery_config.m_DiscoveryServers) {
+        if (server.metatrafficUnicastLocatorList.empty()) {
+            throw DdsError(source + ": a discovery server has no metatrafficUnicastLocatorList");
+        }
+        require_unicast(server.metatrafficUnicastLocatorList, "a discovery server's locators",
+                        source);
+        require_empty(server.metatrafficMulticastLocatorList,
+                      "a discovery server's multicast locators", source);
+    }
+    if (!builtin.metatraffic_external_unicast_locators.empty() ||
+        !wire.default_external_unicast_locators.empty()) {
+        throw DdsError(source + ": external locators are not allowed");
+    }
+}
+
+// Whether an interface that is up carries this IPv4 address (in this network namespace).
+bool is_configured_here(const std::string& address) {
+    in_addr wanted{};
+    if (inet_pton(AF_INET, address.c_str(), &wanted) != 1)
+        return false;
+    ifaddrs* interfaces = nullptr;
+    if (getifaddrs(&interfaces) != 0)
+        return false;
+    bool found = false;
+    for (const ifaddrs* i = interfaces; i != nullptr && !found; i = i->ifa_next) {
+        if (i->ifa_addr == nullptr || i->ifa_addr->sa_family != AF_INET || !(i->ifa_flags & IFF_UP))
+            continue;
+        found = reinterpret_cast<const sockaddr_in*>(i->ifa_addr)->sin_addr.s_addr == wanted.s_addr;
+    }
+    freeifaddrs(interfaces);
+    return found;
+}
+
+// Fast DDS only logs when no whitelisted address exists ("All whitelist interfaces were filtered
+// out") and then runs without any working transport, for ever. Fail instead, so that the caller
+// (or systemd's Restart=) can retry once the network is up.
+void require_whitelisted_addresses_here(const DomainParticipantQos& qos,
+                                        const std::string& source) {
+    for (const auto& descriptor : qos.transport().user_transports) {
+        const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(descriptor.get());
+        if (udp == nullptr)
+            continue;
+        for (const std::string& address : udp->interfaceWhiteList) {
+            if (!is_loopback_ipv4(address) && !is_configured_here(address)) {
+                throw DdsError(source + ": the UDPv4 transport whitelists " + address +
+                               ", which no interface that is up has on this host");
+            }
+        }
+    }
+}
+
 // The descriptors in a profile's QoS are shared with Fast DDS's profile cache: replace, never edit.
 template <typename Descriptor>
 bool raise_peers_range(std::shared_ptr<TransportDescriptorInterface>& descriptor) {
@@ -143,8 +288,23 @@ void check_transport_policy(const DomainParticipantQos& qos, const std::string& 
         throw DdsError(source +
                        ": no user transport in the participant profile (<userTransports>)");
     }
+    // Fast DDS turns a SIMPLE participant into a client of the servers listed there (and adds
+    // them to a SERVER's list), whatever the profile says.
+    const auto protocol = qos.wire_protocol().builtin.discovery_config.discoveryProtocol;
+    if (!allow_non_loopback && !eprosima::fastdds::rtps::ros_discovery_server_env().empty() &&
+        (protocol == DiscoveryProtocol_t::SIMPLE || protocol == DiscoveryProtocol_t::SERVER)) {
+        throw DdsError(source + ": the environment variable " +
+                       eprosima::fastdds::rtps::DEFAULT_ROS2_MASTER_URI + " is set ('" +
+                       eprosima::fastdds::rtps::ros_discovery_server_env() +
+                       "'); Fast DDS would send discovery to those servers. Unset it and name "
+                       "the servers in a Discovery Server profile instead");
+    }
     if (allow_non_loopback)
         return;
+    if (uses_explicit_discovery_servers(qos)) {
+        check_discovery_server_policy(qos, source);
+        return;
+    }
 
     for (std::size_t i = 0; i < transport.user_transports.size(); ++i) {
         check_loopback_transport(*transport.user_transports[i], i, source);
@@ -217,6 +377,7 @@ ParticipantHandle make_participant(const DdsSettings& settings, const std::strin
                        std::to_string(kMaxDomainId) + "]");
     }
     DomainParticipantQos qos = load_participant_qos(settings);
+    require_whitelisted_addresses_here(qos, "DDS profile '" + settings.profile_path + "'");
     qos.name(name);
     auto* factory = DomainParticipantFactory::get_instance();
     DomainParticipant* participant = factory->create_participant(

@@ -12,8 +12,13 @@ struct DdsSettings {
     int domain = 0;  // the --domain option of the programs; each test uses its own
     std::string profile_path = default_profile_path();
     std::string participant_profile = "trajswarm_participant";  // profile_name inside the file
-    // The guard refuses any transport, locator or peer that is not loopback or shared memory.
-    // Only a deliberate LAN deployment (e.g. a Discovery Server profile) sets this.
+    // The guard (check_transport_policy) always refuses builtin transports. A profile whose
+    // discovery protocol is SIMPLE must then be loopback-only (127.x or shared memory, no
+    // multicast) and ROS_DISCOVERY_SERVER must be unset. A Discovery Server profile (CLIENT or
+    // SUPER_CLIENT with explicit servers, or SERVER/BACKUP; deploy/dds/make_lan_profile.sh) may use
+    // non-loopback addresses, but only definite unicast ones: UDPv4 whitelisted to named
+    // addresses, no 0.0.0.0, no multicast, no external locators. Setting this skips every check
+    // but the builtin-transports one: only the tests' positive control does.
     bool allow_non_loopback = false;
 };
 
