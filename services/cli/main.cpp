@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "evaluate_command.hpp"
+#include "plan_command.hpp"
 #include "plot_command.hpp"
 #include "robot_command.hpp"
 #include "trajswarm/error.hpp"
@@ -25,6 +26,7 @@ int main(int argc, char** argv) {
     trajswarm::cli::add_robot_command(app, action);
     trajswarm::cli::add_evaluate_command(app, action);
     trajswarm::cli::add_worker_command(app, action);
+    trajswarm::cli::add_plan_command(app, action);
     trajswarm::cli::add_plot_command(app, action);
 
     try {

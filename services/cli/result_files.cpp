@@ -1,0 +1,170 @@
+#include "result_files.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "cli_common.hpp"
+#include "cost_json.hpp"
+
+namespace trajswarm::cli {
+namespace {
+
+// JSON has no infinity or NaN: report them as null.
+nlohmann::ordered_json number(double v) {
+    return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
+
+nlohmann::ordered_json budget_json(const Budget& b) {
+    nlohmann::ordered_json j;
+    j["max_evaluations"] = b.max_evaluations;
+    j["max_iterations"] = b.max_iterations;
+    j["max_wall_seconds"] = number(b.max_wall_seconds);
+    j["stall_iterations"] = b.stall_iterations;
+    j["target_cost"] = number(b.target_cost);
+    return j;
+}
+
+nlohmann::ordered_json nurbs_json(const NurbsCurve& curve) {
+    nlohmann::ordered_json j;
+    j["degree"] = curve.degree();
+    j["knots"] = curve.knots();
+    nlohmann::ordered_json points = nlohmann::ordered_json::array();
+    for (const Eigen::Vector3d& p : curve.control_points()) {
+        points.push_back({p.x(), p.y(), p.z()});
+    }
+    j["control_points"] = points;
+    j["weights"] = curve.weights();
+    return j;
+}
+
+void write_file(const std::filesystem::path& path, const std::string& content) {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << content;
+    out.close();
+    if (!out) {
+        throw UsageError("cannot write '" + path.string() + "'");
+    }
+}
+
+}  // namespace
+
+void prepare_output_directory(const std::string& directory) {
+    if (directory.empty()) {
+        throw UsageError("--out: empty directory name");
+    }
+    const std::filesystem::path path(directory);
+    std::error_code ec;
+    std::filesystem::create_directories(path, ec);
+    if (ec || !std::filesystem::is_directory(path)) {
+        throw UsageError("--out: cannot create directory '" + directory +
+                         "': " + (ec ? ec.message() : std::string("not a directory")));
+    }
+    // Permissions alone do not tell (root, read-only mounts): try to create a file.
+    const std::filesystem::path probe = path / ".trajswarm_write_probe";
+    {
+        std::ofstream out(probe);
+        if (!out) {
+            throw UsageError("--out: directory '" + directory +
+                             "' is not writable: " + std::strerror(errno));
+        }
+    }
+    std::filesystem::remove(probe, ec);
+}
+
+nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& scenario_file,
+                                   const PlanResult& r, const ExportedTrajectory& t) {
+    nlohmann::ordered_json j;
+    j["scenario"] = scenario.name;
+    j["scenario_file"] = scenario_file;
+    j["algorithm"] = r.algorithm;
+    nlohmann::ordered_json parameters = nlohmann::ordered_json::object();
+    for (const auto& [name, value] : r.parameters) {
+        parameters[name] = value;
+    }
+    j["parameters"] = parameters;
+    j["seed"] = r.seed;
+    j["threads"] = r.threads;
+    j["budget"] = budget_json(r.budget);
+    j["stop_reason"] = to_string(r.stop_reason);
+    j["iterations"] = r.iterations;
+    j["evaluations"] = r.evaluations;
+    j["evaluations_to_first_feasible"] =
+        r.evaluations_to_first_feasible >= 0
+            ? nlohmann::ordered_json(r.evaluations_to_first_feasible)
+            : nlohmann::ordered_json(nullptr);
+    j["wall_seconds"] = r.wall_seconds;
+    j["evaluation_seconds"] = r.evaluation_seconds;
+
+    // The optimisation's view (the scenario's cost at its samples)...
+    j["feasible"] = r.cost.feasible;
+    j["cost"] = breakdown_to_json(r.cost, scenario.weights);
+    j["samples"] = scenario.samples;
+    j["execution_time_s"] = number(r.cost.execution_time);
+    j["min_clearance_m"] = number(r.cost.min_clearance);
+    j["min_manipulability"] = number(r.cost.min_manipulability);
+    j["uncertified_segments"] = r.cost.uncertified_segments;
+
+    // ...and the dense re-check of the same path.
+    const DenseCheck& d = t.dense;
+    j["certified_min_clearance_m"] = number(d.certified_min_clearance);
+    j["certified_samples"] = d.samples;
+    j["all_dense_samples_reachable"] = d.all_reachable;
+    j["collision_free"] = !(d.certified_min_clearance <= 0.0);
+    j["certification"] = {{"method", "fcl_min_clearance"},
+                          {"samples", d.samples},
+                          {"clearance_sample", d.clearance_sample},
+                          {"clearance_link", d.clearance_link},
+                          {"clearance_obstacle", d.clearance_obstacle},
+                          {"unreachable_samples", d.unreachable_samples},
+                          {"joint_limit_samples", d.joint_limit_samples},
+                          {"timing_samples", t.timing_samples},
+                          {"timing_failed_samples", t.timing_failed_samples},
+                          {"min_manipulability", number(d.min_manipulability)}};
+
+    j["trajectory"] = {{"file", kTrajectoryFile},
+                       {"rate_hz", t.rate_hz},
+                       {"rows", t.rows.size()},
+                       {"dense_duration_s", t.dense_duration},
+                       {"time_scale", t.time_scale},
+                       {"exported_duration_s", t.duration},
+                       {"scaling_rounds", t.scaling_rounds},
+                       {"max_velocity_ratio", t.max_velocity_ratio},
+                       {"max_acceleration_ratio", t.max_acceleration_ratio},
+                       {"within_joint_limits", t.rows_within_joint_limits}};
+    j["nurbs"] = nurbs_json(t.curve);
+    j["x"] = r.x;
+    return j;
+}
+
+void write_history_csv(std::ostream& out, const std::vector<IterationRecord>& history) {
+    out << "iteration,evaluations,best_cost,mean_cost\n";
+    char line[128];
+    for (const IterationRecord& h : history) {
+        std::snprintf(line, sizeof line, "%llu,%llu,%.17g,%.17g\n",
+                      static_cast<unsigned long long>(h.iteration),
+                      static_cast<unsigned long long>(h.evaluations), h.best_cost, h.mean_cost);
+        out << line;
+    }
+}
+
+void write_result_files(const std::string& directory, const Scenario& scenario,
+                        const std::string& scenario_file, const PlanResult& result,
+                        const ExportedTrajectory& trajectory) {
+    prepare_output_directory(directory);
+    const std::filesystem::path dir(directory);
+    std::ostringstream csv;
+    write_trajectory_csv(csv, trajectory);
+    write_file(dir / kTrajectoryFile, csv.str());
+    std::ostringstream history;
+    write_history_csv(history, result.history);
+    write_file(dir / kHistoryFile, history.str());
+    write_file(dir / kResultFile,
+               result_json(scenario, scenario_file, result, trajectory).dump(2) + "\n");
+}
+
+}  // namespace trajswarm::cli
