@@ -109,6 +109,11 @@ void sample_rows(const RobotModel& robot, const TimeParameterizationWorkspace& t
         const Pose pose = Pose::from_transform(kinematics.flange);
         row.position = pose.position;
         row.orientation = pose.orientation;
+        // q and -q are the same rotation: keep the sign continuous along the trajectory so that
+        // plotted components do not jump (the first row keeps w >= 0).
+        if (i > 0 && row.orientation.coeffs().dot(rows[i - 1].orientation.coeffs()) < 0) {
+            row.orientation.coeffs() *= -1.0;
+        }
     }
 }
 

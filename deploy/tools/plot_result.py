@@ -108,9 +108,9 @@ def plot_path_projections(trajectory, scenario, poses, title, path):
 
 
 def continuous_quaternions(trajectory):
-    """(n, 4) [w, x, y, z] rows with each sign chosen to continue the previous row's. The file
-    keeps w >= 0; with the tool pointing down w hovers around 0 and the written components jump
-    between +1 and -1 although the rotation does not move (q and -q are one rotation)."""
+    """(n, 4) [w, x, y, z] rows with each sign chosen to continue the previous row's (q and -q are
+    one rotation). trajectory.csv is written that way already; older files kept w >= 0, whose
+    components jump between +1 and -1 when the tool points down (w near 0)."""
     q = np.column_stack([trajectory[c] for c in ("qw", "qx", "qy", "qz")]).copy()
     flips = 0
     for i in range(1, len(q)):

@@ -161,12 +161,20 @@ TEST(TrajectoryExport, ScalingHoldsWhenTheTimingIsCoarse) {
 TEST(TrajectoryExport, PosesAreTheForwardKinematicsOfEachRow) {
     const PlannedCase& c = planned_case();
     const Csv csv = exported_csv(c.trajectory);
+    Eigen::Vector4d previous = Eigen::Vector4d::Zero();
     for (const auto& row : csv.rows) {
         const Transform dh = test::kr15_dh_flange(&row[1]);
         const Eigen::Vector3d position(row[19], row[20], row[21]);
         const Eigen::Quaterniond q(row[22], row[23], row[24], row[25]);
         EXPECT_NEAR(q.norm(), 1.0, 1e-12);
-        EXPECT_GE(q.w(), 0.0);
+        // Sign kept continuous from row to row (q and -q are the same rotation).
+        const Eigen::Vector4d current(row[22], row[23], row[24], row[25]);
+        if (&row == &csv.rows.front()) {
+            EXPECT_GE(q.w(), 0.0);
+        } else {
+            EXPECT_GE(current.dot(previous), 0.0);
+        }
+        previous = current;
         EXPECT_LT((position - dh.translation).norm(), 1e-9);
         EXPECT_LT(rotation_angle_between(q.normalized().toRotationMatrix(), dh.rotation), 1e-9);
     }

@@ -53,8 +53,9 @@ struct ExportOptions {
 struct TrajectoryRow {
     double t = 0.0;  // s
     std::array<double, 6> q{}, qd{}, qdd{};
-    Eigen::Vector3d position = Eigen::Vector3d::Zero();               // FK of q, m
-    Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // FK of q, unit, w >= 0
+    Eigen::Vector3d position = Eigen::Vector3d::Zero();  // FK of q, m
+    // FK of q, unit; first row w >= 0, then the sign continuous from row to row.
+    Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
 
 // The FCL re-check of the dense path.
