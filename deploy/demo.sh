@@ -1,43 +1,67 @@
 #!/usr/bin/env bash
-# The README's demo: installs what is missing, builds, then shows the robot model and its
-# kinematics (IK round trip), evaluates the default initial path of every shipped scenario, and
-# plans each scenario in-process, writing results under out/.
+# The README's demo: installs what is missing and builds (deploy/setup.sh), starts a coordinator
+# and 2 workers on loopback (DDS over shared memory + UDP on 127.0.0.1 only), runs GA, PSO and SA
+# on the three shipped scenarios through the DDS client, and writes under out/ every result, the
+# plots of each result, and per scenario the convergence chart, the overlaid paths and the
+# comparison table (out/<scenario>/comparison.md). Stops every process it started, also when
+# interrupted.
+#
+# Environment (all optional):
+#   DEMO_OUT=dir               output folder (default: out/ in the repository)
+#   DEMO_MAX_EVALUATIONS=n     budget per plan (default: 20000)
+#   DEMO_DOMAIN=n              DDS domain (default: 42)
+#   DEMO_SEED=n                seed of every plan (default: 1)
+#   DEMO_SKIP_SETUP=1          do not run deploy/setup.sh (the tests use this)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-"$root/deploy/setup.sh"
-cli="${BUILD_DIR:-$root/build}/services/trajswarm"
-out="$root/out"
+[ "${DEMO_SKIP_SETUP:-0}" = 1 ] || "$root/deploy/setup.sh"
+cli="${TRAJSWARM_CLI:-${BUILD_DIR:-$root/build}/services/trajswarm}"
+out="${DEMO_OUT:-$root/out}"
+budget="${DEMO_MAX_EVALUATIONS:-20000}"
+domain="${DEMO_DOMAIN:-42}"
+seed="${DEMO_SEED:-1}"
+scenarios=(free one_obstacle two_obstacles)
+algorithms=(ga pso sa)
 mkdir -p "$out"
+log="$out/logs"
+mkdir -p "$log"
 
-echo "== robot model =="
-"$cli" robot info
+pids=()
+cleanup() {
+    local status=$?
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for pid in "${pids[@]}"; do
+        for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+        kill -KILL "$pid" 2>/dev/null || true
+        wait "$pid" 2>/dev/null || true
+    done
+    fastdds shm clean >/dev/null 2>&1 || true
+    exit "$status"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
 
-echo "== IK round trip: FK(q) -> IK -> every solution =="
-q="0.4,-1.2,0.3,0.8,-0.9,1.7"
-pose_json=$("$cli" robot fk --joints "$q")
-echo "fk($q) = $pose_json"
-pose=$(/usr/bin/python3 -c 'import json,sys; d=json.loads(sys.argv[1]); print(",".join(repr(v) for v in d["position"]+d["quaternion"]))' "$pose_json")
-"$cli" robot ik --pose "$pose" | /usr/bin/python3 -c '
-import json, sys
-sols = json.load(sys.stdin)
-print(f"{len(sols)} solutions:")
-for s in sols:
-    print("  %-16s %s" % (s["branch"], " ".join("%8.4f" % v for v in s["joints"])))'
-
-for scenario in free one_obstacle two_obstacles; do
-    file="$root/deploy/scenarios/$scenario.yaml"
-    [ -f "$file" ] || continue
-    echo "== $scenario: cost of the default initial path =="
-    "$cli" evaluate --scenario "$file" --initial | tee "$out/${scenario}_initial_cost.json"
+echo "demo: coordinator + 2 workers on DDS domain $domain (loopback only), logs in $log"
+"$cli" coordinator --domain "$domain" --state-dir "$out/coordinator-state" >"$log/coordinator.log" 2>&1 &
+pids+=($!)
+for w in 1 2; do
+    "$cli" worker --domain "$domain" --threads 1 --name "demo-worker-$w" >"$log/worker-$w.log" 2>&1 &
+    pids+=($!)
 done
 
-if "$cli" plan --help 2>/dev/null | grep -q -- "--in-process"; then
-    for scenario in free one_obstacle two_obstacles; do
-        for algorithm in ga pso sa; do
-            echo "== plan $scenario with $algorithm (in-process) =="
-            "$cli" plan --in-process --scenario "$root/deploy/scenarios/$scenario.yaml" \
-                --algorithm "$algorithm" --seed 1 --out "$out/$scenario/$algorithm"
-        done
+start=$(date +%s)
+for scenario in "${scenarios[@]}"; do
+    for algorithm in "${algorithms[@]}"; do
+        dir="$out/$scenario/$algorithm"
+        echo "== $scenario / $algorithm (seed $seed, $budget evaluations) =="
+        "$cli" plan --scenario "$root/deploy/scenarios/$scenario.yaml" --algorithm "$algorithm" \
+            --seed "$seed" --max-evaluations "$budget" --domain "$domain" --out "$dir" \
+            --timeout 600 >"$dir.summary.json"
+        cat "$dir.summary.json"
+        "$cli" plot --result "$dir" >/dev/null
     done
-fi
-echo "demo: outputs in $out"
+    "$cli" plot --comparison "$out/$scenario" >/dev/null
+    echo "-- $out/$scenario/comparison.md:"
+    cat "$out/$scenario/comparison.md"
+done
+echo "demo: done in $(( $(date +%s) - start )) s; results, plots and tables under $out"
