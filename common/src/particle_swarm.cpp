@@ -41,8 +41,8 @@ const std::vector<ParameterSpec>& ParticleSwarm::parameter_specs() {
         {"inertia_start", 0.9, 0, 2, false, "inertia weight at the first move"},
         {"inertia_end", 0.4, 0, 2, false, "inertia weight from max_iterations on"},
         {"max_iterations", 1000, 1, 1e9, true, "iterations over which the inertia decreases"},
-        {"c1", 2.0, 0, 10, false, "cognitive acceleration (towards the personal best)"},
-        {"c2", 2.0, 0, 10, false, "social acceleration (towards the neighbourhood best)"},
+        {"c1", 1.8, 0, 10, false, "cognitive acceleration (towards the personal best)"},
+        {"c2", 1.8, 0, 10, false, "social acceleration (towards the neighbourhood best)"},
         {"velocity_clamp", 0.2, 1e-9, 2, false, "max speed as a fraction of the range"},
         {"topology", 0, 0, 1, true, "0 global best, 1 ring"},
     };

@@ -49,6 +49,26 @@ AlgorithmParameters resolve_parameters(const std::string& algorithm,
         }
         parameters["max_iterations"] = std::max(1.0, iterations);
     }
+    if (algorithm == "sa" && overrides.count("cooling") == 0) {
+        // The engine cools once per neighbour iteration, so a fixed factor ends hot on a short
+        // budget (16 neighbours, 9,901 evaluations: 0.99^619 = 2e-3 of T0, about the penalties'
+        // scale, docs/algorithms.md). Cool so that T reaches this fraction of T0 as the budget
+        // runs out: the first iteration evaluates the start point alone, each later one
+        // `neighbours` points.
+        constexpr double kFinalTemperatureRatio = 1e-6;
+        const double neighbours = parameters.at("neighbours");
+        double iterations = 0.0;  // neighbour iterations the budget allows; 0 = unknown
+        if (budget.max_evaluations > 0 && std::isfinite(neighbours) && neighbours >= 1) {
+            iterations = std::floor(static_cast<double>(budget.max_evaluations - 1) / neighbours);
+        }
+        if (budget.max_iterations > 0) {
+            const double allowed = static_cast<double>(budget.max_iterations - 1);
+            iterations = budget.max_evaluations > 0 ? std::min(iterations, allowed) : allowed;
+        }
+        if (iterations >= 1) {
+            parameters["cooling"] = portable_pow(kFinalTemperatureRatio, 1.0 / iterations);
+        }
+    }
     return parameters;
 }
 

@@ -7,9 +7,11 @@
 // least that many (ours stop at the first iteration boundary at or past the budget, pagmo's
 // generation counts are rounded up), so neither is scored on more evaluations than the other.
 // Both start from the path's initial guess: ours through set_initial_guess, pagmo's as one member
-// of the initial population. Algorithm parameters are each library's defaults; pagmo's population
-// sizes are set to ours (pagmo has no default for them). --set overrides one of our parameters for
-// a diagnostic run (the report then says so); the reference figures use none.
+// of the initial population. Our parameters are what `trajswarm plan` uses for the same budget,
+// resolve_parameters(algorithm, {}, budget) (planner defaults plus budget-derived schedules);
+// pagmo's are its defaults, with its population sizes set to ours (pagmo has no default for them).
+// --set overrides one of our parameters for a diagnostic run (the report then says so); the
+// reference figures use none.
 //
 // Reproduce: see docs/benchmarks.md, section "Optimisers against pagmo2 (issue 4)".
 #include <algorithm>
@@ -36,6 +38,7 @@
 
 #include "trajswarm/batch_runner.hpp"
 #include "trajswarm/optimizer.hpp"
+#include "trajswarm/planner.hpp"
 #include "trajswarm/scenario.hpp"
 #include "trajswarm/trajectory_cost.hpp"
 
@@ -173,15 +176,31 @@ std::vector<double> to_std(const Eigen::VectorXd& v) {
     return std::vector<double>(v.data(), v.data() + v.size());
 }
 
-// Our resolved parameters (defaults merged with the overrides), validated by the factory.
-std::vector<std::pair<std::string, double>> our_parameters(const std::string& algorithm,
-                                                           const AlgorithmParameters& overrides) {
-    return make_optimizer(algorithm, Bounds{{0.0}, {1.0}}, 0, overrides)->parameters();
+Budget evaluation_budget(std::uint64_t budget) {
+    Budget stop;
+    stop.max_evaluations = budget;
+    return stop;
 }
 
-std::size_t our_population(const std::string& algorithm, const AlgorithmParameters& overrides) {
+// The planner's parameters for this budget with the --set overrides on top.
+AlgorithmParameters planner_parameters(const std::string& algorithm,
+                                       const AlgorithmParameters& overrides, std::uint64_t budget) {
+    return resolve_parameters(algorithm, overrides, evaluation_budget(budget));
+}
+
+// Our resolved parameters, validated by the factory.
+std::vector<std::pair<std::string, double>> our_parameters(const std::string& algorithm,
+                                                           const AlgorithmParameters& overrides,
+                                                           std::uint64_t budget) {
+    return make_optimizer(algorithm, Bounds{{0.0}, {1.0}}, 0,
+                          planner_parameters(algorithm, overrides, budget))
+        ->parameters();
+}
+
+std::size_t our_population(const std::string& algorithm, const AlgorithmParameters& overrides,
+                           std::uint64_t budget) {
     const char* key = algorithm == "ga" ? "population" : algorithm == "pso" ? "swarm_size" : "";
-    for (const auto& [name, value] : our_parameters(algorithm, overrides)) {
+    for (const auto& [name, value] : our_parameters(algorithm, overrides, budget)) {
         if (name == key)
             return static_cast<std::size_t>(value);
     }
@@ -225,10 +244,10 @@ RunOutcome run_ours(const CostModel& model, const std::string& algorithm,
     EvaluationTrace trace(budget);
     const Clock::time_point start = Clock::now();
     Bounds bounds{to_std(model.path().lower_bounds()), to_std(model.path().upper_bounds())};
-    std::unique_ptr<Optimizer> optimizer = make_optimizer(algorithm, bounds, seed, overrides);
+    std::unique_ptr<Optimizer> optimizer =
+        make_optimizer(algorithm, bounds, seed, planner_parameters(algorithm, overrides, budget));
     optimizer->set_initial_guess(to_std(model.path().initial_guess()));
-    Budget stop;
-    stop.max_evaluations = budget;
+    const Budget stop = evaluation_budget(budget);
     const RunResult result = runner.run(
         *optimizer, stop, [&] { return std::make_unique<TracedCostEvaluator>(model, trace); });
     RunOutcome outcome;
@@ -332,10 +351,11 @@ std::string pagmo_settings(const std::string& algorithm, unsigned iterations,
     return out.str();
 }
 
-std::string our_settings(const std::string& algorithm, const AlgorithmParameters& overrides) {
+std::string our_settings(const std::string& algorithm, const AlgorithmParameters& overrides,
+                         std::uint64_t budget) {
     std::ostringstream out;
     const char* separator = "";
-    for (const auto& [name, value] : our_parameters(algorithm, overrides)) {
+    for (const auto& [name, value] : our_parameters(algorithm, overrides, budget)) {
         out << separator << name << "=" << value << (overrides.count(name) ? " (--set)" : "");
         separator = ", ";
     }
@@ -454,7 +474,7 @@ int run_benchmark(const Options& options) {
         const auto found = options.overrides.find(algorithm);
         overrides.push_back(found == options.overrides.end() ? AlgorithmParameters{}
                                                              : found->second);
-        populations.push_back(our_population(algorithm, overrides.back()));
+        populations.push_back(our_population(algorithm, overrides.back(), options.budget));
         check(options.budget > populations.back(),
               "--budget must exceed the population size of " + algorithm);
     }
@@ -521,13 +541,14 @@ int run_benchmark(const Options& options) {
             "below; these are not our defaults.**\n\n");
     }
     std::printf(
-        "| ours | settings (our defaults unless --set) | pagmo | settings (pagmo defaults but the "
+        "| ours | settings (the planner's for this budget unless --set) | pagmo | settings (pagmo "
+        "defaults but the "
         "budget) |\n|---|---|---|---|\n");
     for (std::size_t a = 0; a < n_algorithms; ++a) {
         const std::string& algorithm = algorithms[a];
         std::printf(
             "| %s | %s | %s | %s |\n", algorithm.c_str(),
-            our_settings(algorithm, overrides[a]).c_str(), pagmo_name(algorithm),
+            our_settings(algorithm, overrides[a], options.budget).c_str(), pagmo_name(algorithm),
             pagmo_settings(algorithm,
                            pagmo_iterations(algorithm, options.budget, populations[a], dimension),
                            populations[a])

@@ -22,8 +22,8 @@
 //  inertia_start: 0.9 [0, 2]
 //  inertia_end: 0.4 [0, 2]
 //  max_iterations: 1000 [1, 1e9]    iterations over which the inertia decreases.
-//  c1: 2.0 [0, 10]                  cognitive (personal best) acceleration.
-//  c2: 2.0 [0, 10]                  social (neighbourhood best) acceleration.
+//  c1: 1.8 [0, 10]                  cognitive (personal best) acceleration.
+//  c2: 1.8 [0, 10]                  social (neighbourhood best) acceleration.
 //  velocity_clamp: 0.2 [1e-9, 2]    vmax as a fraction of each coordinate's range.
 //  topology: 0 [0, 1]               0 global best, 1 ring.
 //

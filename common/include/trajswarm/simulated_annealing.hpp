@@ -24,7 +24,8 @@
 // Parameters (name: default [range]):
 //  neighbours: 16 [1, 1e6]               candidates per iteration.
 //  initial_temperature: 0 [0, 1e300]     0 = automatic (above).
-//  cooling: 0.99 [0, 1]                  geometric factor per iteration.
+//  cooling: 0.99 [0, 1]                  geometric factor per iteration (the planner derives it
+//                                        from the budget: resolve_parameters in planner.hpp).
 //  initial_step: 0.1 [1e-12, 1]          fraction of the range.
 //  target_acceptance: 0.2 [0.001, 0.999]
 //  step_adaptation: 1.2 [1, 10]          1 disables the adaptation.
