@@ -1,11 +1,18 @@
 #include "trajswarm/planner.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <exception>
 #include <memory>
+#include <mutex>
+#include <thread>
 #include <utility>
 
 #include "trajswarm/error.hpp"
+#include "trajswarm/plan_session.hpp"
 
 namespace trajswarm {
 
@@ -93,144 +100,200 @@ double CostModelEvaluator::evaluate(const std::vector<double>& x) {
 
 namespace {
 
-// Follows the run between iterations (on the calling thread, after each tell): looks at the
-// batch the engine will evaluate next (ask() hands out the same pending batch again until it is
-// told), to keep the evaluation count within the budget and to locate the first feasible
-// candidate in candidate-id order.
-class RunMonitor {
+using Clock = std::chrono::steady_clock;
+
+double seconds_between(Clock::time_point from, Clock::time_point to) {
+    return std::chrono::duration<double>(to - from).count();
+}
+
+// Evaluates one iteration's candidates on a fixed pool of threads (the calling thread is one of
+// them): an atomic index hands the candidates out, every thread owns a CostWorkspace, so each
+// result depends only on its x and the pool allocates nothing per candidate.
+class EvaluationPool {
   public:
-    RunMonitor(Optimizer& optimizer, std::uint64_t max_evaluations, std::size_t threads)
-        : optimizer_(optimizer), max_evaluations_(max_evaluations), logs_(threads) {
-        logging_.store(true);
-    }
-
-    // Called before the run and after every iteration.
-    void before_next_batch() {
-        if (!logging_.load() && max_evaluations_ == 0) {
-            return;
+    EvaluationPool(const CostModel& model, std::size_t threads) : model_(model), clocks_(threads) {
+        workspaces_.reserve(threads);
+        for (std::size_t t = 0; t < threads; ++t) {
+            workspaces_.push_back(std::make_unique<CostWorkspace>(model));
         }
-        evaluations_before_batch_ = optimizer_.evaluations();
-        batch_ = optimizer_.ask();
-        if (max_evaluations_ > 0 && evaluations_before_batch_ + batch_.size() > max_evaluations_) {
-            budget_stop_.store(true);
+        workers_.reserve(threads - 1);
+        for (std::size_t t = 1; t < threads; ++t) {
+            workers_.emplace_back([this, t] { worker_loop(t); });
         }
     }
 
-    // Called after every completed iteration, before before_next_batch().
-    void after_batch() {
-        if (!logging_.load()) {
-            return;
+    ~EvaluationPool() {
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            shutting_down_ = true;
         }
-        std::size_t first = batch_.size();
-        for (const auto& log : logs_) {
-            for (const std::vector<double>& x : log) {
-                for (std::size_t i = 0; i < first; ++i) {
-                    if (batch_[i].x == x) {
-                        first = i;
-                        break;
-                    }
-                }
-            }
-        }
-        if (first < batch_.size()) {
-            first_feasible_ = static_cast<std::int64_t>(evaluations_before_batch_ + first + 1);
-            logging_.store(false);
-            batch_.clear();
-        }
-        for (auto& log : logs_) {
-            log.clear();
+        start_.notify_all();
+        for (std::thread& worker : workers_) {
+            worker.join();
         }
     }
 
-    std::unique_ptr<CandidateEvaluator> make_evaluator(const CostModel& model) {
-        // The runner calls the factory once per thread, on the calling thread.
-        std::vector<std::vector<double>>* log =
-            next_log_ < logs_.size() ? &logs_[next_log_++] : nullptr;
-        return std::make_unique<CostModelEvaluator>(model, log, &logging_);
+    EvaluationPool(const EvaluationPool&) = delete;
+    EvaluationPool& operator=(const EvaluationPool&) = delete;
+
+    std::size_t thread_count() const { return workspaces_.size(); }
+
+    // results[i] = evaluate(model, candidates[i].x); rethrows the first exception of a thread.
+    void evaluate(const std::vector<Candidate>& candidates, std::vector<CostBreakdown>& results) {
+        results.resize(candidates.size());
+        {
+            std::lock_guard<std::mutex> lock(mutex_);
+            candidates_ = &candidates;
+            results_ = results.data();
+            failure_ = nullptr;
+            next_.store(0, std::memory_order_relaxed);
+            busy_ = workers_.size();
+            ++generation_;
+        }
+        start_.notify_all();
+        work(0);
+        std::unique_lock<std::mutex> lock(mutex_);
+        done_.wait(lock, [this] { return busy_ == 0; });
+        if (failure_) {
+            std::rethrow_exception(failure_);
+        }
     }
 
-    std::atomic<bool>* budget_stop() { return &budget_stop_; }
-    bool budget_stopped() const { return budget_stop_.load(); }
-    std::int64_t first_feasible() const { return first_feasible_; }
-    std::size_t pending_batch_size() const { return batch_.size(); }
+    double evaluation_seconds() const {
+        double total = 0.0;
+        for (const ThreadClock& clock : clocks_) {
+            total += clock.seconds;
+        }
+        return total;
+    }
 
   private:
-    Optimizer& optimizer_;
-    std::uint64_t max_evaluations_;
-    std::vector<std::vector<std::vector<double>>> logs_;  // one per evaluator
-    std::size_t next_log_ = 0;
-    std::atomic<bool> logging_{false};
-    std::atomic<bool> budget_stop_{false};
-    std::vector<Candidate> batch_;
-    std::uint64_t evaluations_before_batch_ = 0;
-    std::int64_t first_feasible_ = -1;
-};
+    void worker_loop(std::size_t thread) {
+        std::uint64_t seen = 0;
+        for (;;) {
+            {
+                std::unique_lock<std::mutex> lock(mutex_);
+                start_.wait(lock, [&] { return shutting_down_ || generation_ != seen; });
+                if (shutting_down_) {
+                    return;
+                }
+                seen = generation_;
+            }
+            work(thread);
+            std::lock_guard<std::mutex> lock(mutex_);
+            if (--busy_ == 0) {
+                done_.notify_one();
+            }
+        }
+    }
 
-bool has_stop_rule(const Budget& budget) {
-    return budget.max_evaluations > 0 || budget.max_iterations > 0 ||
-           (budget.max_wall_seconds > 0 && std::isfinite(budget.max_wall_seconds)) ||
-           budget.stall_iterations > 0;
-}
+    void work(std::size_t thread) {
+        CostWorkspace& workspace = *workspaces_[thread];
+        const std::vector<Candidate>& candidates = *candidates_;
+        double& seconds = clocks_[thread].seconds;
+        for (;;) {
+            const std::size_t index = next_.fetch_add(1, std::memory_order_relaxed);
+            if (index >= candidates.size()) {
+                return;
+            }
+            const Clock::time_point started = Clock::now();
+            try {
+                results_[index] =
+                    trajswarm::evaluate(model_, candidates[index].x.data(), workspace);
+            } catch (...) {
+                std::lock_guard<std::mutex> lock(mutex_);
+                if (!failure_) {
+                    failure_ = std::current_exception();
+                }
+                next_.store(candidates.size(), std::memory_order_relaxed);
+            }
+            seconds += seconds_between(started, Clock::now());
+        }
+    }
+
+    struct alignas(64) ThreadClock {  // one cache line per thread
+        double seconds = 0.0;
+    };
+
+    const CostModel& model_;
+    std::vector<std::unique_ptr<CostWorkspace>> workspaces_;
+    std::vector<ThreadClock> clocks_;
+    std::vector<std::thread> workers_;
+    std::mutex mutex_;
+    std::condition_variable start_;
+    std::condition_variable done_;
+    std::uint64_t generation_ = 0;
+    std::size_t busy_ = 0;
+    bool shutting_down_ = false;
+    const std::vector<Candidate>* candidates_ = nullptr;  // written under the mutex
+    CostBreakdown* results_ = nullptr;
+    std::exception_ptr failure_;
+    std::atomic<std::size_t> next_{0};
+};
 
 }  // namespace
 
 PlanResult plan(const CostModel& model, const PlanOptions& options,
                 const ProgressCallback& progress) {
-    validate_budget(options.budget);
-    if (!has_stop_rule(options.budget)) {
-        throw Error(
-            "plan: the budget sets no limit (max_evaluations, max_iterations, "
-            "max_wall_seconds or stall_iterations)");
-    }
     if (options.threads < 1) {
         throw Error("plan: thread count must be at least 1");
     }
-    const AlgorithmParameters parameters =
-        resolve_parameters(options.algorithm, options.parameters, options.budget);
-    std::unique_ptr<Optimizer> optimizer =
-        make_optimizer(options.algorithm, search_bounds(model.path()), options.seed, parameters);
+    // The session holds the run's rules (budget never exceeded, first feasible in candidate-id
+    // order, stop rules after every iteration); the coordinator drives the same class over DDS.
+    PlanSessionSpec spec;
+    spec.algorithm = options.algorithm;
+    spec.seed = options.seed;
+    spec.parameters = options.parameters;
+    spec.budget = options.budget;
+    spec.bounds = search_bounds(model.path());
     if (options.use_initial_guess) {
         const Eigen::VectorXd guess = model.path().initial_guess();
-        optimizer->set_initial_guess({guess.data(), guess.data() + guess.size()});
+        spec.initial_guess.assign(guess.data(), guess.data() + guess.size());
     }
+    PlanSession session(spec);
 
-    BatchRunner runner(options.threads);
-    RunMonitor monitor(*optimizer, options.budget.max_evaluations, runner.thread_count());
-    monitor.before_next_batch();
-    if (monitor.budget_stopped()) {
-        throw Error("plan: max_evaluations (" + std::to_string(options.budget.max_evaluations) +
-                    ") is smaller than the first batch of " + options.algorithm + " (" +
-                    std::to_string(monitor.pending_batch_size()) + " candidates)");
-    }
-    const ProgressCallback on_iteration = [&](const RunProgress& report) {
-        monitor.after_batch();
-        monitor.before_next_batch();
+    EvaluationPool pool(model, options.threads);
+    const Clock::time_point started = Clock::now();
+    std::vector<CostBreakdown> results;
+    std::vector<std::uint64_t> ids;
+    while (!session.stopped()) {
+        const std::vector<Candidate>& batch = session.iteration_candidates();
+        pool.evaluate(batch, results);
+        ids.resize(batch.size());
+        for (std::size_t i = 0; i < batch.size(); ++i) {
+            ids[i] = batch[i].id;
+        }
+        session.tell(ids, results, seconds_between(started, Clock::now()));
         if (progress) {
+            RunProgress report;
+            report.iteration = session.iteration();
+            report.evaluations = session.evaluations();
+            report.best_cost = session.optimizer().best().cost;
+            report.elapsed_seconds = seconds_between(started, Clock::now());
+            report.evaluations_per_second =
+                report.elapsed_seconds > 0.0
+                    ? static_cast<double>(session.evaluations()) / report.elapsed_seconds
+                    : 0.0;
             progress(report);
         }
-    };
-    const RunResult run = runner.run(
-        *optimizer, options.budget, [&] { return monitor.make_evaluator(model); }, on_iteration,
-        monitor.budget_stop());
+    }
 
+    const Optimizer& optimizer = session.optimizer();
     PlanResult result;
     result.algorithm = options.algorithm;
     result.seed = options.seed;
-    result.parameters = optimizer->parameters();
+    result.parameters = optimizer.parameters();
     result.budget = options.budget;
-    result.threads = runner.thread_count();
-    result.stop_reason = run.reason;
-    if (run.reason == StopReason::cancelled && monitor.budget_stopped()) {
-        result.stop_reason = StopReason::max_evaluations;
-    }
-    result.iterations = optimizer->iteration();
-    result.evaluations = optimizer->evaluations();
-    result.evaluations_to_first_feasible = monitor.first_feasible();
-    result.wall_seconds = run.wall_seconds;
-    result.evaluation_seconds = run.evaluation_seconds;
-    result.history = optimizer->history();
-    result.x = optimizer->best().x;
-    result.best_cost = optimizer->best().cost;
+    result.threads = pool.thread_count();
+    result.stop_reason = session.stop_reason();
+    result.iterations = optimizer.iteration();
+    result.evaluations = optimizer.evaluations();
+    result.evaluations_to_first_feasible = session.evaluations_to_first_feasible();
+    result.wall_seconds = seconds_between(started, Clock::now());
+    result.evaluation_seconds = pool.evaluation_seconds();
+    result.history = optimizer.history();
+    result.x = optimizer.best().x;
+    result.best_cost = optimizer.best().cost;
     if (!result.x.empty()) {
         CostWorkspace workspace(model);
         result.cost = evaluate(model, result.x.data(), workspace);

@@ -7,12 +7,15 @@
 #include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 
+#include "cancel_command.hpp"
 #include "cli_common.hpp"
+#include "coordinator_command.hpp"
 #include "evaluate_command.hpp"
 #include "plan_command.hpp"
 #include "plot_command.hpp"
 #include "robot_command.hpp"
 #include "trajswarm/error.hpp"
+#include "watch_command.hpp"
 #include "worker_command.hpp"
 
 int main(int argc, char** argv) {
@@ -28,6 +31,9 @@ int main(int argc, char** argv) {
     trajswarm::cli::add_worker_command(app, action);
     trajswarm::cli::add_plan_command(app, action);
     trajswarm::cli::add_plot_command(app, action);
+    trajswarm::cli::add_coordinator_command(app, action);
+    trajswarm::cli::add_watch_command(app, action);
+    trajswarm::cli::add_cancel_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -16,6 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "coordinator/shutdown_signal.hpp"
+#include "coordinator/wire.hpp"
+#include "plan_client.hpp"
 #include "result_files.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/planner.hpp"
@@ -37,6 +40,10 @@ struct PlanArguments {
     std::vector<std::string> parameters;
     std::string out = ".";
     bool no_initial_guess = false;
+    // Distributed mode only.
+    DdsOptions dds;
+    std::string request_id;  // empty: a fresh one
+    double timeout = 0.0;    // s; 0: wait for ever
 };
 
 // What both modes run: validated options, independent of where the candidates are evaluated.
@@ -148,26 +155,9 @@ class ProgressReporter {
     double last_report_ = 0.0;
 };
 
-int run_in_process(const PlanRequest& request) {
-    const Scenario scenario = load_scenario(request.scenario_file);
-    prepare_output_directory(request.out);
-    const CostModel model(scenario);
-    const PlanOptions& o = request.options;
-    spdlog::info("plan: scenario '{}', {} seed {}, {} thread(s), at most {} evaluations{}",
-                 scenario.name, o.algorithm, o.seed, o.threads, o.budget.max_evaluations,
-                 o.budget.stall_iterations > 0
-                     ? ", stop after " + std::to_string(o.budget.stall_iterations) +
-                           " iterations without improvement"
-                     : std::string());
-
-    ProgressReporter reporter;
-    const PlanResult result =
-        plan(model, o, [&reporter](const RunProgress& p) { reporter.report(p); });
-    reporter.finish();
-    spdlog::info("plan: {} after {} evaluations in {:.2f} s: cost {:.6g}, {}",
-                 to_string(result.stop_reason), result.evaluations, result.wall_seconds,
-                 result.cost.total, result.cost.feasible ? "feasible" : "NOT feasible");
-
+// The three files and the one-line JSON summary on stdout: the same for both modes.
+void write_outputs(const Scenario& scenario, const CostModel& model, const PlanRequest& request,
+                   const PlanResult& result, const std::string& request_id) {
     const ExportedTrajectory trajectory = export_trajectory(model, result.x);
     spdlog::info(
         "plan: dense re-check on {} samples: min clearance {:.6g} m, {}; {} rows at {} Hz "
@@ -189,7 +179,105 @@ int run_in_process(const PlanRequest& request) {
     summary["evaluations"] = result.evaluations;
     summary["wall_seconds"] = result.wall_seconds;
     summary["out"] = request.out;
+    if (!request_id.empty()) {
+        summary["request_id"] = request_id;
+    }
     std::cout << summary.dump() << "\n";
+}
+
+int run_in_process(const PlanRequest& request) {
+    const Scenario scenario = load_scenario(request.scenario_file);
+    prepare_output_directory(request.out);
+    const CostModel model(scenario);
+    const PlanOptions& o = request.options;
+    spdlog::info("plan: scenario '{}', {} seed {}, {} thread(s), at most {} evaluations{}",
+                 scenario.name, o.algorithm, o.seed, o.threads, o.budget.max_evaluations,
+                 o.budget.stall_iterations > 0
+                     ? ", stop after " + std::to_string(o.budget.stall_iterations) +
+                           " iterations without improvement"
+                     : std::string());
+
+    ProgressReporter reporter;
+    const PlanResult result =
+        plan(model, o, [&reporter](const RunProgress& p) { reporter.report(p); });
+    reporter.finish();
+    spdlog::info("plan: {} after {} evaluations in {:.2f} s: cost {:.6g}, {}",
+                 to_string(result.stop_reason), result.evaluations, result.wall_seconds,
+                 result.cost.total, result.cost.feasible ? "feasible" : "NOT feasible");
+
+    write_outputs(scenario, model, request, result, "");
+    return 0;
+}
+
+// Submits the request to a coordinator over DDS, follows it, and writes the same outputs as the
+// in-process mode from the final status (docs/protocol.md, "Clients").
+int run_distributed(const PlanRequest& request, const PlanArguments& a) {
+    coordinator::ShutdownSignal shutdown;  // before DDS starts its threads: SIGINT cancels
+    if (!a.threads.empty()) {
+        throw UsageError("--threads: only with --in-process (each worker has its own --threads)");
+    }
+    if (a.no_initial_guess) {
+        throw UsageError("--no-initial-guess: only with --in-process");
+    }
+    if (!(a.timeout >= 0.0)) {
+        throw UsageError("--timeout: must be >= 0 (0: wait for ever)");
+    }
+    dds_settings(a.dds);  // a bad --domain fails before anything is read
+    // The coordinator validates the same way; checking first fails fast on a local typo.
+    const ScenarioSources sources = read_scenario_sources(request.scenario_file);
+    const Scenario scenario = build_scenario(sources);
+    prepare_output_directory(request.out);
+    const CostModel model(scenario);
+    const PlanOptions& o = request.options;
+
+    coordinator::PlanRequestData data;
+    data.request_id = a.request_id.empty() ? fresh_id("plan") : a.request_id;
+    data.client_id = fresh_id("client");
+    data.scenario_yaml = sources.yaml;
+    data.robot_urdf = sources.urdf_xml;
+    data.acceleration_limits = sources.acceleration_limits;
+    data.algorithm = o.algorithm;
+    for (const auto& [name, value] : o.parameters) {
+        data.parameter_names.push_back(name);
+        data.parameter_values.push_back(value);
+    }
+    data.seed = o.seed;
+    data.max_evaluations = o.budget.max_evaluations;
+    data.stall_iterations = o.budget.stall_iterations;
+    spdlog::info("plan: scenario '{}', {} seed {}, at most {} evaluations, request '{}'",
+                 scenario.name, o.algorithm, o.seed, o.budget.max_evaluations, data.request_id);
+
+    SubmitOptions submit;
+    submit.dds = a.dds;
+    submit.timeout_seconds = a.timeout;
+    const SubmitOutcome outcome = submit_and_wait(data, submit, shutdown.flag());
+    const trajswarm_idl::PlanStatus& status = outcome.status;
+    const std::string state = coordinator::state_name(status.state());
+    if (status.state() == trajswarm_idl::REJECTED) {
+        spdlog::error("plan: request '{}' rejected: {}", data.request_id, status.reason());
+        return kUsageExitCode;
+    }
+    if (status.state() != trajswarm_idl::SUCCEEDED) {
+        spdlog::error("plan: request '{}' {}: {}", data.request_id, state, status.reason());
+        return 1;
+    }
+    PlanResult result;
+    try {
+        result = plan_result_from_status(model, data, status);
+    } catch (const Error& e) {
+        spdlog::error("plan: request '{}': {}", data.request_id, e.what());
+        return 1;
+    }
+    spdlog::info(
+        "plan: {} after {} evaluations in {:.2f} s on {} worker thread(s): cost {:.6g}, {}",
+        to_string(result.stop_reason), result.evaluations, result.wall_seconds, result.threads,
+        result.cost.total, result.cost.feasible ? "feasible" : "NOT feasible");
+    if (result.x.empty()) {
+        spdlog::error("plan: request '{}' ended before any candidate was evaluated",
+                      data.request_id);
+        return 1;
+    }
+    write_outputs(scenario, model, request, result, data.request_id);
     return 0;
 }
 
@@ -198,9 +286,7 @@ int run_plan(const PlanArguments& arguments) {
     if (arguments.in_process) {
         return run_in_process(request);
     }
-    throw UsageError(
-        "plan: the distributed (DDS) mode is not available in this build yet; run with "
-        "--in-process to evaluate the candidates on local threads");
+    return run_distributed(request, arguments);
 }
 
 }  // namespace
@@ -209,7 +295,8 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
     auto a = std::make_shared<PlanArguments>();
     CLI::App* sub = app.add_subcommand("plan", "optimise a trajectory for a scenario");
     sub->add_flag("--in-process", a->in_process,
-                  "evaluate the candidates on local threads (the only mode in this build)");
+                  "evaluate the candidates on local threads (default: submit the request to a "
+                  "coordinator over DDS)");
     sub->add_option("--scenario", a->scenario, "scenario YAML file")->required();
     sub->add_option("--algorithm", a->algorithm, "ga, pso or sa")->required();
     sub->add_option("--seed", a->seed, "random seed (non-negative integer)")->required();
@@ -224,7 +311,13 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
                     "algorithm parameter override NAME=VALUE (repeatable; see docs/algorithms.md)");
     sub->add_option("--out", a->out, "output directory (created if needed)")->capture_default_str();
     sub->add_flag("--no-initial-guess", a->no_initial_guess,
-                  "do not seed the algorithm with the path model's initial guess");
+                  "do not seed the algorithm with the path model's initial guess (--in-process)");
+    sub->add_option("--request-id", a->request_id,
+                    "DDS mode: the request id (default: a fresh one, logged)");
+    sub->add_option("--timeout", a->timeout,
+                    "DDS mode: cancel and give up after this many seconds (0: wait for ever)")
+        ->capture_default_str();
+    add_dds_options(*sub, a->dds);
     sub->callback([a, &action] { action = [a] { return run_plan(*a); }; });
 }
 

@@ -128,8 +128,16 @@ touch "$tmp/a_file"
 expect_usage_error plan --in-process --scenario "$free" --algorithm ga --seed 1 \
     --out "$tmp/a_file/sub"
 expect_usage_error plan --in-process --algorithm ga --seed 1
-# The distributed mode is not in this build yet: say so.
-expect_usage_error plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds"
-grep -qi "dds" "$tmp/err" || fail "no-in-process message does not mention DDS: $(cat "$tmp/err")"
+# Without --in-process the request goes to a coordinator over DDS (tests/coordinator covers it);
+# with none on the domain it gives up after --timeout (exit 1) and says why.
+set +e
+out=$("$cli" plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds" --domain 227 \
+    --timeout 1 2>"$tmp/err"); rc=$?
+set -e
+[ "$rc" -eq 1 ] || fail "DDS plan without a coordinator exited $rc, expected 1"
+grep -qi "coordinator" "$tmp/err" || fail "no message about the coordinator: $(cat "$tmp/err")"
+[ -z "$out" ] || fail "DDS plan without a coordinator printed on stdout: $out"
+# Options of the other mode are refused.
+expect_usage_error plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds" --threads 2
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"

@@ -1,7 +1,8 @@
 #pragma once
-// In-process planning: one CostModel, one ask/tell Optimizer, a BatchRunner evaluating each batch
-// on a pool of threads (one CostWorkspace per thread). Returns the best decision vector with its
-// cost breakdown, the history and the bookkeeping that results files and reports need.
+// In-process planning: one CostModel, one PlanSession (plan_session.hpp: the optimiser and the
+// rules below, shared with the distributed coordinator), each iteration evaluated on a pool of
+// threads (one CostWorkspace per thread). Returns the best decision vector with its cost
+// breakdown, the history and the bookkeeping that results files and reports need.
 //
 // What the planner adds to the bare engines (see docs/algorithms.md):
 //  - the search box is the path model's bounds, and the engine is seeded with the path model's

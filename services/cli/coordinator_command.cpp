@@ -1,0 +1,82 @@
+#include "coordinator_command.hpp"
+
+#include <memory>
+
+#include <spdlog/spdlog.h>
+
+#include "cli_common.hpp"
+#include "coordinator/checkpoint.hpp"
+#include "coordinator/coordinator.hpp"
+#include "coordinator/shutdown_signal.hpp"
+#include "plan_client.hpp"
+
+namespace trajswarm::cli {
+namespace {
+
+struct CoordinatorArguments {
+    DdsOptions dds;
+    std::string state_dir;
+    std::size_t max_population = 4096;
+    std::size_t max_request_bytes = 1 << 20;
+    std::size_t batch_size = 8;
+    double worker_timeout = 2.0;
+    double no_worker_timeout = 0.0;
+};
+
+int run_coordinator(const CoordinatorArguments& a) {
+    if (a.batch_size == 0) {
+        throw UsageError("--batch-size: must be at least 1");
+    }
+    if (!(a.worker_timeout > 0)) {
+        throw UsageError("--worker-timeout: must be positive");
+    }
+    if (!(a.no_worker_timeout >= 0)) {
+        throw UsageError("--no-worker-timeout: must be >= 0");
+    }
+    coordinator::ShutdownSignal shutdown;  // before DDS starts its threads
+    coordinator::CoordinatorConfig config;
+    config.state_directory =
+        a.state_dir.empty() ? coordinator::default_state_directory() : a.state_dir;
+    config.limits.max_population = a.max_population;
+    config.limits.max_request_bytes = a.max_request_bytes;
+    config.scheduler.batch_size = a.batch_size;
+    config.worker_timeout_seconds = a.worker_timeout;
+    config.no_worker_timeout_seconds = a.no_worker_timeout;
+    auto participant = make_cli_participant(a.dds, "coordinator");
+    spdlog::info("coordinator: domain {}, state directory '{}'", a.dds.domain,
+                 config.state_directory);
+    coordinator::Coordinator service(config, participant);
+    service.run(shutdown.flag());
+    if (shutdown.signal_number() != 0) {
+        spdlog::info("coordinator: signal {} received, stopped", shutdown.signal_number());
+    }
+    return 0;
+}
+
+}  // namespace
+
+void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
+    auto a = std::make_shared<CoordinatorArguments>();
+    CLI::App* sub = app.add_subcommand("coordinator", "serve plan requests over DDS");
+    add_dds_options(*sub, a->dds);
+    sub->add_option("--state-dir", a->state_dir,
+                    "checkpoint directory (default: $XDG_STATE_HOME/trajswarm, else "
+                    "~/.local/state/trajswarm, else ./trajswarm-state)");
+    sub->add_option("--max-population", a->max_population,
+                    "largest population / swarm / neighbour count accepted")
+        ->capture_default_str();
+    sub->add_option("--max-request-bytes", a->max_request_bytes,
+                    "largest scenario YAML + URDF accepted")
+        ->capture_default_str();
+    sub->add_option("--batch-size", a->batch_size, "candidates per batch sent to a worker")
+        ->capture_default_str();
+    sub->add_option("--worker-timeout", a->worker_timeout,
+                    "seconds without heartbeat after which a worker is considered gone")
+        ->capture_default_str();
+    sub->add_option("--no-worker-timeout", a->no_worker_timeout,
+                    "fail a request that waited this long for a worker (0: wait for ever)")
+        ->capture_default_str();
+    sub->callback([a, &action] { action = [a] { return run_coordinator(*a); }; });
+}
+
+}  // namespace trajswarm::cli

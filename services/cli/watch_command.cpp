@@ -1,0 +1,184 @@
+#include "watch_command.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "coordinator/shutdown_signal.hpp"
+#include "coordinator/wire.hpp"
+#include "plan_client.hpp"
+#include "trajswarm/dds/reader.hpp"
+
+namespace trajswarm::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using Json = nlohmann::ordered_json;
+
+struct WatchArguments {
+    DdsOptions dds;
+    std::string request_id;  // empty: every request
+};
+
+Json number(double value) {
+    return std::isfinite(value) ? Json(value) : Json();
+}
+
+Json breakdown_json(const trajswarm_idl::CostBreakdown& b) {
+    Json j;
+    j["execution_time"] = number(b.execution_time());
+    j["joint_distance"] = number(b.joint_distance());
+    j["cartesian_length"] = number(b.cartesian_length());
+    j["singularity"] = number(b.singularity());
+    j["obstacle"] = number(b.obstacle());
+    j["unreachable_samples"] = b.unreachable_samples();
+    j["joint_limit_samples"] = b.joint_limit_samples();
+    j["colliding_samples"] = b.colliding_samples();
+    j["penalty"] = number(b.penalty());
+    j["min_clearance"] = number(b.min_clearance());
+    j["min_manipulability"] = number(b.min_manipulability());
+    j["feasible"] = b.feasible();
+    return j;
+}
+
+Json status_json(const trajswarm_idl::PlanStatus& s) {
+    Json j;
+    j["type"] = "status";
+    j["request_id"] = s.request_id();
+    j["state"] = coordinator::state_name(s.state());
+    j["reason"] = s.reason();
+    j["client_id"] = s.client_id();
+    j["iteration"] = s.iteration();
+    j["evaluations"] = s.evaluations();
+    if (s.has_summary()) {
+        const trajswarm_idl::PlanSummary& m = s.summary();
+        Json summary;
+        summary["stop_reason"] = m.stop_reason();
+        summary["best_cost"] = number(m.best_cost());
+        summary["evaluations_to_first_feasible"] = m.evaluations_to_first_feasible();
+        summary["wall_seconds"] = m.wall_seconds();
+        summary["evaluation_seconds"] = m.evaluation_seconds();
+        summary["worker_threads"] = m.worker_threads();
+        summary["decision"] = m.decision();
+        j["summary"] = summary;
+    }
+    return j;
+}
+
+Json progress_json(const trajswarm_idl::Progress& p) {
+    Json j;
+    j["type"] = "progress";
+    j["request_id"] = p.request_id();
+    j["iteration"] = p.iteration();
+    j["evaluations"] = p.evaluations();
+    j["best_cost"] = number(p.best_cost());
+    j["feasible"] = p.best_breakdown().feasible();
+    j["evaluations_per_second"] = p.evaluations_per_second();
+    j["active_workers"] = p.active_workers();
+    return j;
+}
+
+Json best_json(const trajswarm_idl::BestTrajectory& b) {
+    Json j;
+    j["type"] = "best";
+    j["request_id"] = b.request_id();
+    j["iteration"] = b.iteration();
+    j["evaluations"] = b.evaluations();
+    j["cost"] = number(b.cost());
+    j["breakdown"] = breakdown_json(b.breakdown());
+    j["samples"] = b.times().size();
+    j["duration"] = b.times().empty() ? Json() : Json(b.times().back());
+    j["degree"] = b.degree();
+    j["control_points"] = b.weights().size();
+    j["decision"] = b.decision();
+    return j;
+}
+
+void print(const Json& line) {
+    std::cout << line.dump() << std::endl;  // one flushed line per update
+}
+
+int exit_code(trajswarm_idl::PlanState state) {
+    if (state == trajswarm_idl::SUCCEEDED)
+        return 0;
+    return state == trajswarm_idl::REJECTED ? kUsageExitCode : 1;
+}
+
+int run_watch(const WatchArguments& a) {
+    coordinator::ShutdownSignal shutdown;  // before DDS starts its threads
+    auto participant = make_cli_participant(a.dds, "watch");
+    dds::Reader<trajswarm_idl::PlanStatus> statuses(participant);
+    dds::Reader<trajswarm_idl::Progress> progress(participant);
+    dds::Reader<trajswarm_idl::BestTrajectory> bests(participant);
+    auto wanted = [&](const std::string& id) { return a.request_id.empty() || id == a.request_id; };
+
+    // The end of the watched request: its final best is written before the terminal status, but
+    // on another topic, so it may arrive just after it.
+    std::optional<trajswarm_idl::PlanStatus> ending;
+    Clock::time_point ending_since;
+    std::uint64_t best_evaluations = 0;
+    bool best_seen = false;
+    bool matched = false;
+    while (!shutdown.requested()) {
+        if (!matched && statuses.matched_writers() > 0 && progress.matched_writers() > 0 &&
+            bests.matched_writers() > 0) {
+            matched = true;  // from now on no update of a running request is missed
+            spdlog::info("watch: following a coordinator (domain {})", a.dds.domain);
+        }
+        if (auto s = statuses.take(milliseconds(50))) {
+            // A rejected duplicate of the id is shown but does not end the watched request.
+            const bool ends = !a.request_id.empty() && coordinator::is_terminal(s->state()) &&
+                              !coordinator::is_duplicate_rejection(*s);
+            if (wanted(s->request_id()) && !ends) {
+                print(status_json(*s));
+            } else if (wanted(s->request_id()) && !ending) {
+                ending = *s;
+                ending_since = Clock::now();
+            }
+        }
+        for (const auto& b : bests.take_all()) {
+            if (wanted(b.request_id())) {
+                print(best_json(b));
+                best_seen = true;
+                best_evaluations = b.evaluations();
+            }
+        }
+        for (const auto& p : progress.take_all()) {
+            if (wanted(p.request_id())) {
+                print(progress_json(p));
+            }
+        }
+        if (ending) {
+            const bool has_decision =
+                ending->has_summary() && !ending->summary().decision().empty();
+            const bool best_final = best_seen && best_evaluations >= ending->evaluations();
+            const double waited =
+                std::chrono::duration<double>(Clock::now() - ending_since).count();
+            if (!has_decision || best_final || waited > 3.0) {
+                print(status_json(*ending));
+                return exit_code(ending->state());
+            }
+        }
+    }
+    return 0;
+}
+
+}  // namespace
+
+void add_watch_command(CLI::App& app, std::function<int()>& action) {
+    auto a = std::make_shared<WatchArguments>();
+    CLI::App* sub = app.add_subcommand(
+        "watch", "print status, progress and best-trajectory updates as JSON lines");
+    sub->add_option("--request", a->request_id, "only this request; exit when it ends");
+    add_dds_options(*sub, a->dds);
+    sub->callback([a, &action] { action = [a] { return run_watch(*a); }; });
+}
+
+}  // namespace trajswarm::cli

@@ -1,0 +1,63 @@
+#pragma once
+// Per-request checkpoints in a state directory, so that a restarted coordinator resumes every
+// unfinished request bit-identically. One file per request, rewritten after every completed
+// iteration by writing a temporary file and renaming it over the old one: a crash at any moment
+// leaves either the previous or the new checkpoint, never a mix (not fsync'ed: a power loss may
+// lose the latest iterations, which are then simply recomputed). A trailing FNV-1a checksum
+// catches files damaged otherwise.
+//
+// A finished request keeps its file with `finished` set and the final state: a request that is
+// re-delivered after a restart is recognised (and answered with its final status) instead of
+// being run again. Those records stay until removed by hand.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "plan_request.hpp"
+
+namespace trajswarm::coordinator {
+
+struct Checkpoint {
+    PlanRequestData request;
+    std::uint64_t problem_revision = 1;    // of the Problem published for it
+    std::uint64_t next_batch_id = 0;       // batch ids stay unique across restarts
+    double evaluation_seconds = 0.0;       // worker time spent on it, summed
+    std::uint32_t max_worker_threads = 0;  // most worker threads seen at once
+    std::vector<std::uint8_t> session;     // PlanSession::serialize()
+    bool finished = false;
+    std::uint32_t final_state = 0;  // trajswarm_idl::PlanState of a finished request
+    std::string final_reason;
+};
+
+std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint);
+// Throws Error for a truncated, corrupt or foreign file content.
+Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes);
+
+// $XDG_STATE_HOME/trajswarm, else $HOME/.local/state/trajswarm, else ./trajswarm-state.
+std::string default_state_directory();
+
+class CheckpointStore {
+  public:
+    // Creates the directory (and parents) if needed; throws Error if it cannot.
+    explicit CheckpointStore(std::string directory);
+
+    const std::string& directory() const { return directory_; }
+    // The file of a request: "request-<fnv1a of the id, hex>.ckpt".
+    std::string path_for(const std::string& request_id) const;
+
+    // Atomically replaces the request's checkpoint. Throws Error on I/O failure.
+    void save(const Checkpoint& checkpoint) const;
+    void remove(const std::string& request_id) const;
+
+    struct Loaded {
+        std::vector<Checkpoint> checkpoints;
+        std::vector<std::string> problems;  // files that could not be read, with the reason
+    };
+    // Every *.ckpt file of the directory, sorted by file name (leftover temporaries ignored).
+    Loaded load_all() const;
+
+  private:
+    std::string directory_;
+};
+
+}  // namespace trajswarm::coordinator

@@ -1,0 +1,747 @@
+#include "coordinator.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include <spdlog/spdlog.h>
+
+#include "checkpoint.hpp"
+#include "trajswarm/dds/dds_error.hpp"
+#include "trajswarm/dds/reader.hpp"
+#include "trajswarm/dds/writer.hpp"
+#include "trajswarm/error.hpp"
+#include "trajswarm/trajectory_export.hpp"
+#include "wire.hpp"
+#include "worker_registry.hpp"
+
+namespace trajswarm::coordinator {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using idl_state = trajswarm_idl::PlanState;
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// How long the loop waits for an evaluation before looking at the other topics.
+constexpr std::chrono::milliseconds kPollPeriod{2};
+// Expiry, wall-time and status checks run at most this often (s).
+constexpr double kTickSeconds = 0.05;
+// A new worker whose batch reader may not be matched yet gets batches after this long (s).
+constexpr double kJoinGraceSeconds = 1.0;
+// A worker's claimed evaluation time is clamped to this (s): an absurd value must not push the
+// deadlines to infinity.
+constexpr double kMaxBatchSeconds = 3600.0;
+// Improvements published between the final one use the optimisation's own samples (density 1):
+// about 1.5 ms instead of 25 ms for the dense export the result files use.
+ExportOptions interim_export_options() {
+    ExportOptions options;
+    options.density_factor = 1;
+    return options;
+}
+
+}  // namespace
+
+struct Coordinator::Impl {
+    struct Request {
+        PlanRequestData data;
+        std::uint64_t fingerprint = 0;
+        idl_state state = trajswarm_idl::RECEIVED;
+        std::string reason;
+        trajswarm_idl::PlanStatus last_status;  // republished for re-deliveries and duplicates
+
+        // While active (accepted, not finished):
+        std::unique_ptr<CostModel> model;
+        std::unique_ptr<PlanSession> session;
+        std::unique_ptr<BatchScheduler> scheduler;
+        std::map<std::uint64_t, CostBreakdown> results;  // current iteration, by candidate id
+        std::uint64_t revision = 1;
+        double started = 0.0;         // coordinator clock when this run (re)started it
+        double elapsed_offset = 0.0;  // wall time of earlier runs (from the checkpoint)
+        double waiting_since = 0.0;
+        double evaluation_seconds = 0.0;
+        std::uint32_t max_threads = 0;
+        std::uint64_t evaluations_at_start = 0;
+        bool best_published = false;
+        double published_best = kInfinity;
+        CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
+        double last_status_time = -kInfinity;
+
+        std::map<std::string, std::uint64_t> answered_by;  // batches accepted per worker
+
+        double finished_at = 0.0;
+        bool disposed = false;
+
+        bool active() const { return session != nullptr && !is_terminal(state); }
+    };
+
+    Impl(const CoordinatorConfig& c, dds::ParticipantHandle p)
+        : config(c),
+          participant(std::move(p)),
+          store(c.state_directory),
+          workers(c.worker_timeout_seconds, c.batches_per_thread),
+          status_writer(participant),
+          problem_writer(participant),
+          batch_writer(participant),
+          progress_writer(participant),
+          best_writer(participant),
+          request_reader(participant),
+          cancel_reader(participant),
+          evaluation_reader(participant),
+          worker_reader(participant),
+          epoch(Clock::now()) {}
+
+    double now() const { return std::chrono::duration<double>(Clock::now() - epoch).count(); }
+    double elapsed(const Request& r) const { return r.elapsed_offset + (now() - r.started); }
+
+    // --- publishing -------------------------------------------------------------------------
+
+    void publish_status(Request& r, idl_state state, const std::string& reason,
+                        bool with_summary = false) {
+        r.state = state;
+        r.reason = reason;
+        trajswarm_idl::PlanStatus s;
+        s.request_id(r.data.request_id);
+        s.state(state);
+        s.reason(reason);
+        s.client_id(r.data.client_id);
+        if (r.session) {
+            s.iteration(r.session->iteration());
+            s.evaluations(r.session->evaluations());
+            if (with_summary) {
+                s.has_summary(true);
+                s.summary(summary_of(*r.session, elapsed(r), r.evaluation_seconds, r.max_threads));
+            }
+        }
+        r.last_status = s;
+        r.last_status_time = now();
+        write_status(s);
+    }
+
+    void write_status(const trajswarm_idl::PlanStatus& s) {
+        try {
+            status_writer.write(s);
+        } catch (const std::exception& e) {
+            spdlog::error("request '{}': status not published: {}", s.request_id(), e.what());
+        }
+    }
+
+    trajswarm_idl::Problem problem_of(const Request& r) const {
+        trajswarm_idl::Problem p;
+        p.request_id(r.data.request_id);
+        p.revision(r.revision);
+        p.scenario_yaml(r.data.scenario_yaml);
+        p.robot_urdf(r.data.robot_urdf);
+        p.acceleration_limits(r.data.acceleration_limits);
+        p.dimension(static_cast<std::uint32_t>(r.model->dimension()));
+        return p;
+    }
+
+    void publish_best(Request& r, bool final_export) {
+        const Optimizer& optimizer = r.session->optimizer();
+        const BestPoint& best = optimizer.best();
+        if (best.x.empty()) {
+            return;
+        }
+        trajswarm_idl::BestTrajectory message;
+        try {
+            const ExportedTrajectory trajectory = export_trajectory(
+                *r.model, best.x, final_export ? ExportOptions{} : interim_export_options());
+            message = best_trajectory_message(r.data.request_id, optimizer.iteration(),
+                                              optimizer.evaluations(), best.cost, r.best_breakdown,
+                                              best.x, trajectory);
+        } catch (const std::exception& e) {
+            spdlog::warn(
+                "request '{}': trajectory export of the best failed ({}); publishing "
+                "the decision vector only",
+                r.data.request_id, e.what());
+            message.request_id(r.data.request_id);
+            message.iteration(optimizer.iteration());
+            message.evaluations(optimizer.evaluations());
+            message.cost(best.cost);
+            message.breakdown(to_wire(r.best_breakdown));
+            message.decision(best.x);
+        }
+        try {
+            best_writer.write(message);
+            r.best_published = true;
+            r.published_best = best.cost;
+        } catch (const std::exception& e) {
+            spdlog::error("request '{}': best trajectory not published: {}", r.data.request_id,
+                          e.what());
+        }
+    }
+
+    // Re-evaluates the best x on the coordinator's own model: the breakdown then has every field
+    // (the wire's evaluations carry fewer), and a worker whose cost differs is noticed.
+    void refresh_best_breakdown(Request& r) {
+        const BestPoint& best = r.session->optimizer().best();
+        if (best.x.empty()) {
+            return;
+        }
+        CostWorkspace workspace(*r.model);
+        r.best_breakdown = evaluate(*r.model, best.x.data(), workspace);
+        const double total = r.best_breakdown.total;
+        if (!(total == best.cost || (std::isnan(total) && std::isinf(best.cost)))) {
+            spdlog::warn(
+                "request '{}': the best candidate's cost from the workers ({:.17g}) differs "
+                "from the coordinator's ({:.17g})",
+                r.data.request_id, best.cost, total);
+        }
+    }
+
+    void publish_progress(Request& r) {
+        const PlanSession& session = *r.session;
+        trajswarm_idl::Progress p;
+        p.request_id(r.data.request_id);
+        p.iteration(session.iteration());
+        p.evaluations(session.evaluations());
+        p.best_cost(session.optimizer().best().cost);
+        p.best_breakdown(to_wire(r.best_breakdown));
+        const double running = now() - r.started;
+        p.evaluations_per_second(
+            running > 0
+                ? static_cast<double>(session.evaluations() - r.evaluations_at_start) / running
+                : 0.0);
+        p.active_workers(static_cast<std::uint32_t>(workers.size()));
+        try {
+            progress_writer.write(p);
+        } catch (const std::exception& e) {
+            spdlog::warn("request '{}': progress not published: {}", r.data.request_id, e.what());
+        }
+    }
+
+    void save_checkpoint(const Request& r) {
+        Checkpoint c;
+        c.request = r.data;
+        c.problem_revision = r.revision;
+        c.next_batch_id = r.scheduler ? r.scheduler->next_batch_id() : 0;
+        c.evaluation_seconds = r.evaluation_seconds;
+        c.max_worker_threads = r.max_threads;
+        c.session = r.session->serialize();
+        c.finished = is_terminal(r.state);
+        c.final_state = static_cast<std::uint32_t>(r.state);
+        c.final_reason = r.reason;
+        try {
+            store.save(c);
+        } catch (const std::exception& e) {
+            spdlog::error("request '{}': checkpoint not written: {}", r.data.request_id, e.what());
+        }
+    }
+
+    // --- lifecycle --------------------------------------------------------------------------
+
+    void on_request(const trajswarm_idl::PlanRequest& wire) {
+        PlanRequestData data = from_wire(wire);
+        const std::string id = data.request_id;  // a copy: data is moved below
+        if (id.empty()) {
+            trajswarm_idl::PlanStatus s;
+            s.state(trajswarm_idl::REJECTED);
+            s.reason("empty request id");
+            s.client_id(data.client_id);
+            spdlog::warn("rejected a request of client '{}': empty request id", data.client_id);
+            write_status(s);
+            return;
+        }
+        if (id.size() > dds::kMaxKeyLength) {
+            spdlog::warn("ignored a request with a {}-character id: no status can be keyed by it",
+                         id.size());
+            return;
+        }
+        const std::uint64_t fingerprint = request_fingerprint(data);
+        const auto known = requests.find(id);
+        if (known != requests.end()) {
+            Request& original = known->second;
+            if (original.fingerprint == fingerprint) {
+                // The same request again (durable re-delivery): keep answering with its status.
+                if (is_terminal(original.state)) {
+                    write_status(original.last_status);
+                }
+                return;
+            }
+            reject_duplicate(data, original);
+            return;
+        }
+
+        Request& r = requests[id];
+        r.data = std::move(data);
+        r.fingerprint = fingerprint;
+        publish_status(r, trajswarm_idl::RECEIVED, "");
+        ValidatedRequest validated;
+        try {
+            validated = validate_request(r.data, config.limits);
+        } catch (const std::exception& e) {
+            spdlog::warn("request '{}' of client '{}' rejected: {}", id, r.data.client_id,
+                         e.what());
+            publish_status(r, trajswarm_idl::REJECTED, e.what());
+            r.finished_at = now();
+            return;
+        }
+        r.model = std::move(validated.model);
+        r.session = std::move(validated.session);
+        r.scheduler = std::make_unique<BatchScheduler>(config.scheduler);
+        r.revision = 1;
+        r.started = now();
+        r.waiting_since = r.started;
+        spdlog::info(
+            "request '{}' of client '{}' accepted: {} seed {}, {} evaluations at most, "
+            "dimension {}",
+            id, r.data.client_id, r.data.algorithm, r.data.seed,
+            r.session->spec().budget.max_evaluations, r.model->dimension());
+        publish_status(r, trajswarm_idl::ACCEPTED, "");
+        start_run(r, 0);
+        if (cancelled_early.erase(id) != 0) {
+            cancel(r, "cancelled before it started");
+        }
+    }
+
+    void reject_duplicate(const PlanRequestData& data, const Request& original) {
+        const std::string reason = std::string(kDuplicateReasonPrefix) + " '" + data.request_id +
+                                   "': already " + state_name(original.state) + " for client '" +
+                                   original.data.client_id + "'";
+        spdlog::warn("request of client '{}' rejected: {}", data.client_id, reason);
+        trajswarm_idl::PlanStatus s;
+        s.request_id(data.request_id);
+        s.state(trajswarm_idl::REJECTED);
+        s.reason(reason);
+        s.client_id(data.client_id);
+        write_status(s);
+        // The instance is shared: put the original's state back for everyone else.
+        write_status(original.last_status);
+    }
+
+    // Publishes the Problem, checkpoints and hands out the first (or resumed) iteration.
+    void start_run(Request& r, std::uint64_t first_batch_id) {
+        try {
+            problem_writer.write(problem_of(r));
+        } catch (const std::exception& e) {
+            fail(r, std::string("cannot publish the problem: ") + e.what());
+            return;
+        }
+        r.evaluations_at_start = r.session->evaluations();
+        running.push_back(r.data.request_id);
+        if (r.session->stopped()) {  // checkpointed just before finishing
+            finish(r);
+            return;
+        }
+        save_checkpoint(r);
+        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(), first_batch_id);
+        update_waiting(r);
+    }
+
+    void update_waiting(Request& r) {
+        if (workers.size() == 0 && r.state != trajswarm_idl::WAITING_FOR_WORKERS) {
+            r.waiting_since = now();
+            publish_status(r, trajswarm_idl::WAITING_FOR_WORKERS, "no live worker");
+            spdlog::info("request '{}' waits for workers", r.data.request_id);
+        } else if (workers.size() > 0 && r.state != trajswarm_idl::RUNNING) {
+            publish_status(r, trajswarm_idl::RUNNING, "");
+        }
+    }
+
+    void on_cancel(const trajswarm_idl::CancelRequest& c) {
+        const auto it = requests.find(c.request_id());
+        if (it == requests.end()) {
+            cancelled_early.insert(c.request_id());  // the request may still be on its way
+            return;
+        }
+        if (it->second.active()) {
+            cancel(it->second, "cancelled by client '" + c.client_id() + "'");
+        }
+    }
+
+    void cancel(Request& r, const std::string& why) {
+        spdlog::info("request '{}' {} at iteration {}", r.data.request_id, why,
+                     r.session->iteration());
+        r.session->cancel();
+        finish(r, why);
+    }
+
+    void fail(Request& r, const std::string& why) {
+        spdlog::error("request '{}' failed: {}", r.data.request_id, why);
+        if (r.session && !r.session->stopped()) {
+            r.session->cancel();
+        }
+        finish(r, why, trajswarm_idl::FAILED);
+    }
+
+    // Final best, terminal status with summary, Problem disposed, done record written.
+    void finish(Request& r, const std::string& note = "",
+                idl_state forced = trajswarm_idl::SUCCEEDED) {
+        const StopReason reason = r.session->stop_reason();
+        idl_state state = forced;
+        if (forced == trajswarm_idl::SUCCEEDED && reason == StopReason::cancelled) {
+            state = trajswarm_idl::CANCELLED;
+        }
+        publish_best(r, true);
+        const std::string why = note.empty() ? to_string(reason) : note;
+        publish_status(r, state, why, true);
+        spdlog::info("request '{}' {}: {} after {} evaluations, best cost {:.6g}",
+                     r.data.request_id, state_name(state), to_string(reason),
+                     r.session->evaluations(), r.session->optimizer().best().cost);
+        if (!r.answered_by.empty()) {
+            std::string who;
+            for (const auto& [worker, batches] : r.answered_by) {
+                who += (who.empty() ? "" : " ") + worker + "=" + std::to_string(batches);
+            }
+            spdlog::info("request '{}' answered by {}", r.data.request_id, who);
+        }
+        try {
+            problem_writer.dispose(problem_of(r));
+        } catch (const std::exception& e) {
+            spdlog::warn("request '{}': problem not disposed: {}", r.data.request_id, e.what());
+        }
+        save_checkpoint(r);
+        running.erase(std::remove(running.begin(), running.end(), r.data.request_id),
+                      running.end());
+        r.finished_at = now();
+        r.scheduler.reset();
+        r.results.clear();
+        r.model.reset();
+        r.session.reset();
+    }
+
+    // --- work -------------------------------------------------------------------------------
+
+    void on_evaluation(const trajswarm_idl::EvaluationBatch& e) {
+        const auto it = requests.find(e.request_id());
+        if (it == requests.end() || !it->second.active()) {
+            return;
+        }
+        Request& r = it->second;
+        if (e.problem_revision() != r.revision) {
+            return;  // computed for an earlier run of this request
+        }
+        std::vector<CostBreakdown> results;
+        std::string problem;
+        if (!evaluation_results(e, results, problem)) {
+            spdlog::warn("request '{}': ignored batch {} from worker '{}': {}", r.data.request_id,
+                         e.batch_id(), e.worker_id(), problem);
+            return;
+        }
+        std::vector<double> totals(results.size());
+        for (std::size_t i = 0; i < results.size(); ++i) {
+            totals[i] = results[i].total;
+        }
+        double seconds = e.evaluation_seconds();
+        seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
+        if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds)) {
+            return;  // duplicate, late (other iteration) or not matching the batch
+        }
+        for (std::size_t i = 0; i < results.size(); ++i) {
+            r.results.emplace(e.candidate_ids()[i], results[i]);
+        }
+        r.evaluation_seconds += seconds;
+        ++r.answered_by[e.worker_id()];
+        if (r.scheduler->iteration_complete()) {
+            complete_iteration(r);
+        }
+    }
+
+    void complete_iteration(Request& r) {
+        std::vector<std::uint64_t> ids;
+        std::vector<double> costs;
+        r.scheduler->results(ids, costs);
+        std::vector<CostBreakdown> results;
+        results.reserve(ids.size());
+        for (std::uint64_t id : ids) {
+            results.push_back(r.results.at(id));
+        }
+        r.results.clear();
+        try {
+            r.session->tell(ids, results, elapsed(r));
+        } catch (const std::exception& e) {
+            fail(r, std::string("internal error while telling results: ") + e.what());
+            return;
+        }
+        r.max_threads = std::max(r.max_threads, workers.total_threads());
+        const double best = r.session->optimizer().best().cost;
+        const bool improved = !r.best_published || best < r.published_best;
+        if (improved) {
+            refresh_best_breakdown(r);
+        }
+        publish_progress(r);
+        if (r.session->stopped()) {
+            finish(r);
+            return;
+        }
+        if (improved) {
+            publish_best(r, false);
+        }
+        if (now() - r.last_status_time >= config.status_interval_seconds) {
+            publish_status(r, r.state, r.reason);
+        }
+        save_checkpoint(r);
+        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
+                                     r.scheduler->next_batch_id());
+    }
+
+    // Hands batches to workers with free capacity, one request after the other (round robin).
+    void dispatch() {
+        if (running.empty() || workers.size() == 0) {
+            return;
+        }
+        const double t = now();
+        // A batch written before the worker's CandidateBatch reader matched is lost (VOLATILE)
+        // and only recovered by its deadline: a newly joined worker gets batches once as many
+        // readers as live workers are matched, or after a grace period.
+        const bool all_matched = batch_writer.matched_readers() >= workers.size();
+        for (const std::string& worker : workers.live()) {
+            if (!all_matched && t - workers.joined_at(worker) < kJoinGraceSeconds) {
+                continue;
+            }
+            std::size_t held = 0;
+            for (const std::string& id : running) {
+                held += requests.at(id).scheduler->outstanding(worker);
+            }
+            const std::size_t capacity = workers.capacity(worker);
+            while (held < capacity) {
+                const WorkBatch* batch = nullptr;
+                Request* owner = nullptr;
+                for (std::size_t k = 0; k < running.size() && batch == nullptr; ++k) {
+                    const std::size_t index = (next_request + k) % running.size();
+                    Request& r = requests.at(running[index]);
+                    if (r.state != trajswarm_idl::RUNNING) {
+                        continue;
+                    }
+                    batch = r.scheduler->dispatch(worker, t);
+                    if (batch != nullptr) {
+                        owner = &r;
+                        next_request = (index + 1) % running.size();
+                    }
+                }
+                if (batch == nullptr) {
+                    break;
+                }
+                send(*owner, *batch, worker);
+                ++held;
+            }
+        }
+    }
+
+    void send(const Request& r, const WorkBatch& b, const std::string& worker) {
+        trajswarm_idl::CandidateBatch m;
+        m.request_id(r.data.request_id);
+        m.problem_revision(r.revision);
+        m.iteration(b.iteration);
+        m.batch_id(b.batch_id);
+        m.assigned_worker(worker);
+        m.candidate_ids(b.candidate_ids);
+        m.dimension(b.dimension);
+        m.values(b.values);
+        try {
+            batch_writer.write(m);
+        } catch (const std::exception& e) {
+            // The batch stays assigned; its deadline sends it again.
+            spdlog::warn("request '{}': batch {} not sent to '{}': {}", r.data.request_id,
+                         b.batch_id, worker, e.what());
+        }
+    }
+
+    void on_worker_status(const trajswarm_idl::WorkerStatus& w) {
+        if (w.worker_id().empty() || w.worker_id().size() > dds::kMaxKeyLength) {
+            return;
+        }
+        if (workers.heartbeat(w.worker_id(), w.threads(), w.state(), w.heartbeat_seq(),
+                              w.evaluations_per_second(), now())) {
+            spdlog::info("worker '{}' joined ({} threads); {} live", w.worker_id(), w.threads(),
+                         workers.size());
+        }
+    }
+
+    // Periodic: lost workers, wall-time budgets, waiting states, retention.
+    void tick() {
+        const double t = now();
+        for (const std::string& gone : workers.expire(t)) {
+            spdlog::warn("worker '{}' lost (no heartbeat for {} s or stopping); {} live", gone,
+                         config.worker_timeout_seconds, workers.size());
+            for (const std::string& id : running) {
+                requests.at(id).scheduler->release_worker(gone);
+            }
+        }
+        const std::vector<std::string> ids = running;
+        for (const std::string& id : ids) {
+            Request& r = requests.at(id);
+            if (!r.active()) {
+                continue;
+            }
+            if (r.session->check_wall_time(elapsed(r)) != StopReason::none) {
+                finish(r);
+                continue;
+            }
+            update_waiting(r);
+            if (r.state == trajswarm_idl::WAITING_FOR_WORKERS &&
+                config.no_worker_timeout_seconds > 0 &&
+                t - r.waiting_since > config.no_worker_timeout_seconds) {
+                fail(r, "no worker appeared within " +
+                            std::to_string(config.no_worker_timeout_seconds) + " s");
+                continue;
+            }
+            if (t - r.last_status_time >= config.status_interval_seconds) {
+                publish_status(r, r.state, r.reason);
+            }
+        }
+        for (auto& [id, r] : requests) {
+            if (is_terminal(r.state) && !r.disposed && r.finished_at > 0 &&
+                t - r.finished_at > config.retention_seconds) {
+                dispose_instances(r);
+            }
+        }
+    }
+
+    void dispose_instances(Request& r) {
+        r.disposed = true;
+        try {
+            status_writer.dispose(r.last_status);
+            trajswarm_idl::BestTrajectory best;
+            best.request_id(r.data.request_id);
+            best_writer.dispose(best);
+            trajswarm_idl::Progress progress;
+            progress.request_id(r.data.request_id);
+            progress_writer.dispose(progress);
+        } catch (const std::exception& e) {
+            spdlog::debug("request '{}': instances not disposed: {}", r.data.request_id, e.what());
+        }
+    }
+
+    // --- restart ----------------------------------------------------------------------------
+
+    void resume_checkpoints() {
+        CheckpointStore::Loaded loaded = store.load_all();
+        for (const std::string& problem : loaded.problems) {
+            spdlog::error("checkpoint skipped: {}", problem);
+        }
+        for (Checkpoint& c : loaded.checkpoints) {
+            const std::string id = c.request.request_id;
+            if (id.empty() || requests.count(id) != 0) {
+                continue;
+            }
+            Request& r = requests[id];
+            r.data = std::move(c.request);
+            r.fingerprint = request_fingerprint(r.data);
+            r.revision = c.problem_revision + 1;  // in-flight answers of the last run are stale
+            r.evaluation_seconds = c.evaluation_seconds;
+            r.max_threads = c.max_worker_threads;
+            try {
+                r.session = PlanSession::restore(c.session);
+            } catch (const std::exception& e) {
+                spdlog::error("request '{}': checkpoint unusable: {}", id, e.what());
+                r.state = trajswarm_idl::FAILED;
+                r.reason = std::string("checkpoint unusable: ") + e.what();
+                continue;
+            }
+            r.elapsed_offset = r.session->elapsed_seconds();
+            r.started = now();
+            if (c.finished) {
+                // Known and done: answer re-deliveries with the final status, never run again.
+                publish_final_from_record(r, static_cast<idl_state>(c.final_state), c.final_reason);
+                continue;
+            }
+            try {
+                r.model = std::move(validate_request(r.data, config.limits).model);
+            } catch (const std::exception& e) {
+                publish_status(r, trajswarm_idl::FAILED, std::string("cannot resume: ") + e.what(),
+                               true);
+                r.session.reset();
+                continue;
+            }
+            r.scheduler = std::make_unique<BatchScheduler>(config.scheduler);
+            refresh_best_breakdown(r);
+            publish_best(r, false);  // a watcher of the restarted coordinator sees it at once
+            spdlog::info(
+                "request '{}' resumed from its checkpoint at iteration {} ({} "
+                "evaluations), problem revision {}",
+                id, r.session->iteration(), r.session->evaluations(), r.revision);
+            publish_status(r, trajswarm_idl::ACCEPTED, "resumed from checkpoint");
+            start_run(r, c.next_batch_id);
+        }
+    }
+
+    // Rebuilds the terminal status (with its summary) of a finished request's record; it is
+    // only written when the request is delivered again.
+    void publish_final_from_record(Request& r, idl_state state, const std::string& reason) {
+        r.state = state;
+        r.reason = reason;
+        trajswarm_idl::PlanStatus s;
+        s.request_id(r.data.request_id);
+        s.state(state);
+        s.reason(reason);
+        s.client_id(r.data.client_id);
+        s.iteration(r.session->iteration());
+        s.evaluations(r.session->evaluations());
+        s.has_summary(true);
+        s.summary(summary_of(*r.session, r.session->elapsed_seconds(), r.evaluation_seconds,
+                             r.max_threads));
+        r.last_status = s;
+        r.finished_at = now();
+        r.session.reset();
+    }
+
+    // --- loop -------------------------------------------------------------------------------
+
+    void run(const std::atomic<bool>& stop) {
+        resume_checkpoints();
+        spdlog::info("coordinator serving (state directory '{}', {} request(s) resumed)",
+                     store.directory(), running.size());
+        double last_tick = -kInfinity;
+        while (!stop.load()) {
+            if (auto evaluation = evaluation_reader.take(kPollPeriod)) {
+                on_evaluation(*evaluation);
+            }
+            for (const auto& evaluation : evaluation_reader.take_all()) {
+                on_evaluation(evaluation);
+            }
+            for (const auto& status : worker_reader.take_all()) {
+                on_worker_status(status);
+            }
+            for (const auto& request : request_reader.take_all()) {
+                on_request(request);
+            }
+            for (const auto& cancel : cancel_reader.take_all()) {
+                on_cancel(cancel);
+            }
+            if (now() - last_tick >= kTickSeconds) {
+                last_tick = now();
+                tick();
+            }
+            dispatch();
+        }
+        spdlog::info("coordinator stopping; {} unfinished request(s) stay checkpointed",
+                     running.size());
+    }
+
+    CoordinatorConfig config;
+    dds::ParticipantHandle participant;
+    CheckpointStore store;
+    WorkerRegistry workers;
+    dds::Writer<trajswarm_idl::PlanStatus> status_writer;
+    dds::Writer<trajswarm_idl::Problem> problem_writer;
+    dds::Writer<trajswarm_idl::CandidateBatch> batch_writer;
+    dds::Writer<trajswarm_idl::Progress> progress_writer;
+    dds::Writer<trajswarm_idl::BestTrajectory> best_writer;
+    dds::Reader<trajswarm_idl::PlanRequest> request_reader;
+    dds::Reader<trajswarm_idl::CancelRequest> cancel_reader;
+    dds::Reader<trajswarm_idl::EvaluationBatch> evaluation_reader;
+    dds::Reader<trajswarm_idl::WorkerStatus> worker_reader;
+    Clock::time_point epoch;
+
+    std::map<std::string, Request> requests;  // every request id seen
+    std::vector<std::string> running;         // active requests, in arrival order
+    std::size_t next_request = 0;             // round-robin position in `running`
+    std::set<std::string> cancelled_early;    // cancels that arrived before their request
+};
+
+Coordinator::Coordinator(const CoordinatorConfig& config, dds::ParticipantHandle participant)
+    : impl_(std::make_unique<Impl>(config, std::move(participant))) {}
+
+Coordinator::~Coordinator() = default;
+
+void Coordinator::run(const std::atomic<bool>& stop) {
+    impl_->run(stop);
+}
+
+}  // namespace trajswarm::coordinator

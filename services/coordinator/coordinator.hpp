@@ -1,0 +1,54 @@
+#pragma once
+// The coordinator service: receives plan requests over DDS, validates them, runs one PlanSession
+// per accepted request, splits every iteration into batches for the live workers (round robin
+// over the running requests), tells the results in candidate-id order, publishes status,
+// progress and every improved best, checkpoints after every iteration and resumes unfinished
+// requests on start. One thread: DDS listener threads only queue samples (docs/protocol.md).
+#include <atomic>
+#include <cstddef>
+#include <memory>
+#include <string>
+
+#include "batch_scheduler.hpp"
+#include "request_validation.hpp"
+#include "trajswarm/dds/participant.hpp"
+
+namespace trajswarm::coordinator {
+
+struct CoordinatorConfig {
+    std::string state_directory;  // checkpoints (created if missing)
+    RequestLimits limits;
+    SchedulerConfig scheduler = [] {
+        SchedulerConfig c;
+        c.batch_size = 8;
+        c.min_deadline_seconds = 1.0;  // a lost batch costs at most about this long
+        return c;
+    }();
+    double worker_timeout_seconds = 2.0;   // no heartbeat for this long: the worker is gone
+    std::size_t batches_per_thread = 2;    // batches a worker may hold, per thread
+    double status_interval_seconds = 0.5;  // RUNNING status refresh (progress: every iteration)
+    // A request waiting for workers longer than this fails; 0: it waits for ever.
+    double no_worker_timeout_seconds = 0.0;
+    // Status, best and progress instances of finished requests are disposed after this long.
+    double retention_seconds = 600.0;
+};
+
+class Coordinator {
+  public:
+    // Creates every reader and writer on `participant` and opens the state directory (throws
+    // Error or dds::DdsError if that fails).
+    Coordinator(const CoordinatorConfig& config, dds::ParticipantHandle participant);
+    ~Coordinator();
+    Coordinator(const Coordinator&) = delete;
+    Coordinator& operator=(const Coordinator&) = delete;
+
+    // Resumes the checkpointed requests, then serves until `stop` is set. Unfinished requests
+    // keep their checkpoints, so the next start continues them.
+    void run(const std::atomic<bool>& stop);
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace trajswarm::coordinator

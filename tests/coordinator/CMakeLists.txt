@@ -1,0 +1,37 @@
+# Coordinator tests. The unit tests need no DDS; the dds-labelled ones start the real `trajswarm`
+# binary (coordinator, workers, plan/watch/cancel clients) as processes, each test case on its
+# own DDS domain (220-239).
+find_package(GTest REQUIRED)
+
+foreach(test_name test_plan_session test_request_validation test_worker_registry)
+  add_executable(${test_name} ${test_name}.cpp)
+  target_link_libraries(${test_name} PRIVATE trajswarm_service_core trajswarm_core
+    GTest::gtest_main Threads::Threads)
+  target_compile_definitions(${test_name} PRIVATE
+    TRAJSWARM_DEPLOY_DIR="${TRAJSWARM_DEPLOY_DIR}")
+  add_test(NAME coordinator_${test_name} COMMAND ${test_name})
+  set_tests_properties(coordinator_${test_name} PROPERTIES TIMEOUT 60 LABELS coordinator)
+endforeach()
+
+add_executable(test_coordinator_dds test_coordinator_dds.cpp coordinator_test_support.cpp)
+target_include_directories(test_coordinator_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_coordinator_dds PRIVATE trajswarm_coordinator trajswarm_core
+  nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
+target_compile_definitions(test_coordinator_dds PRIVATE
+  TRAJSWARM_CLI_PATH="$<TARGET_FILE:trajswarm>"
+  TRAJSWARM_DEPLOY_DIR="${TRAJSWARM_DEPLOY_DIR}")
+add_dependencies(test_coordinator_dds trajswarm)
+
+# One ctest test per case, each on its own domain (see the test file).
+foreach(case EndToEnd.OneTwoAndThreeWorkersGiveTheInProcessResult
+    EndToEnd.WatchStartedMidRunGetsTheCurrentBestThenTheResult
+    Faults.WorkerKilledAtTwoMomentsChangesNothing
+    Faults.CoordinatorKilledAndRestartedResumesFromItsCheckpoint
+    Requests.MalformedRequestsAreRejectedAndTheNextIsServed
+    Requests.CancelStopsOneRequestAndTheOtherContinues
+    Requests.TwoConcurrentClientsEachGetTheirOwnResult)
+  string(REPLACE "." "_" case_name ${case})
+  add_test(NAME coordinator_dds_${case_name}
+    COMMAND test_coordinator_dds --gtest_filter=${case})
+  set_tests_properties(coordinator_dds_${case_name} PROPERTIES TIMEOUT 120 LABELS dds)
+endforeach()

@@ -1,0 +1,290 @@
+// The coordinator's request validation (every kind of malformed request gets an Error naming the
+// problem, never a crash) and its checkpoint files (round trip, atomic replace, damage detected).
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+
+#include "coordinator/checkpoint.hpp"
+#include "coordinator/request_validation.hpp"
+#include "trajswarm/error.hpp"
+#include "trajswarm/planner.hpp"
+#include "trajswarm/scenario.hpp"
+
+using namespace trajswarm;
+using namespace trajswarm::coordinator;
+
+namespace {
+
+PlanRequestData valid_request() {
+    const ScenarioSources sources =
+        read_scenario_sources(std::string(TRAJSWARM_DEPLOY_DIR) + "/scenarios/two_obstacles.yaml");
+    PlanRequestData r;
+    r.request_id = "req-1";
+    r.client_id = "client-1";
+    r.scenario_yaml = sources.yaml;
+    r.robot_urdf = sources.urdf_xml;
+    r.acceleration_limits = sources.acceleration_limits;
+    r.algorithm = "ga";
+    r.seed = 5;
+    r.max_evaluations = 400;
+    return r;
+}
+
+std::string replace(std::string text, const std::string& from, const std::string& to) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos)
+        text.replace(at, from.size(), to);
+    return text;
+}
+
+// The rejection reason, or "" if the request is accepted.
+std::string reason(const PlanRequestData& request, const RequestLimits& limits = {}) {
+    try {
+        validate_request(request, limits);
+        return "";
+    } catch (const Error& e) {
+        return e.what();
+    }
+}
+
+struct Case {
+    const char* name;
+    std::function<void(PlanRequestData&)> spoil;
+    const char* expected;  // a part of the reason
+};
+
+TEST(RequestValidation, ValidRequestGivesTheSessionThePlannerWouldRun) {
+    const PlanRequestData request = valid_request();
+    const ValidatedRequest v = validate_request(request, {});
+    EXPECT_EQ(v.model->dimension(), 33);
+    EXPECT_EQ(v.spec.bounds.lower.size(), 33u);
+    EXPECT_EQ(v.spec.initial_guess.size(), 33u);
+    EXPECT_EQ(v.spec.budget.max_evaluations, 400u);
+    EXPECT_EQ(v.spec.seed, 5u);
+    EXPECT_EQ(v.session->pending().size(), 40u);  // GA population
+    EXPECT_EQ(v.session->pending().front().x, v.spec.initial_guess);
+
+    PlanRequestData defaults = request;
+    defaults.max_evaluations = 0;  // "use the default"
+    defaults.target_cost = -1;     // no target
+    const Budget budget = request_budget(defaults, {});
+    EXPECT_EQ(budget.max_evaluations, kDefaultPlanEvaluations);
+    EXPECT_EQ(budget.target_cost, -std::numeric_limits<double>::infinity());
+    defaults.target_cost = 2.5;
+    EXPECT_EQ(request_budget(defaults, {}).target_cost, 2.5);
+}
+
+TEST(RequestValidation, EveryMalformedRequestIsRejectedWithAReason) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const std::vector<Case> cases = {
+        {"NaN in the scenario",
+         [](auto& r) {
+             r.scenario_yaml = replace(r.scenario_yaml, "[1.2, 0.0, 0.7]", "[.nan, 0, 0.7]");
+         },
+         "vias[0].position"},
+        {"inf in the scenario",
+         [](auto& r) {
+             r.scenario_yaml = replace(r.scenario_yaml, "[1.2, 0.0, 0.7]", "[1.2, .inf, 0.7]");
+         },
+         "vias[0].position"},
+        {"wrong vector length",
+         [](auto& r) {
+             r.scenario_yaml =
+                 replace(r.scenario_yaml, "joints: [-0.66, -0.65, 0.35, 0.0, 0.30, 0.66]",
+                         "joints: [-0.66, -0.65, 0.35, 0.0, 0.30]");
+         },
+         "start.joints"},
+        {"wrong acceleration limit count",
+         [](auto& r) {
+             r.acceleration_limits = {1, 2, 3};
+         },
+         "acceleration limits"},
+        {"NaN acceleration limit", [nan](auto& r) { r.acceleration_limits[2] = nan; },
+         "acceleration limits"},
+        {"unreachable goal",
+         [](auto& r) {
+             r.scenario_yaml =
+                 replace(r.scenario_yaml, "position: [0.9, 0.7, 0.4]", "position: [3.5, 0.7, 0.4]");
+         },
+         "goal"},
+        {"start in collision",
+         [](auto& r) {
+             r.scenario_yaml +=
+                 "  - name: boulder\n    shape: sphere\n    position: [0.9, -0.7, 0.4]\n"
+                 "    radius: 0.2\n";
+         },
+         "boulder"},
+        {"empty URDF", [](auto& r) { r.robot_urdf.clear(); }, "robot.urdf"},
+        {"broken URDF", [](auto& r) { r.robot_urdf = "<robot name='kr15'><link name="; },
+         "robot.urdf"},
+        {"YAML syntax error", [](auto& r) { r.scenario_yaml = "name: [unclosed\n"; }, "scenario"},
+        {"deeply nested YAML",
+         [](auto& r) { r.scenario_yaml = std::string(100000, '[') + std::string(100000, ']'); },
+         "request 'req-1'"},
+        {"unknown algorithm", [](auto& r) { r.algorithm = "nelder-mead"; }, "nelder-mead"},
+        {"zero population",
+         [](auto& r) {
+             r.parameter_names = {"population"};
+             r.parameter_values = {0};
+         },
+         "population"},
+        {"NaN parameter",
+         [nan](auto& r) {
+             r.parameter_names = {"mutation_probability"};
+             r.parameter_values = {nan};
+         },
+         "mutation_probability"},
+        {"unknown parameter",
+         [](auto& r) {
+             r.parameter_names = {"temperature"};
+             r.parameter_values = {1};
+         },
+         "temperature"},
+        {"parameter lists of different lengths",
+         [](auto& r) {
+             r.parameter_names = {"population", "elites"};
+             r.parameter_values = {20};
+         },
+         "2 names but 1 values"},
+        {"parameter given twice",
+         [](auto& r) {
+             r.parameter_names = {"elites", "elites"};
+             r.parameter_values = {1, 2};
+         },
+         "twice"},
+        {"population above the cap",
+         [](auto& r) {
+             r.parameter_names = {"population"};
+             r.parameter_values = {5000};
+         },
+         "population cap of 4096"},
+        {"swarm above the cap",
+         [](auto& r) {
+             r.algorithm = "pso";
+             r.parameter_names = {"swarm_size"};
+             r.parameter_values = {1e6};
+         },
+         "swarm_size"},
+        {"negative wall time", [](auto& r) { r.max_wall_seconds = -1; }, "max_wall_seconds"},
+        {"NaN wall time", [nan](auto& r) { r.max_wall_seconds = nan; }, "max_wall_seconds"},
+        {"NaN target", [nan](auto& r) { r.target_cost = nan; }, "target_cost"},
+        {"absurd evaluation count", [](auto& r) { r.max_evaluations = 1ULL << 62; }, "absurd"},
+        {"budget below the first batch", [](auto& r) { r.max_evaluations = 10; }, "first batch"},
+        {"oversize scenario",
+         [](auto& r) { r.scenario_yaml += "#" + std::string(1 << 20, 'x') + "\n"; }, "oversize"},
+        {"empty request id", [](auto& r) { r.request_id.clear(); }, "empty request id"},
+        {"overlong request id", [](auto& r) { r.request_id = std::string(256, 'r'); }, "256"},
+    };
+    for (const Case& c : cases) {
+        PlanRequestData request = valid_request();
+        c.spoil(request);
+        const std::string why = reason(request);
+        EXPECT_NE(why, "") << c.name << " was accepted";
+        if (std::getenv("SHOW_REASONS"))
+            std::printf("%s: %s\n", c.name, why.c_str());
+        EXPECT_NE(why.find(c.expected), std::string::npos) << c.name << ": " << why;
+    }
+    // The valid request itself passes, and so does a YAML that only grows within the limit.
+    EXPECT_EQ(reason(valid_request()), "");
+    RequestLimits small;
+    small.max_request_bytes = 1000;
+    EXPECT_NE(reason(valid_request(), small).find("oversize"), std::string::npos);
+    small.max_request_bytes = 1 << 20;
+    small.max_population = 39;
+    EXPECT_NE(reason(valid_request(), small).find("cap of 39"), std::string::npos);
+}
+
+class CheckpointFiles : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        directory_ = std::filesystem::temp_directory_path() /
+                     ("trajswarm_ckpt_test_" + std::to_string(::getpid()));
+        std::filesystem::remove_all(directory_);
+    }
+    void TearDown() override { std::filesystem::remove_all(directory_); }
+    std::filesystem::path directory_;
+};
+
+TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
+    const CheckpointStore store((directory_ / "nested" / "state").string());
+    EXPECT_TRUE(std::filesystem::is_directory(store.directory()));
+
+    Checkpoint a;
+    a.request = valid_request();
+    a.request.parameter_names = {"elites"};
+    a.request.parameter_values = {-0.0};
+    a.request.max_wall_seconds = std::numeric_limits<double>::infinity();
+    ValidatedRequest v = validate_request(valid_request(), {});
+    a.session = v.session->serialize();
+    a.problem_revision = 3;
+    a.next_batch_id = 77;
+    a.evaluation_seconds = 1.25;
+    a.max_worker_threads = 4;
+    store.save(a);
+
+    Checkpoint b = a;
+    b.request.request_id = "req/../2 with odd characters";
+    b.finished = true;
+    b.final_state = 5;
+    b.final_reason = "max_evaluations";
+    store.save(b);
+    a.next_batch_id = 78;  // replaces the first file
+    store.save(a);
+
+    CheckpointStore::Loaded loaded = store.load_all();
+    EXPECT_TRUE(loaded.problems.empty());
+    ASSERT_EQ(loaded.checkpoints.size(), 2u);
+    const Checkpoint* la = nullptr;
+    const Checkpoint* lb = nullptr;
+    for (const Checkpoint& c : loaded.checkpoints)
+        (c.request.request_id == "req-1" ? la : lb) = &c;
+    ASSERT_TRUE(la && lb);
+    EXPECT_EQ(la->next_batch_id, 78u);
+    EXPECT_EQ(la->problem_revision, 3u);
+    EXPECT_EQ(la->max_worker_threads, 4u);
+    EXPECT_EQ(la->session, a.session);
+    EXPECT_EQ(request_fingerprint(la->request), request_fingerprint(a.request));
+    EXPECT_TRUE(std::signbit(la->request.parameter_values[0]));  // bits preserved
+    EXPECT_EQ(la->request.scenario_yaml, a.request.scenario_yaml);
+    EXPECT_FALSE(la->finished);
+    EXPECT_TRUE(lb->finished);
+    EXPECT_EQ(lb->final_state, 5u);
+    EXPECT_EQ(lb->final_reason, "max_evaluations");
+    EXPECT_EQ(lb->request.request_id, "req/../2 with odd characters");
+    EXPECT_NE(request_fingerprint(la->request), request_fingerprint(lb->request));
+    // The restored session continues where the saved one was.
+    EXPECT_EQ(PlanSession::restore(la->session)->pending().size(), 40u);
+
+    // Damage: a flipped byte and a truncation are reported, the other file still loads.
+    std::vector<std::uint8_t> bytes = encode_checkpoint(a);
+    bytes[bytes.size() / 2] ^= 1;
+    EXPECT_THROW(decode_checkpoint(bytes), Error);
+    bytes = encode_checkpoint(a);
+    bytes.resize(bytes.size() - 3);
+    EXPECT_THROW(decode_checkpoint(bytes), Error);
+    {
+        std::ofstream out(store.path_for("req-1"), std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
+    }
+    std::ofstream(store.directory() + "/leftover.ckpt.tmp.123") << "partial";
+    loaded = store.load_all();
+    ASSERT_EQ(loaded.checkpoints.size(), 1u);
+    EXPECT_EQ(loaded.checkpoints[0].request.request_id, b.request.request_id);
+    ASSERT_EQ(loaded.problems.size(), 1u);
+    EXPECT_NE(loaded.problems[0].find("checksum"), std::string::npos) << loaded.problems[0];
+
+    store.remove("req-1");
+    store.remove(b.request.request_id);
+    EXPECT_TRUE(store.load_all().checkpoints.empty());
+}
+
+}  // namespace
