@@ -1,5 +1,7 @@
 #include "checkpoint.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -108,6 +110,31 @@ CheckpointStore::CheckpointStore(std::string directory) : directory_(std::move(d
     if (error || !fs::is_directory(directory_)) {
         throw Error("state directory '" + directory_ + "': cannot create it (" +
                     (error ? error.message() : std::string("not a directory")) + ")");
+    }
+    const std::string lock_path = directory_ + "/lock";
+    lock_fd_ = ::open(lock_path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock_fd_ < 0) {
+        throw Error("state directory '" + directory_ + "': cannot open its lock file (" +
+                    std::strerror(errno) + ")");
+    }
+    if (::flock(lock_fd_, LOCK_EX | LOCK_NB) != 0) {
+        ::close(lock_fd_);
+        lock_fd_ = -1;
+        throw Error("state directory '" + directory_ +
+                    "' is in use by another coordinator (its lock file is held)");
+    }
+    // Temporaries of a checkpoint write that a killed coordinator never renamed.
+    for (const auto& entry : fs::directory_iterator(directory_, error)) {
+        if (entry.path().filename().string().find(std::string(kExtension) + ".tmp.") !=
+            std::string::npos) {
+            fs::remove(entry.path(), error);
+        }
+    }
+}
+
+CheckpointStore::~CheckpointStore() {
+    if (lock_fd_ >= 0) {
+        ::close(lock_fd_);  // releases the lock
     }
 }
 

@@ -38,8 +38,14 @@ std::string default_state_directory();
 
 class CheckpointStore {
   public:
-    // Creates the directory (and parents) if needed; throws Error if it cannot.
+    // Creates the directory (and parents) if needed and takes an exclusive lock on
+    // `<directory>/lock` for the store's lifetime (released by the kernel if the process dies),
+    // so two coordinators never share one state directory; removes temporaries a killed
+    // coordinator left. Throws Error if the directory cannot be created or is locked.
     explicit CheckpointStore(std::string directory);
+    ~CheckpointStore();
+    CheckpointStore(const CheckpointStore&) = delete;
+    CheckpointStore& operator=(const CheckpointStore&) = delete;
 
     const std::string& directory() const { return directory_; }
     // The file of a request: "request-<fnv1a of the id, hex>.ckpt".
@@ -58,6 +64,7 @@ class CheckpointStore {
 
   private:
     std::string directory_;
+    int lock_fd_ = -1;
 };
 
 }  // namespace trajswarm::coordinator

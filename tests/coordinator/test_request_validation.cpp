@@ -276,6 +276,8 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
         out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
     }
     std::ofstream(store.directory() + "/leftover.ckpt.tmp.123") << "partial";
+    // A second coordinator cannot open the same state directory while this one holds it.
+    EXPECT_THROW(CheckpointStore{store.directory()}, Error);
     loaded = store.load_all();
     ASSERT_EQ(loaded.checkpoints.size(), 1u);
     EXPECT_EQ(loaded.checkpoints[0].request.request_id, b.request.request_id);
@@ -285,6 +287,19 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     store.remove("req-1");
     store.remove(b.request.request_id);
     EXPECT_TRUE(store.load_all().checkpoints.empty());
+}
+
+TEST_F(CheckpointFiles, LockIsReleasedAndTemporariesAreCleanedOnOpen) {
+    const std::string dir = (directory_ / "state").string();
+    {
+        const CheckpointStore first(dir);
+        std::ofstream(dir + "/request-00.ckpt.tmp.999") << "partial";
+        EXPECT_THROW(CheckpointStore{dir}, Error);
+    }
+    EXPECT_TRUE(std::filesystem::exists(dir + "/request-00.ckpt.tmp.999"));
+    const CheckpointStore second(dir);  // the first one's lock went with it
+    EXPECT_FALSE(std::filesystem::exists(dir + "/request-00.ckpt.tmp.999"));
+    EXPECT_TRUE(second.load_all().problems.empty());
 }
 
 }  // namespace
