@@ -32,7 +32,7 @@ if(TRAJSWARM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
-# The reduced demo starts DDS processes (domain 250) and plans nine requests.
+# The reduced demo starts DDS processes (domain 231) and plans nine requests.
 if(TEST cli_test_demo)
   set_tests_properties(cli_test_demo PROPERTIES LABELS dds TIMEOUT 600)
 endif()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# A reduced demo (small budget, its own DDS domain): coordinator + 2 workers + the DDS client on
+# A reduced demo (small budget, its own DDS domain, 231): coordinator + 2 workers + the DDS client on
 # the three scenarios with GA, PSO and SA; checks that every file exists and parses (PNG header,
 # CSV columns, JSON fields, comparison tables) and that the demo left no process behind.
 set -euo pipefail
@@ -8,9 +8,9 @@ deploy="$2"
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 DEMO_SKIP_SETUP=1 TRAJSWARM_CLI="$cli" DEMO_OUT="$tmp/out" DEMO_MAX_EVALUATIONS=400 \
-    DEMO_DOMAIN=250 bash "$deploy/demo.sh" >"$tmp/demo.log" 2>&1 || {
+    DEMO_DOMAIN=231 bash "$deploy/demo.sh" >"$tmp/demo.log" 2>&1 || {
     tail -50 "$tmp/demo.log"; echo "FAIL: demo exited non-zero" >&2; exit 1; }
-if pgrep -f "trajswarm (coordinator|worker) --domain 250" >/dev/null; then
+if pgrep -f "trajswarm (coordinator|worker) --domain 231" >/dev/null; then
     echo "FAIL: the demo left processes running" >&2; exit 1
 fi
 /usr/bin/python3 - "$tmp/out" <<'PY'
