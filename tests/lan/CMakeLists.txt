@@ -1,0 +1,10 @@
+# LAN deployment through a Fast DDS Discovery Server between network namespaces that the test
+# creates and removes (root only; otherwise it reports itself skipped, exit 77).
+add_test(NAME lan_namespaces
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_lan_namespaces.sh $<TARGET_FILE:trajswarm>
+    ${CMAKE_SOURCE_DIR}/deploy)
+set_tests_properties(lan_namespaces PROPERTIES
+  TIMEOUT 180
+  LABELS "dds;lan"
+  SKIP_RETURN_CODE 77
+  RESOURCE_LOCK netns)

@@ -1,0 +1,260 @@
+#!/usr/bin/env bash
+# LAN deployment through a Fast DDS Discovery Server, between network namespaces.
+#
+# Four namespaces created (and removed) by this test: a hub holding a bridge, and three "hosts"
+# joined to it by veth pairs, with addresses only on those links (10.250.0.0/24):
+#   tsw-ds-PID     10.250.0.1  fastdds discovery (server profile) and the plan client
+#   tsw-coord-PID  10.250.0.2  trajswarm coordinator
+#   tsw-work-PID   10.250.0.3  two trajswarm worker --threads 1
+# Every participant uses a profile from deploy/dds/make_lan_profile.sh for its own address.
+# Nothing connects these namespaces to the host's: packets cannot leave them, and the test checks
+# that anyway (host tx counters unchanged, no multicast sent, no socket bound to 0.0.0.0).
+#
+# Asserts: the distributed plan's result.json (cost total, decision vector, evaluations) and its
+# trajectory.csv and history.csv equal those of `trajswarm plan --in-process` with the same
+# request on the host; the veth links carried the traffic (rx/tx counters of every namespace
+# moved).
+# Exit 77 (ctest: skipped) when network namespaces cannot be created, with the reason.
+# Usage: test_lan_namespaces.sh TRAJSWARM DEPLOY_DIR
+set -euo pipefail
+cli="$1"
+deploy="$2"
+readonly skip_code=77
+readonly port=11811
+# Any domain is private here: the namespaces have their own port space, and the LAN profile has
+# no shared-memory transport (the only thing namespaces would share). 240-249, the domains this
+# test was assigned, are above the limit of 232 (RTPS ports would overflow 16 bits).
+readonly domain=232
+readonly scenario="$deploy/scenarios/two_obstacles.yaml"
+readonly request=(--scenario "$scenario" --algorithm ga --seed 3 --max-evaluations 2000)
+py=/usr/bin/python3
+
+skip() {
+    echo "SKIPPED: $*"
+    exit "$skip_code"
+}
+fail() {
+    echo "FAIL: $*" >&2
+    exit 1
+}
+
+[ "$(id -u)" = 0 ] || skip "creating network namespaces needs root (uid is $(id -u))"
+command -v ip >/dev/null || skip "iproute2 ('ip') is not installed"
+command -v fastdds >/dev/null || fail "fastdds (package fastdds-tools) is not installed"
+
+ns_ds="tsw-ds-$$"
+ns_coord="tsw-coord-$$"
+ns_work="tsw-work-$$"
+ns_hub="tsw-hub-$$"
+hosts=("$ns_ds" "$ns_coord" "$ns_work")
+created=()
+pids=()
+tmp="$(mktemp -d /tmp/trajswarm_lan.XXXXXX)"
+
+# Processes by PID (those we started, then anything left inside our own namespaces, e.g. the
+# fast-discovery-server child of `fastdds discovery`), then the namespaces with their veth pairs
+# and the bridge.
+cleanup() {
+    local status=$?
+    trap - EXIT INT TERM
+    local pid ns
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for ns in "${created[@]}"; do
+        for pid in $(ip netns pids "$ns" 2>/dev/null); do kill -TERM "$pid" 2>/dev/null || true; done
+    done
+    for _ in $(seq 50); do
+        local left=0
+        for ns in "${created[@]}"; do [ -z "$(ip netns pids "$ns" 2>/dev/null)" ] || left=1; done
+        [ "$left" = 0 ] && break
+        sleep 0.1
+    done
+    for ns in "${created[@]}"; do
+        for pid in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$pid" 2>/dev/null || true; done
+    done
+    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    for ns in "${created[@]}"; do
+        ip -n "$ns" link del tsw0 2>/dev/null || true
+        ip netns del "$ns" 2>/dev/null || true
+    done
+    fastdds shm clean >/dev/null 2>&1 || true
+    if [ "$status" != 0 ] && [ "$status" != "$skip_code" ]; then
+        local log
+        for log in "$tmp"/*.log; do
+            [ -e "$log" ] || continue
+            echo "---- $(basename "$log") (last 20 lines)" >&2
+            tail -n 20 "$log" >&2
+        done
+    fi
+    rm -rf "$tmp"
+    exit "$status"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+
+# "iface tx_packets" of every non-loopback interface of the caller's network namespace.
+host_tx() { awk 'NR > 2 { sub(/:/, " "); if ($1 != "lo") print $1, $11 }' /proc/net/dev; }
+# "rx_packets tx_packets" of the namespace's veth end.
+link_counters() {
+    ip netns exec "$1" awk 'NR > 2 { sub(/:/, " "); if ($1 == "tsw0") print $3, $11 }' /proc/net/dev
+}
+# IP multicast datagrams the namespace has sent (IpExt OutMcastPkts).
+multicast_sent() {
+    ip netns exec "$1" awk '$1 == "IpExt:" && !h { for (i = 2; i <= NF; ++i) col[$i] = i; h = 1; next }
+        $1 == "IpExt:" { print $col["OutMcastPkts"] }' /proc/net/netstat
+}
+
+# --- one-host reference (no DDS at all: --in-process is bit-identical by design) -------------
+now_ms() { date +%s%3N; }
+seconds_since() { awk -v t0="$1" -v t1="$(now_ms)" 'BEGIN { printf "%.1f", (t1 - t0) / 1000 }'; }
+started=$(now_ms)
+"$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/one_host" >"$tmp/one_host.json" \
+    2>"$tmp/one_host.log" || fail "in-process plan exited $?"
+echo "one host: $(cat "$tmp/one_host.json")"
+
+# --- namespaces, bridge, veth pairs ----------------------------------------------------------
+if ! ip netns add "$ns_hub" 2>"$tmp/netns_error"; then
+    skip "cannot create a network namespace: $(cat "$tmp/netns_error")"
+fi
+created+=("$ns_hub")
+for ns in "${hosts[@]}"; do
+    ip netns add "$ns" || fail "ip netns add $ns"
+    created+=("$ns")
+done
+for ns in "$ns_hub" "${hosts[@]}"; do
+    # No IPv6 autoconfiguration chatter: only our traffic moves the counters.
+    ip netns exec "$ns" sh -c 'for c in all default; do
+        echo 1 >"/proc/sys/net/ipv6/conf/$c/disable_ipv6"; done'
+    ip -n "$ns" link set lo up
+done
+ip -n "$ns_hub" link add tswbr0 type bridge || skip "cannot create a bridge in a namespace"
+ip -n "$ns_hub" link set tswbr0 up
+index=1
+for ns in "${hosts[@]}"; do
+    # Both ends are created inside our namespaces: the host's namespace never sees them.
+    ip -n "$ns_hub" link add "tswp$index" type veth peer name tsw0 netns "$ns" ||
+        skip "cannot create a veth pair between namespaces"
+    ip -n "$ns_hub" link set "tswp$index" master tswbr0 up
+    ip -n "$ns" addr add "10.250.0.$index/24" dev tsw0
+    ip -n "$ns" link set tsw0 up
+    index=$((index + 1))
+done
+
+"$deploy/dds/make_lan_profile.sh" --server 10.250.0.1 "$port" >"$tmp/server.xml"
+"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.1 >"$tmp/client_ds.xml"
+"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.2 >"$tmp/client_coord.xml"
+"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.3 >"$tmp/client_work.xml"
+
+declare -A links_before
+for ns in "${hosts[@]}"; do links_before[$ns]="$(link_counters "$ns")"; done
+host_before="$(host_tx)"
+unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER
+
+# --- the deployment --------------------------------------------------------------------------
+started_cluster=$(now_ms)
+ip netns exec "$ns_ds" fastdds discovery -x "trajswarm_discovery_server@$tmp/server.xml" \
+    >"$tmp/discovery.log" 2>&1 &
+pids+=($!)
+for _ in $(seq 100); do
+    grep -q "Server is running" "$tmp/discovery.log" && break
+    kill -0 "${pids[-1]}" 2>/dev/null || fail "the discovery server exited"
+    sleep 0.1
+done
+grep -q "Server is running" "$tmp/discovery.log" || fail "the discovery server did not start"
+
+ip netns exec "$ns_coord" "$cli" coordinator --domain "$domain" --profile "$tmp/client_coord.xml" \
+    --state-dir "$tmp/state" >"$tmp/coordinator.log" 2>&1 &
+pids+=($!)
+for n in 1 2; do
+    ip netns exec "$ns_work" "$cli" worker --threads 1 --name "lan-worker-$n" --domain "$domain" \
+        --profile "$tmp/client_work.xml" >"$tmp/worker$n.log" 2>&1 &
+    pids+=($!)
+done
+# Both workers discovered through the server (only the server knows where they are).
+for _ in $(seq 300); do
+    [ "$(grep -c "worker 'lan-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] && break
+    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null || fail "a process exited early"; done
+    sleep 0.1
+done
+[ "$(grep -c "worker 'lan-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] ||
+    fail "the coordinator did not see both workers within 30 s"
+echo "discovery: the coordinator sees both workers $(seconds_since "$started_cluster") s after start"
+
+started_lan=$(now_ms)
+# In the background, so that INT/TERM reach the trap at once. Every wait of this test is bounded
+# (10 + 30 + 90 + 5 + 9 s): it ends, cleanup included, before ctest's 180 s would kill it.
+ip netns exec "$ns_ds" "$cli" plan "${request[@]}" --timeout 90 --domain "$domain" \
+    --profile "$tmp/client_ds.xml" --out "$tmp/lan" >"$tmp/lan.json" 2>"$tmp/plan.log" &
+pids+=($!)
+plan_status=0
+wait "${pids[-1]}" || plan_status=$?
+[ "$plan_status" = 0 ] || fail "distributed plan exited $plan_status"
+echo "LAN: $(cat "$tmp/lan.json") ($(seconds_since "$started_lan") s)"
+
+# Both workers, in their own namespace, evaluated batches of this request.
+answered=""
+for _ in $(seq 50); do
+    answered="$(grep -o "answered by .*" "$tmp/coordinator.log" || true)"
+    [ -n "$answered" ] && break
+    sleep 0.1
+done
+echo "coordinator: request $answered"
+for n in 1 2; do
+    [[ "$answered" =~ lan-worker-$n=[1-9] ]] || fail "lan-worker-$n evaluated no batch"
+done
+
+# --- results: the same as on one host ---------------------------------------------------------
+"$py" - "$tmp/one_host/result.json" "$tmp/lan/result.json" <<'PY' || fail "results differ"
+import json, sys
+one, lan = (json.load(open(p)) for p in sys.argv[1:3])
+for key in ("scenario", "algorithm", "seed", "evaluations", "stop_reason", "feasible"):
+    assert one[key] == lan[key], (key, one[key], lan[key])
+assert one["cost"]["total"] == lan["cost"]["total"], (one["cost"]["total"], lan["cost"]["total"])
+assert one["x"] == lan["x"], "decision vectors differ"
+print("results: cost total %.17g, %d evaluations, identical decision vector"
+      % (lan["cost"]["total"], lan["evaluations"]))
+PY
+for file in trajectory.csv history.csv; do
+    cmp -s "$tmp/one_host/$file" "$tmp/lan/$file" || fail "$file differs from the one-host run"
+done
+echo "results: trajectory.csv and history.csv identical to the one-host run"
+
+# --- where the packets went -------------------------------------------------------------------
+# The links carried the deployment's traffic, in every namespace and both directions.
+for ns in "${hosts[@]}"; do
+    read -r rx0 tx0 <<<"${links_before[$ns]}"
+    read -r rx1 tx1 <<<"$(link_counters "$ns")"
+    echo "veth $ns: rx $rx0 -> $rx1, tx $tx0 -> $tx1 packets"
+    [ "$rx1" -gt "$rx0" ] && [ "$tx1" -gt "$tx0" ] || fail "no traffic on the veth link of $ns"
+    mcast="$(multicast_sent "$ns")"
+    [ "$mcast" = 0 ] || fail "$ns sent $mcast multicast datagrams"
+    # Every socket bound to one definite address of this namespace (none to 0.0.0.0).
+    bad="$(ip netns exec "$ns" ss -H -u -t -a -n | awk '{ print $5 }' |
+        grep -v -E '^(10\.250\.0\.[123]|127\.0\.0\.1):[0-9]+$' || true)"
+    [ -z "$bad" ] || fail "$ns has sockets bound elsewhere: $bad"
+done
+
+# The host's real interfaces sent nothing during the run. Background traffic of other users can
+# move a counter once; a leak would move it in every window (discovery announces continuously),
+# so a moved counter is re-checked over quiet windows while the deployment keeps running.
+host_after="$(host_tx)"
+if [ "$host_before" != "$host_after" ]; then
+    echo "host counters moved during the run (background traffic?):"
+    diff <(echo "$host_before") <(echo "$host_after") || true
+    clean=0
+    for window in 1 2 3; do
+        before="$(host_tx)"
+        link_before="$(link_counters "$ns_coord")"
+        sleep 3
+        [ "$(link_counters "$ns_coord")" != "$link_before" ] ||
+            fail "no traffic on the links during window $window: the re-check would prove nothing"
+        if [ "$(host_tx)" = "$before" ]; then
+            clean=1
+            echo "host: counters unchanged during window $window while the deployment talked"
+            break
+        fi
+    done
+    [ "$clean" = 1 ] || fail "the host's non-loopback interfaces transmitted in every window"
+else
+    echo "host: non-loopback tx counters unchanged: $(tr '\n' ' ' <<<"$host_after")"
+fi
+echo "PASS in $(seconds_since "$started") s"
