@@ -426,8 +426,9 @@ TEST_F(ProfileGuard, DiscoveryServerClientOverUdpv6IsRefused) {
 }
 
 // Fast DDS turns a SIMPLE participant into a client of the servers in ROS_DISCOVERY_SERVER and
-// never forgets a value once read, so this runs in a child process.
-TEST_F(ProfileGuard, RosDiscoveryServerVariableIsRefusedForLoopbackProfiles) {
+// never forgets a value once read, so this runs in a child process (a plain TEST: the child
+// exits without TearDown, a fixture's temporary directory would stay behind).
+TEST(ProfileGuardEnvironment, RosDiscoveryServerVariableIsRefusedForLoopbackProfiles) {
     GTEST_FLAG_SET(death_test_style, "threadsafe");
     DdsSettings settings;
     settings.domain = kDomain;
