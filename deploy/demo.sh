@@ -53,6 +53,7 @@ start=$(date +%s)
 for scenario in "${scenarios[@]}"; do
     for algorithm in "${algorithms[@]}"; do
         dir="$out/$scenario/$algorithm"
+        mkdir -p "$out/$scenario"
         echo "== $scenario / $algorithm (seed $seed, $budget evaluations) =="
         "$cli" plan --scenario "$root/deploy/scenarios/$scenario.yaml" --algorithm "$algorithm" \
             --seed "$seed" --max-evaluations "$budget" --domain "$domain" --out "$dir" \
