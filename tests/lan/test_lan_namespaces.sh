@@ -116,6 +116,11 @@ if ! ip netns add "$ns_hub" 2>"$tmp/netns_error"; then
     skip "cannot create a network namespace: $(cat "$tmp/netns_error")"
 fi
 created+=("$ns_hub")
+# `ip netns add` can report success yet leave an unusable namespace (e.g. in a chroot, where it
+# cannot make / a slave mount: "mount --make-rslave / failed"): probe it before relying on it.
+if [ -s "$tmp/netns_error" ] || ! ip netns exec "$ns_hub" true 2>>"$tmp/netns_error"; then
+    skip "network namespaces are not usable here: $(tr '\n' ' ' <"$tmp/netns_error")"
+fi
 for ns in "${hosts[@]}"; do
     ip netns add "$ns" || fail "ip netns add $ns"
     created+=("$ns")
