@@ -35,9 +35,14 @@ find_package(fastrtps 2.9 REQUIRED)
 add_subdirectory(idl)
 add_subdirectory(common/dds)
 add_subdirectory(workers)
+# The template client app that users copy (only the generated IDL types and Fast DDS).
+add_subdirectory(services/examples)
 
 if(TRAJSWARM_BUILD_TESTS)
   enable_testing()
+  # trajswarm_guard_dds_tests(): makes a directory's tests require the loopback-guard fixture.
+  include(cmake/LoopbackGuard.cmake)
+  add_subdirectory(tests/loopback_guard)
   add_subdirectory(tests)
   add_subdirectory(tests/dds)
   add_subdirectory(tests/lan)

@@ -1,0 +1,1 @@
+# Example client apps (placeholder).

@@ -1,0 +1,1 @@
+# Loopback guard fixture (placeholder).
