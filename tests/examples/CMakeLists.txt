@@ -1,0 +1,1 @@
+# Example client test (placeholder).
