@@ -1,1 +1,8 @@
-# Example client apps (placeholder).
+# Example client apps: templates that users copy for their own programs (docs/client_example.md).
+# They link only the generated wire types (trajswarm_idl, which brings Fast DDS: fastrtps and
+# fastcdr), never trajswarm's own libraries, to show exactly what a client needs.
+add_executable(trajswarm_example_submit_and_watch 01_submit_and_watch.cpp)
+target_link_libraries(trajswarm_example_submit_and_watch PRIVATE trajswarm_idl)
+# The loopback-only profile shipped in deploy/dds/, the default of --profile.
+target_compile_definitions(trajswarm_example_submit_and_watch PRIVATE
+  TRAJSWARM_EXAMPLE_DEFAULT_PROFILE="${TRAJSWARM_DEPLOY_DIR}/dds/loopback.xml")
