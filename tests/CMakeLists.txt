@@ -36,3 +36,6 @@ endif()
 if(TEST cli_test_demo)
   set_tests_properties(cli_test_demo PROPERTIES LABELS dds TIMEOUT 600)
 endif()
+
+# Every test above runs inside the suite-wide loopback guard (cmake/LoopbackGuard.cmake).
+trajswarm_guard_dds_tests()

@@ -35,3 +35,6 @@ foreach(case EndToEnd.OneTwoAndThreeWorkersGiveTheInProcessResult
     COMMAND test_coordinator_dds --gtest_filter=${case})
   set_tests_properties(coordinator_dds_${case_name} PROPERTIES TIMEOUT 120 LABELS dds)
 endforeach()
+
+# Every test above runs inside the suite-wide loopback guard (cmake/LoopbackGuard.cmake).
+trajswarm_guard_dds_tests()

@@ -29,3 +29,6 @@ add_test(NAME dds_loopback_only
     ${CMAKE_CURRENT_SOURCE_DIR}/profiles)
 set_tests_properties(dds_round_trip dds_profile_guard dds_endpoints dds_loopback_only
   PROPERTIES TIMEOUT 120 LABELS dds)
+
+# Every test above runs inside the suite-wide loopback guard (cmake/LoopbackGuard.cmake).
+trajswarm_guard_dds_tests()

@@ -8,3 +8,6 @@ set_tests_properties(lan_namespaces PROPERTIES
   LABELS "dds;lan"
   SKIP_RETURN_CODE 77
   RESOURCE_LOCK netns)
+
+# Every test above runs inside the suite-wide loopback guard (cmake/LoopbackGuard.cmake).
+trajswarm_guard_dds_tests()

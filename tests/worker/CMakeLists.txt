@@ -22,3 +22,6 @@ set_tests_properties(test_worker_process test_worker_pair PROPERTIES TIMEOUT 120
 add_executable(worker_throughput worker_throughput.cpp)
 target_link_libraries(worker_throughput PRIVATE trajswarm_worker_test_support)
 add_dependencies(worker_throughput trajswarm)
+
+# Every test above runs inside the suite-wide loopback guard (cmake/LoopbackGuard.cmake).
+trajswarm_guard_dds_tests()
