@@ -45,6 +45,7 @@ trajswarm_idl::EvaluationBatch empty_result(const trajswarm_idl::CandidateBatch&
     result.joint_limit_samples().resize(n);
     result.colliding_samples().resize(n);
     result.penalty().resize(n);
+    result.uncertified_segments().resize(n);
     result.min_clearance().resize(n);
     result.min_manipulability().resize(n);
     result.feasible().resize(n);
@@ -66,6 +67,7 @@ void store(trajswarm_idl::EvaluationBatch& result, std::vector<unsigned char>& f
     result.penalty()[i] = cost.penalty;
     result.min_clearance()[i] = cost.min_clearance;
     result.min_manipulability()[i] = cost.min_manipulability;
+    result.uncertified_segments()[i] = static_cast<std::uint32_t>(cost.uncertified_segments);
     feasible[i] = cost.feasible ? 1 : 0;
 }
 

@@ -1,5 +1,6 @@
 #include "coordinator_command.hpp"
 
+#include <cmath>
 #include <memory>
 
 #include <spdlog/spdlog.h>
@@ -18,14 +19,18 @@ struct CoordinatorArguments {
     std::string state_dir;
     std::size_t max_population = 4096;
     std::size_t max_request_bytes = 1 << 20;
-    std::size_t batch_size = 8;
+    std::size_t batch_size = 0;
+    double best_interval = 0.25;
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
 };
 
 int run_coordinator(const CoordinatorArguments& a) {
-    if (a.batch_size == 0) {
-        throw UsageError("--batch-size: must be at least 1");
+    if (a.batch_size > 1000000) {
+        throw UsageError("--batch-size: at most 1000000 (0: automatic)");
+    }
+    if (!(a.best_interval >= 0) || !std::isfinite(a.best_interval)) {
+        throw UsageError("--best-interval: must be a finite number of seconds >= 0");
     }
     if (!(a.worker_timeout > 0)) {
         throw UsageError("--worker-timeout: must be positive");
@@ -40,6 +45,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     config.limits.max_population = a.max_population;
     config.limits.max_request_bytes = a.max_request_bytes;
     config.scheduler.batch_size = a.batch_size;
+    config.best_interval_seconds = a.best_interval;
     config.worker_timeout_seconds = a.worker_timeout;
     config.no_worker_timeout_seconds = a.no_worker_timeout;
     auto participant = make_cli_participant(a.dds, "coordinator");
@@ -68,7 +74,13 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--max-request-bytes", a->max_request_bytes,
                     "largest scenario YAML + URDF accepted")
         ->capture_default_str();
-    sub->add_option("--batch-size", a->batch_size, "candidates per batch sent to a worker")
+    sub->add_option("--batch-size", a->batch_size,
+                    "candidates per batch sent to a worker (0: automatic, about two batches per "
+                    "live worker thread, at most 64 candidates)")
+        ->capture_default_str();
+    sub->add_option("--best-interval", a->best_interval,
+                    "while running, publish an improved best trajectory at most every this many "
+                    "seconds (0: every improvement; the final best is always published)")
         ->capture_default_str();
     sub->add_option("--worker-timeout", a->worker_timeout,
                     "seconds without heartbeat after which a worker is considered gone")

@@ -8,24 +8,35 @@ namespace trajswarm::coordinator {
 
 BatchScheduler::BatchScheduler(SchedulerConfig config)
     : config_(config), seconds_per_candidate_(config.initial_seconds_per_candidate) {
-    if (config_.batch_size == 0)
-        throw Error("scheduler: batch size must be at least 1");
+    if (config_.batch_size == 0 && (config_.batches_per_thread == 0 || config_.max_batch_size == 0))
+        throw Error("scheduler: automatic batches need batches_per_thread and max_batch_size >= 1");
+}
+
+std::size_t BatchScheduler::batch_size_for(std::size_t candidates,
+                                           std::size_t worker_threads) const {
+    if (config_.batch_size != 0)
+        return config_.batch_size;
+    const std::size_t batches =
+        config_.batches_per_thread * std::max<std::size_t>(1, worker_threads);
+    const std::size_t size = (candidates + batches - 1) / batches;  // ceil
+    return std::clamp<std::size_t>(size, 1, config_.max_batch_size);
 }
 
 void BatchScheduler::start_iteration(std::uint64_t iteration,
                                      const std::vector<Candidate>& candidates,
-                                     std::uint64_t first_batch_id) {
+                                     std::uint64_t first_batch_id, std::size_t worker_threads) {
+    const std::size_t batch_size = batch_size_for(candidates.size(), worker_threads);
     batches_.clear();
     costs_.clear();
     batch_answered_.clear();
     iteration_ = iteration;
     next_batch_id_ = std::max(next_batch_id_, first_batch_id);
     expected_ = candidates.size();
-    for (std::size_t start = 0; start < candidates.size(); start += config_.batch_size) {
+    for (std::size_t start = 0; start < candidates.size(); start += batch_size) {
         WorkBatch batch;
         batch.batch_id = next_batch_id_++;
         batch.iteration = iteration;
-        const std::size_t end = std::min(candidates.size(), start + config_.batch_size);
+        const std::size_t end = std::min(candidates.size(), start + batch_size);
         batch.dimension = static_cast<std::uint32_t>(candidates[start].x.size());
         for (std::size_t i = start; i < end; ++i) {
             batch.candidate_ids.push_back(candidates[i].id);

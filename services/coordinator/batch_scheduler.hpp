@@ -12,10 +12,15 @@
 namespace trajswarm::coordinator {
 
 struct SchedulerConfig {
-    std::size_t batch_size = 16;        // candidates per batch
+    // Candidates per batch; 0 = automatic: the iteration in about batches_per_thread batches per
+    // live worker thread (so each thread holds its share at once and none waits for a refill),
+    // within [1, max_batch_size].
+    std::size_t batch_size = 16;
     double min_deadline_seconds = 2.0;  // never expect an answer sooner than this
     double deadline_factor = 4.0;       // deadline = factor x expected time (measured speed)
     double initial_seconds_per_candidate = 0.01;  // before any answer was measured
+    std::size_t batches_per_thread = 2;           // automatic batch size (batch_size 0)
+    std::size_t max_batch_size = 64;              // automatic batch size (batch_size 0)
 };
 
 struct WorkBatch {
@@ -35,8 +40,11 @@ class BatchScheduler {
 
     // Starts an iteration from the optimiser's ask(); batch ids continue from `first_batch_id`
     // (monotonic across iterations and restarts, so a late answer is never confused).
+    // `worker_threads` (live worker threads now) sizes the batches when batch_size is 0.
     void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
-                         std::uint64_t first_batch_id);
+                         std::uint64_t first_batch_id, std::size_t worker_threads = 1);
+    // The batch size start_iteration uses for `candidates` and `worker_threads`.
+    std::size_t batch_size_for(std::size_t candidates, std::size_t worker_threads) const;
 
     // The next batch to send to `worker` at time `now`: a never-sent batch, else one whose
     // deadline passed (preferably held by another worker). nullptr if none.

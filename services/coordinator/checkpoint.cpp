@@ -24,13 +24,43 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::uint64_t kCheckpointMagic = 0x31544b43534a5254ULL;  // "TRJSCKT1"
-constexpr std::uint64_t kCheckpointVersion = 1;
+// Version 2: word-wise checksum (a checkpoint is written every iteration; byte-wise FNV-1a over
+// the whole file was a measurable share of the coordinator's time per iteration).
+constexpr std::uint64_t kCheckpointVersion = 2;
 constexpr char kExtension[] = ".ckpt";
 
 std::string hex(std::uint64_t value) {
     char text[17];
     std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(value));
     return text;
+}
+
+// FNV-1a's mixing applied to 8-byte little-endian words (then the remaining bytes): detects a
+// damaged or truncated file, eight times fewer multiplications than byte-wise FNV-1a.
+std::uint64_t checksum(const std::uint8_t* data, std::size_t size) {
+    constexpr std::uint64_t kPrime = 0x100000001b3ULL;
+    std::uint64_t hash = 0xcbf29ce484222325ULL ^ size;
+    std::size_t i = 0;
+    for (; i + 8 <= size; i += 8) {
+        std::uint64_t word = 0;
+        for (int k = 0; k < 8; ++k) {
+            word |= static_cast<std::uint64_t>(data[i + k]) << (8 * k);
+        }
+        hash = (hash ^ word) * kPrime;
+        hash ^= hash >> 29;
+    }
+    for (; i < size; ++i) {
+        hash = (hash ^ data[i]) * kPrime;
+    }
+    return hash;
+}
+
+std::uint64_t read_u64_at(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
+    std::uint64_t value = 0;
+    for (int k = 0; k < 8; ++k) {
+        value |= static_cast<std::uint64_t>(bytes[offset + k]) << (8 * k);
+    }
+    return value;
 }
 
 }  // namespace
@@ -49,9 +79,8 @@ std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
     writer.write_u64(checkpoint.final_state);
     writer.write_string(checkpoint.final_reason);
     std::vector<std::uint8_t> bytes = writer.release();
-    const std::uint64_t checksum = fnv1a(bytes.data(), bytes.size());
     ByteWriter trailer;
-    trailer.write_u64(checksum);
+    trailer.write_u64(checksum(bytes.data(), bytes.size()));
     bytes.insert(bytes.end(), trailer.bytes().begin(), trailer.bytes().end());
     return bytes;
 }
@@ -60,19 +89,24 @@ Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes) {
     if (bytes.size() < 24) {
         throw Error("checkpoint: truncated (" + std::to_string(bytes.size()) + " bytes)");
     }
-    const std::vector<std::uint8_t> body(bytes.begin(), bytes.end() - 8);
-    const std::vector<std::uint8_t> tail(bytes.end() - 8, bytes.end());
-    ByteReader trailer(tail);
-    if (trailer.read_u64() != fnv1a(body.data(), body.size())) {
-        throw Error("checkpoint: checksum mismatch (damaged or truncated file)");
-    }
-    ByteReader reader(body);
-    if (reader.read_u64() != kCheckpointMagic) {
+    // Magic and version first, so that a file of another version says so.
+    if (read_u64_at(bytes, 0) != kCheckpointMagic) {
         throw Error("checkpoint: not a trajswarm coordinator checkpoint");
     }
-    const std::uint64_t version = reader.read_u64();
+    const std::uint64_t version = read_u64_at(bytes, 8);
     if (version != kCheckpointVersion) {
-        throw Error("checkpoint: unsupported version " + std::to_string(version));
+        throw Error("checkpoint: unsupported version " + std::to_string(version) +
+                    " (this coordinator reads version " + std::to_string(kCheckpointVersion) + ")");
+    }
+    if (read_u64_at(bytes, bytes.size() - 8) != checksum(bytes.data(), bytes.size() - 8)) {
+        throw Error("checkpoint: checksum mismatch (damaged or truncated file)");
+    }
+    const std::vector<std::uint8_t> body(bytes.begin(), bytes.end() - 8);
+    ByteReader reader(body);
+    reader.read_u64();  // magic and version, checked above
+    const std::uint64_t version_again = reader.read_u64();
+    if (version_again != kCheckpointVersion) {
+        throw Error("checkpoint: unsupported version " + std::to_string(version_again));
     }
     Checkpoint checkpoint;
     checkpoint.request = read_request(reader);

@@ -66,8 +66,10 @@ struct Coordinator::Impl {
         double evaluation_seconds = 0.0;
         std::uint32_t max_threads = 0;
         std::uint64_t evaluations_at_start = 0;
-        bool best_published = false;
-        double published_best = kInfinity;
+        bool has_known_best = false;  // known_best holds the best seen so far
+        double known_best = kInfinity;
+        bool best_pending = false;  // an improved best not yet published (rate limit)
+        double best_published_at = -kInfinity;
         CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
         double last_status_time = -kInfinity;
 
@@ -168,19 +170,26 @@ struct Coordinator::Impl {
         }
         try {
             best_writer.write(message);
-            r.best_published = true;
-            r.published_best = best.cost;
+            r.best_pending = false;
+            r.best_published_at = now();
         } catch (const std::exception& e) {
             spdlog::error("request '{}': best trajectory not published: {}", r.data.request_id,
                           e.what());
         }
     }
 
-    // Re-evaluates the best x on the coordinator's own model: the breakdown then has every field
-    // (the wire's evaluations carry fewer), and a worker whose cost differs is noticed.
+    // The best's breakdown as the workers computed it (the session keeps it with the optimiser's
+    // ranking). Evaluated here only if the session has none for this point, e.g. a checkpoint
+    // written before the breakdown travelled in EvaluationBatch.
     void refresh_best_breakdown(Request& r) {
         const BestPoint& best = r.session->optimizer().best();
         if (best.x.empty()) {
+            return;
+        }
+        const CostBreakdown& tracked = r.session->best_breakdown();
+        if (r.session->has_best() &&
+            (tracked.total == best.cost || (std::isnan(tracked.total) && std::isinf(best.cost)))) {
+            r.best_breakdown = tracked;
             return;
         }
         CostWorkspace workspace(*r.model);
@@ -329,7 +338,8 @@ struct Coordinator::Impl {
             return;
         }
         save_checkpoint(r);
-        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(), first_batch_id);
+        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(), first_batch_id,
+                                     workers.total_threads());
         update_waiting(r);
     }
 
@@ -460,8 +470,10 @@ struct Coordinator::Impl {
         }
         r.max_threads = std::max(r.max_threads, workers.total_threads());
         const double best = r.session->optimizer().best().cost;
-        const bool improved = !r.best_published || best < r.published_best;
+        const bool improved = !r.has_known_best || best < r.known_best;
         if (improved) {
+            r.has_known_best = true;
+            r.known_best = best;
             refresh_best_breakdown(r);
         }
         publish_progress(r);
@@ -469,15 +481,27 @@ struct Coordinator::Impl {
             finish(r);
             return;
         }
+        // Workers first: the next iteration's batches go out before the bookkeeping below.
+        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
+                                     r.scheduler->next_batch_id(), workers.total_threads());
+        dispatch();
         if (improved) {
-            publish_best(r, false);
+            r.best_pending = true;
         }
+        publish_best_if_due(r);
         if (now() - r.last_status_time >= config.status_interval_seconds) {
             publish_status(r, r.state, r.reason);
         }
         save_checkpoint(r);
-        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
-                                     r.scheduler->next_batch_id());
+    }
+
+    // The timed export of an improved best costs about as much as a few evaluations: at most one
+    // every best_interval_seconds while running (Progress carries every improvement's cost and
+    // breakdown at once); the final best is always published by finish().
+    void publish_best_if_due(Request& r) {
+        if (r.best_pending && now() - r.best_published_at >= config.best_interval_seconds) {
+            publish_best(r, false);
+        }
     }
 
     // Hands batches to workers with free capacity, one request after the other (round robin).
@@ -574,6 +598,7 @@ struct Coordinator::Impl {
                 continue;
             }
             update_waiting(r);
+            publish_best_if_due(r);
             if (r.state == trajswarm_idl::WAITING_FOR_WORKERS &&
                 config.no_worker_timeout_seconds > 0 &&
                 t - r.waiting_since > config.no_worker_timeout_seconds) {
@@ -651,6 +676,8 @@ struct Coordinator::Impl {
             }
             r.scheduler = std::make_unique<BatchScheduler>(config.scheduler);
             refresh_best_breakdown(r);
+            r.has_known_best = !r.session->optimizer().best().x.empty();
+            r.known_best = r.session->optimizer().best().cost;
             publish_best(r, false);  // a watcher of the restarted coordinator sees it at once
             spdlog::info(
                 "request '{}' resumed from its checkpoint at iteration {} ({} "

@@ -2,8 +2,9 @@
 // The coordinator service: receives plan requests over DDS, validates them, runs one PlanSession
 // per accepted request, splits every iteration into batches for the live workers (round robin
 // over the running requests), tells the results in candidate-id order, publishes status,
-// progress and every improved best, checkpoints after every iteration and resumes unfinished
-// requests on start. One thread: DDS listener threads only queue samples (docs/protocol.md).
+// progress every iteration and the improved best (rate-limited), checkpoints after every iteration
+// and resumes unfinished requests on start. One thread: DDS listener threads only queue samples
+// (docs/protocol.md).
 #include <atomic>
 #include <cstddef>
 #include <memory>
@@ -20,13 +21,16 @@ struct CoordinatorConfig {
     RequestLimits limits;
     SchedulerConfig scheduler = [] {
         SchedulerConfig c;
-        c.batch_size = 8;
+        c.batch_size = 0;  // automatic: about batches_per_thread batches per worker thread
         c.min_deadline_seconds = 1.0;  // a lost batch costs at most about this long
         return c;
     }();
     double worker_timeout_seconds = 2.0;   // no heartbeat for this long: the worker is gone
     std::size_t batches_per_thread = 2;    // batches a worker may hold, per thread
     double status_interval_seconds = 0.5;  // RUNNING status refresh (progress: every iteration)
+    // While running, an improved BestTrajectory is published at most this often (0: every one);
+    // Progress reports every improvement's cost at once, and the final best is always published.
+    double best_interval_seconds = 0.25;
     // A request waiting for workers longer than this fails; 0: it waits for ever.
     double no_worker_timeout_seconds = 0.0;
     // Status, best and progress instances of finished requests are disposed after this long.

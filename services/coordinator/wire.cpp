@@ -94,7 +94,8 @@ bool evaluation_results(const trajswarm_idl::EvaluationBatch& e,
                                  e.penalty().size(),
                                  e.min_clearance().size(),
                                  e.min_manipulability().size(),
-                                 e.feasible().size()};
+                                 e.feasible().size(),
+                                 e.uncertified_segments().size()};
     for (std::size_t size : sizes) {
         if (size != n) {
             problem = "a sequence has " + std::to_string(size) + " entries for " +
@@ -118,6 +119,7 @@ bool evaluation_results(const trajswarm_idl::EvaluationBatch& e,
         b.min_clearance = e.min_clearance()[i];
         b.min_manipulability = e.min_manipulability()[i];
         b.feasible = e.feasible()[i];
+        b.uncertified_segments = static_cast<int>(e.uncertified_segments()[i]);
     }
     return true;
 }

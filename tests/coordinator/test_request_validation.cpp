@@ -269,6 +269,15 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     bytes[bytes.size() / 2] ^= 1;
     EXPECT_THROW(decode_checkpoint(bytes), Error);
     bytes = encode_checkpoint(a);
+    bytes[8] = 1;  // a version-1 file (byte-wise checksum) is named as such, not as damaged
+    try {
+        decode_checkpoint(bytes);
+        ADD_FAILURE() << "a version-1 checkpoint was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("unsupported version 1"), std::string::npos)
+            << e.what();
+    }
+    bytes = encode_checkpoint(a);
     bytes.resize(bytes.size() - 3);
     EXPECT_THROW(decode_checkpoint(bytes), Error);
     {

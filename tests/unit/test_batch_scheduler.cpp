@@ -134,5 +134,35 @@ TEST(BatchScheduler, DeadlineFollowsMeasuredSpeed) {
     EXPECT_NEAR(s.seconds_per_candidate(), 0.2, 0.01);
     EXPECT_NEAR(s.deadline_seconds(10), 8.0, 0.5);
     EXPECT_GE(s.deadline_seconds(1), 0.5);
-    EXPECT_THROW(BatchScheduler(SchedulerConfig{0, 1, 1, 1}), Error);
+    EXPECT_THROW(BatchScheduler(SchedulerConfig{0, 1, 1, 1, 0, 0}), Error);  // automatic, no size
+}
+
+TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
+    SchedulerConfig config;
+    config.batch_size = 0;  // automatic: 2 batches per thread, at most 64 candidates
+    BatchScheduler s(config);
+    EXPECT_EQ(s.batch_size_for(64, 1), 32u);
+    EXPECT_EQ(s.batch_size_for(64, 2), 16u);
+    EXPECT_EQ(s.batch_size_for(65, 2), 17u);   // rounded up: never more than 2 per thread
+    EXPECT_EQ(s.batch_size_for(256, 1), 64u);  // capped
+    EXPECT_EQ(s.batch_size_for(3, 8), 1u);
+    EXPECT_EQ(s.batch_size_for(10, 0), 5u);  // no worker yet: sized as for one thread
+
+    s.start_iteration(0, candidates(64), 0, 2);
+    std::vector<std::size_t> sizes;
+    std::vector<std::uint64_t> all_ids;
+    while (const WorkBatch* b = s.dispatch("w1", 0.0)) {
+        sizes.push_back(b->candidate_ids.size());
+        all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
+    }
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{16, 16, 16, 16}));
+    ASSERT_EQ(all_ids.size(), 64u);
+    EXPECT_TRUE(std::is_sorted(all_ids.begin(), all_ids.end()));
+
+    // A fixed size ignores the thread count.
+    config.batch_size = 5;
+    EXPECT_EQ(BatchScheduler(config).batch_size_for(64, 2), 5u);
+    config.batch_size = 0;
+    config.max_batch_size = 0;
+    EXPECT_THROW(BatchScheduler{config}, Error);
 }

@@ -154,7 +154,7 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
                        got.joint_limit_samples().size() == n &&
                        got.colliding_samples().size() == n && got.penalty().size() == n &&
                        got.min_clearance().size() == n && got.min_manipulability().size() == n &&
-                       got.feasible().size() == n;
+                       got.feasible().size() == n && got.uncertified_segments().size() == n;
     check(d, sizes, "sequence lengths");
     if (!sizes)
         return d;
@@ -189,6 +189,10 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
         check(d, same_bits(got.min_manipulability()[i], expected.min_manipulability),
               "min_manipulability" + at);
         check(d, got.feasible()[i] == expected.feasible, "feasible" + at);
+        check(d,
+              got.uncertified_segments()[i] ==
+                  static_cast<std::uint32_t>(expected.uncertified_segments),
+              "uncertified_segments" + at);
     }
     return d;
 }

@@ -19,8 +19,10 @@ class ByteWriter {
     void write_u8(std::uint8_t value) { bytes_.push_back(value); }
 
     void write_u64(std::uint64_t value) {
-        for (int shift = 0; shift < 64; shift += 8) {
-            bytes_.push_back(static_cast<std::uint8_t>(value >> shift));
+        const std::size_t at = bytes_.size();
+        bytes_.resize(at + 8);  // one growth check instead of eight push_backs
+        for (int k = 0; k < 8; ++k) {
+            bytes_[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(value >> (8 * k));
         }
     }
 
@@ -37,6 +39,7 @@ class ByteWriter {
 
     void write_f64_vector(const std::vector<double>& values) {
         write_u64(values.size());
+        bytes_.reserve(bytes_.size() + 8 * values.size());
         for (double value : values) {
             write_f64(value);
         }
