@@ -39,7 +39,6 @@ constexpr std::size_t kMaxThreads = 256;
 constexpr std::size_t kRateWindowHeartbeats = 4;
 // How often the loop retries evaluations held back while no evaluation reader is matched.
 constexpr milliseconds kOutboxRetry{20};
-constexpr milliseconds kIntakePoll{100};
 
 std::size_t resolve_threads(std::size_t requested) {
     if (requested == 0)
@@ -92,15 +91,14 @@ struct Worker::Impl {
     const std::string id;
     const std::size_t thread_count;
 
-    // Filled by Fast DDS's listener (problems), the intake thread (batches) and the pool
-    // (results); emptied by the main loop.
+    // Filled by Fast DDS's listener (problems) and the pool (results, when no evaluation reader
+    // is matched); emptied by the main loop. Batches wait in `batches`' own queue, whose
+    // listener wakes the loop.
     std::mutex mutex;
     std::condition_variable wake;
     std::deque<InstanceEvent<Problem>> problem_events;
-    std::deque<CandidateBatch> arrived;
     std::deque<EvaluationBatch> done;
     bool stop_requested = false;
-    std::atomic<bool> intake_running{true};
 
     // Main-loop state.
     struct Waiting {
@@ -121,7 +119,7 @@ struct Worker::Impl {
     std::deque<Snapshot> history;
     double evaluations_per_second = 0;
     std::uint64_t heartbeat_seq = 0;
-    std::uint64_t published_batches = 0;
+    std::atomic<std::uint64_t> published_batches{0};
 
     // Declared in dependency order: destroyed readers first, participant last.
     dds::ParticipantHandle participant;
@@ -130,7 +128,6 @@ struct Worker::Impl {
     EvaluationPool pool;
     dds::Reader<CandidateBatch> batches;
     KeyedReader<Problem> problems;
-    std::thread intake;
 };
 
 Worker::Impl::Impl(WorkerOptions worker_options)
@@ -142,39 +139,42 @@ Worker::Impl::Impl(WorkerOptions worker_options)
       status(participant),
       pool(thread_count, id,
            [this](EvaluationBatch&& result) {
+               // Published from the pool thread that finished it: no hop through the main
+               // loop on the way back (the coordinator waits for it to start the next
+               // iteration). Without a matched reader the loop holds it back (flush_outbox).
+               if (evaluations.matched_readers() > 0) {
+                   try {
+                       evaluations.write(result);
+                       ++published_batches;
+                       return;
+                   } catch (const dds::DdsError& e) {
+                       spdlog::warn(
+                           "request '{}' batch {}: evaluation not published at once "
+                           "({}); retrying from the main loop",
+                           result.request_id(), result.batch_id(), e.what());
+                   }
+               }
                {
                    std::lock_guard<std::mutex> lock(mutex);
                    done.push_back(std::move(result));
                }
                wake.notify_one();
            }),
-      batches(participant),
+      batches(participant,
+              [this] {
+                  // Taking the mutex orders this wake-up after the loop's check of the queue.
+                  { std::lock_guard<std::mutex> lock(mutex); }
+                  wake.notify_one();
+              }),
       problems(participant, [this](InstanceEvent<Problem>&& event) {
           {
               std::lock_guard<std::mutex> lock(mutex);
               problem_events.push_back(std::move(event));
           }
           wake.notify_one();
-      }) {
-    // dds::Reader queues samples; this thread moves them to the main loop's wake-up queue.
-    intake = std::thread([this] {
-        while (intake_running.load()) {
-            auto batch = batches.take(kIntakePoll);
-            if (!batch)
-                continue;
-            {
-                std::lock_guard<std::mutex> lock(mutex);
-                arrived.push_back(std::move(*batch));
-            }
-            wake.notify_one();
-        }
-    });
-}
+      }) {}
 
-Worker::Impl::~Impl() {
-    intake_running = false;
-    intake.join();
-}
+Worker::Impl::~Impl() = default;
 
 void Worker::Impl::request_stop() {
     {
@@ -204,13 +204,14 @@ void Worker::Impl::run() {
         {
             std::unique_lock<std::mutex> lock(mutex);
             wake.wait_until(lock, next_wakeup(next_heartbeat), [&] {
-                return stop_requested || !problem_events.empty() || !arrived.empty() ||
+                return stop_requested || !problem_events.empty() || batches.queued() > 0 ||
                        !done.empty();
             });
             new_problem_events.swap(problem_events);
-            new_batches.swap(arrived);
             stop = stop_requested;
         }
+        for (CandidateBatch& batch : batches.take_all())
+            new_batches.push_back(std::move(batch));
         collect_results();
         if (stop)
             break;
@@ -458,7 +459,7 @@ void Worker::Impl::shutdown() {
                      options.acknowledgement_timeout.count());
     }
     spdlog::info("worker '{}' stopped: {} evaluations in {} published batch(es)", id,
-                 pool.counters().evaluations, published_batches);
+                 pool.counters().evaluations, published_batches.load());
 }
 
 Worker::Worker(WorkerOptions options) : impl_(std::make_unique<Impl>(std::move(options))) {}

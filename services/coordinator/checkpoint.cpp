@@ -74,7 +74,7 @@ std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
     writer.write_u64(checkpoint.next_batch_id);
     writer.write_f64(checkpoint.evaluation_seconds);
     writer.write_u64(checkpoint.max_worker_threads);
-    writer.write_string(std::string(checkpoint.session.begin(), checkpoint.session.end()));
+    writer.write_bytes(checkpoint.session);
     writer.write_u8(checkpoint.finished ? 1 : 0);
     writer.write_u64(checkpoint.final_state);
     writer.write_string(checkpoint.final_reason);

@@ -39,10 +39,24 @@ class ByteWriter {
 
     void write_f64_vector(const std::vector<double>& values) {
         write_u64(values.size());
-        bytes_.reserve(bytes_.size() + 8 * values.size());
+        // One resize for the whole vector: snapshots of large populations are written every
+        // iteration by the coordinator's checkpoints.
+        const std::size_t at = bytes_.size();
+        bytes_.resize(at + 8 * values.size());
+        std::uint8_t* out = bytes_.data() + at;
         for (double value : values) {
-            write_f64(value);
+            std::uint64_t bits = 0;
+            std::memcpy(&bits, &value, sizeof bits);
+            for (int k = 0; k < 8; ++k) {
+                *out++ = static_cast<std::uint8_t>(bits >> (8 * k));
+            }
         }
+    }
+
+    // Same encoding as write_string (length, then the bytes).
+    void write_bytes(const std::vector<std::uint8_t>& data) {
+        write_u64(data.size());
+        bytes_.insert(bytes_.end(), data.begin(), data.end());
     }
 
     const std::vector<std::uint8_t>& bytes() const { return bytes_; }

@@ -4,6 +4,7 @@
 // its own threads (writing from inside on_data_available stalls reliable writers).
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -31,7 +32,15 @@ class Reader {
     explicit Reader(
         ParticipantHandle participant,
         const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
+        : Reader(std::move(participant), nullptr, qos) {}
+
+    // `on_arrival` runs on Fast DDS's listener thread after new samples were queued, so that an
+    // application waiting on its own condition variable can wake without a relay thread. It
+    // must only signal (lock the waiter's mutex briefly, notify): never take or write from it.
+    Reader(ParticipantHandle participant, std::function<void()> on_arrival,
+           const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
         : participant_(std::move(participant)) {
+        listener_.on_arrival = std::move(on_arrival);
         if (!participant_)
             throw DdsError(std::string("Reader on '") + Traits::name + "': no participant");
         auto* topic = ensure_topic<T>(*participant_);
@@ -80,13 +89,18 @@ class Reader {
         void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
             eprosima::fastdds::dds::SampleInfo info;
             T sample;
+            bool queued = false;
             while (reader->take_next_sample(&sample, &info) ==
                    eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
                 // Invalid samples only announce a disposed or unregistered instance.
-                if (info.valid_data)
+                if (info.valid_data) {
                     queue.push(std::move(sample));
+                    queued = true;
+                }
                 sample = T();
             }
+            if (queued && on_arrival)
+                on_arrival();
         }
         void on_subscription_matched(
             eprosima::fastdds::dds::DataReader*,
@@ -95,6 +109,7 @@ class Reader {
         }
         SampleQueue<T> queue;
         MatchCounter matched;
+        std::function<void()> on_arrival;
     };
 
     ParticipantHandle participant_;
