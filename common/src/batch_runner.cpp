@@ -186,6 +186,7 @@ RunResult BatchRunner::run(Optimizer& optimizer, const Budget& budget,
     std::vector<std::uint8_t> done;
     std::vector<std::uint64_t> told_ids;
     std::vector<double> told_costs;
+    std::vector<Candidate> batch;  // reused: asking allocates nothing after the first batches
     for (;;) {
         result.reason = check_stop(budget, optimizer, seconds_between(started, Clock::now()));
         if (result.reason != StopReason::none) {
@@ -195,7 +196,7 @@ RunResult BatchRunner::run(Optimizer& optimizer, const Budget& budget,
             result.reason = StopReason::cancelled;
             break;
         }
-        const std::vector<Candidate> batch = optimizer.ask();
+        optimizer.ask(batch);
         if (batch.empty()) {
             result.reason = StopReason::finished;
             break;

@@ -71,8 +71,17 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
 
     rank_order_.resize(population_size_);
     std::iota(rank_order_.begin(), rank_order_.end(), std::size_t{0});
-    std::stable_sort(rank_order_.begin(), rank_order_.end(), [&](std::size_t a, std::size_t b) {
-        return member_costs_[a] < member_costs_[b];
+    // By cost, ties by index: a stable sort's order without its temporary buffer. Costs are
+    // never NaN (told NaNs become +inf); a NaN from a corrupt snapshot sorts as +inf, so the
+    // order stays strict.
+    const auto rank_key = [&](std::size_t i) {
+        const double cost = member_costs_[i];
+        return std::isnan(cost) ? std::numeric_limits<double>::infinity() : cost;
+    };
+    std::sort(rank_order_.begin(), rank_order_.end(), [&](std::size_t a, std::size_t b) {
+        const double cost_a = rank_key(a);
+        const double cost_b = rank_key(b);
+        return cost_a < cost_b || (cost_a == cost_b && a < b);
     });
     elite_indices_.assign(rank_order_.begin(),
                           rank_order_.begin() + static_cast<std::ptrdiff_t>(elite_count_));
@@ -80,12 +89,11 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
 
     const std::size_t child_count = population_size_ - elite_count_;
     points.resize(child_count);
-    std::vector<double> spare_child;
     for (std::size_t made = 0; made < child_count; made += 2) {
         const std::vector<double>& first = members_[select_parent()];
         const std::vector<double>& second = members_[select_parent()];
         std::vector<double>& child_a = points[made];
-        std::vector<double>& child_b = made + 1 < child_count ? points[made + 1] : spare_child;
+        std::vector<double>& child_b = made + 1 < child_count ? points[made + 1] : spare_child_;
         if (random().uniform() < crossover_probability_) {
             cross(first, second, child_a, child_b);
         } else {
@@ -99,20 +107,24 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
 
 double GeneticAlgorithm::absorb(const std::vector<Candidate>& batch,
                                 const std::vector<double>& costs) {
-    std::vector<std::vector<double>> next_members;
-    std::vector<double> next_costs;
-    next_members.reserve(population_size_);
-    next_costs.reserve(population_size_);
+    // Built in the spare buffers, which then swap with the current ones: no allocation once both
+    // hold a population.
+    const std::size_t count = elite_indices_.size() + batch.size();
+    next_members_.resize(count);
+    next_costs_.resize(count);
+    std::size_t next = 0;
     for (std::size_t index : elite_indices_) {
-        next_members.push_back(std::move(members_[index]));
-        next_costs.push_back(member_costs_[index]);
+        next_members_[next].swap(members_[index]);  // members_ is replaced as a whole below
+        next_costs_[next] = member_costs_[index];
+        ++next;
     }
     for (std::size_t i = 0; i < batch.size(); ++i) {
-        next_members.push_back(batch[i].x);
-        next_costs.push_back(costs[i]);
+        next_members_[next] = batch[i].x;
+        next_costs_[next] = costs[i];
+        ++next;
     }
-    members_ = std::move(next_members);
-    member_costs_ = std::move(next_costs);
+    members_.swap(next_members_);
+    member_costs_.swap(next_costs_);
     elite_indices_.clear();
     return mean_of_finite(member_costs_);
 }

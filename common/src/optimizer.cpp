@@ -107,7 +107,7 @@ void validate_bounds(const Bounds& bounds) {
     }
 }
 
-double reflect_into_bounds(double value, double low, double high) {
+double reflect_excursion_into_bounds(double value, double low, double high) {
     if (std::isnan(value)) {
         return low;
     }
@@ -178,11 +178,17 @@ void Optimizer::set_initial_guess(const std::vector<double>& x) {
 }
 
 std::vector<Candidate> Optimizer::ask() {
+    std::vector<Candidate> batch;
+    ask(batch);
+    return batch;
+}
+
+void Optimizer::ask(std::vector<Candidate>& batch) {
     if (pending_.empty()) {
         if (finished()) {
-            return {};
+            batch.clear();
+            return;
         }
-        proposal_.clear();
         propose(proposal_);
         started_ = true;
         const std::size_t count = proposal_.size();
@@ -198,20 +204,21 @@ std::vector<Candidate> Optimizer::ask() {
                 }
             }
             pending_[i].id = next_id_++;
-            pending_[i].x = x;
+            pending_[i].x.swap(proposal_[i]);
         }
         pending_costs_.assign(count, kInfinity);
         pending_told_.assign(count, 0);
         pending_told_count_ = 0;
     }
-    std::vector<Candidate> untold;
-    untold.reserve(pending_.size() - pending_told_count_);
+    batch.resize(pending_.size() - pending_told_count_);
+    std::size_t next = 0;
     for (std::size_t i = 0; i < pending_.size(); ++i) {
         if (!pending_told_[i]) {
-            untold.push_back(pending_[i]);
+            batch[next].id = pending_[i].id;
+            batch[next].x = pending_[i].x;  // copied into the existing storage
+            ++next;
         }
     }
-    return untold;
 }
 
 void Optimizer::tell(const std::vector<std::uint64_t>& ids, const std::vector<double>& costs) {
@@ -261,6 +268,13 @@ void Optimizer::complete_iteration() {
         last_improvement_iteration_ = iteration_;
     }
     history_.push_back({iteration_, evaluations_, best_.cost, mean_cost});
+    // The point buffers go back to propose() for the next iteration.
+    if (proposal_.size() < pending_.size()) {
+        proposal_.resize(pending_.size());
+    }
+    for (std::size_t i = 0; i < pending_.size(); ++i) {
+        proposal_[i].swap(pending_[i].x);
+    }
     pending_.clear();
     pending_costs_.clear();
     pending_told_.clear();

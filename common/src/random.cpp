@@ -1,6 +1,9 @@
 #include "trajswarm/random.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
+#include <cstring>
 #include <limits>
 
 namespace trajswarm {
@@ -11,16 +14,37 @@ constexpr double kLn2High = 6.93147180369123816490e-01;
 constexpr double kLn2Low = 1.90821492927058770002e-10;
 constexpr double kInverseLn2 = 1.44269504088896338700e+00;
 constexpr double kSqrtHalf = 0.70710678118654752440;
+constexpr std::uint64_t kMantissaMask = (std::uint64_t{1} << 52) - 1;
+constexpr std::uint64_t kHalfExponentBits = std::uint64_t{1022} << 52;  // 0.5 <= m < 1
+
+// 1/25, 1/23, ..., 1/3: the atanh series' coefficients, in Horner order (rounded as 1.0 / odd).
+constexpr double kInverseOdd[] = {1.0 / 25, 1.0 / 23, 1.0 / 21, 1.0 / 19, 1.0 / 17, 1.0 / 15,
+                                  1.0 / 13, 1.0 / 11, 1.0 / 9,  1.0 / 7,  1.0 / 5,  1.0 / 3};
+
+// fdlibm's e_exp.c coefficients: R(t) ~ 2 + P1 t + ... + P5 t^5 on [0, (ln2 / 2)^2].
+constexpr double kExpP1 = 1.66666666666666019037e-01;
+constexpr double kExpP2 = -2.77777777770155933842e-03;
+constexpr double kExpP3 = 6.61375632143793436117e-05;
+constexpr double kExpP4 = -1.65339022054652515390e-06;
+constexpr double kExpP5 = 4.13813679705723846039e-08;
+
+std::uint64_t to_bits(double value) {
+    std::uint64_t bits = 0;
+    std::memcpy(&bits, &value, sizeof bits);
+    return bits;
+}
+
+double from_bits(std::uint64_t bits) {
+    double value = 0.0;
+    std::memcpy(&value, &bits, sizeof value);
+    return value;
+}
 
 std::uint64_t splitmix64(std::uint64_t& state) {
     std::uint64_t z = (state += 0x9e3779b97f4a7c15ULL);
     z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
-}
-
-std::uint64_t rotate_left(std::uint64_t value, int bits) {
-    return (value << bits) | (value >> (64 - bits));
 }
 
 }  // namespace
@@ -35,8 +59,18 @@ double portable_log(double x) {
     if (std::isinf(x)) {
         return x;
     }
+    // x = mantissa * 2^exponent with mantissa in [0.5, 1), as std::frexp gives it; read from the
+    // bits for normal numbers (frexp is a library call, and this runs once per normal pair).
     int exponent = 0;
-    double mantissa = std::frexp(x, &exponent);  // exact: [0.5, 1)
+    double mantissa = 0.0;
+    const std::uint64_t bits = to_bits(x);
+    const int biased_exponent = static_cast<int>(bits >> 52);  // x > 0: no sign bit
+    if (biased_exponent == 0) {
+        mantissa = std::frexp(x, &exponent);  // subnormal
+    } else {
+        mantissa = from_bits((bits & kMantissaMask) | kHalfExponentBits);
+        exponent = biased_exponent - 1022;
+    }
     if (mantissa < kSqrtHalf) {
         mantissa *= 2.0;
         --exponent;
@@ -45,9 +79,9 @@ double portable_log(double x) {
     // below double precision by the s^25 term.
     const double s = (mantissa - 1.0) / (mantissa + 1.0);
     const double s2 = s * s;
-    double series = 1.0 / 25.0;
-    for (int odd = 23; odd >= 3; odd -= 2) {
-        series = 1.0 / odd + s2 * series;
+    double series = kInverseOdd[0];
+    for (std::size_t i = 1; i < sizeof(kInverseOdd) / sizeof(kInverseOdd[0]); ++i) {
+        series = kInverseOdd[i] + s2 * series;
     }
     const double log_mantissa = 2.0 * s + 2.0 * s * s2 * series;
     const double k = static_cast<double>(exponent);
@@ -64,14 +98,19 @@ double portable_exp(double x) {
     if (x < -745.1332191019412) {
         return 0.0;
     }
-    // x = k ln2 + r with |r| <= ln2 / 2; e^r by its Taylor series (degree 14 term < 1e-17).
-    const double k = std::floor(x * kInverseLn2 + 0.5);
-    const double r = (x - k * kLn2High) - k * kLn2Low;
-    double series = 1.0;
-    for (int n = 14; n >= 1; --n) {
-        series = 1.0 + series * r / n;
+    // fdlibm's e_exp.c (Sun, 1993), error < 1 ulp: x = k ln2 + r with |r| <= ln2 / 2, then
+    // e^r = 1 + 2r / (R(r^2) - r) with R's remez polynomial, in the form below (one division).
+    const int k = static_cast<int>(x * kInverseLn2 + (x < 0.0 ? -0.5 : 0.5));
+    const double high = x - k * kLn2High;  // exact
+    const double low = k * kLn2Low;
+    const double r = high - low;
+    const double t = r * r;
+    const double c = r - t * (kExpP1 + t * (kExpP2 + t * (kExpP3 + t * (kExpP4 + t * kExpP5))));
+    const double y = 1.0 - ((low - (r * c) / (2.0 - c)) - high);
+    if (k >= -1021 && k <= 1023) {
+        return y * from_bits(static_cast<std::uint64_t>(k + 1023) << 52);  // exact scaling
     }
-    return std::ldexp(series, static_cast<int>(k));
+    return std::ldexp(y, k);  // overflow edge or subnormal result: one rounding
 }
 
 double portable_pow(double base, double exponent) {
@@ -92,22 +131,6 @@ Random::Random(std::uint64_t seed) {
     for (std::uint64_t& word : state_) {
         word = splitmix64(mixer);
     }
-}
-
-std::uint64_t Random::next_u64() {
-    const std::uint64_t result = rotate_left(state_[1] * 5, 7) * 9;
-    const std::uint64_t t = state_[1] << 17;
-    state_[2] ^= state_[0];
-    state_[3] ^= state_[1];
-    state_[1] ^= state_[2];
-    state_[0] ^= state_[3];
-    state_[2] ^= t;
-    state_[3] = rotate_left(state_[3], 45);
-    return result;
-}
-
-double Random::uniform() {
-    return static_cast<double>(next_u64() >> 11) * 0x1.0p-53;
 }
 
 double Random::uniform(double low, double high) {
@@ -133,6 +156,14 @@ std::uint64_t Random::below(std::uint64_t count) {
     }
 }
 
+void Random::draw_polar_pair(double& u, double& v, double& radius_squared) {
+    do {
+        u = 2.0 * uniform() - 1.0;
+        v = 2.0 * uniform() - 1.0;
+        radius_squared = u * u + v * v;
+    } while (radius_squared >= 1.0 || radius_squared == 0.0);
+}
+
 double Random::normal() {
     if (has_spare_normal_) {
         has_spare_normal_ = false;
@@ -141,15 +172,41 @@ double Random::normal() {
     double u = 0.0;
     double v = 0.0;
     double radius_squared = 0.0;
-    do {
-        u = 2.0 * uniform() - 1.0;
-        v = 2.0 * uniform() - 1.0;
-        radius_squared = u * u + v * v;
-    } while (radius_squared >= 1.0 || radius_squared == 0.0);
+    draw_polar_pair(u, v, radius_squared);
     const double factor = std::sqrt(-2.0 * portable_log(radius_squared) / radius_squared);
     spare_normal_ = v * factor;
     has_spare_normal_ = true;
     return u * factor;
+}
+
+void Random::normals(double* out, std::size_t count) {
+    std::size_t next = 0;
+    if (count > 0 && has_spare_normal_) {
+        out[next++] = spare_normal_;
+        has_spare_normal_ = false;
+    }
+    constexpr std::size_t kChunkPairs = 16;
+    double u[kChunkPairs];
+    double v[kChunkPairs];
+    double radius_squared[kChunkPairs];
+    while (next < count) {
+        // The chunk's draws in normal()'s order first, then the factors, whose logarithms overlap.
+        const std::size_t pairs = std::min(kChunkPairs, (count - next + 1) / 2);
+        for (std::size_t p = 0; p < pairs; ++p) {
+            draw_polar_pair(u[p], v[p], radius_squared[p]);
+        }
+        for (std::size_t p = 0; p < pairs; ++p) {
+            const double factor =
+                std::sqrt(-2.0 * portable_log(radius_squared[p]) / radius_squared[p]);
+            out[next++] = u[p] * factor;
+            if (next < count) {
+                out[next++] = v[p] * factor;
+            } else {
+                spare_normal_ = v[p] * factor;
+                has_spare_normal_ = true;
+            }
+        }
+    }
 }
 
 void Random::write(ByteWriter& writer) const {

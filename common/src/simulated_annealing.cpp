@@ -44,21 +44,24 @@ void SimulatedAnnealing::propose(std::vector<std::vector<double>>& points) {
     const Bounds& box = bounds();
     const std::size_t dim = dimension();
     if (!started_) {
-        points.assign(1, std::vector<double>(dim));
+        points.resize(1);
         if (has_initial_guess()) {
             points[0] = initial_guess();
         } else {
+            points[0].resize(dim);
             for (std::size_t d = 0; d < dim; ++d) {
                 points[0][d] = random().uniform(box.lower[d], box.upper[d]);
             }
         }
         return;
     }
-    points.assign(neighbour_count_, std::vector<double>(dim));
+    points.resize(neighbour_count_);
     for (std::vector<double>& point : points) {
+        point.resize(dim);
+        random().normals(point.data(), dim);  // the steps' N(0, 1) draws, turned into the point
         for (std::size_t d = 0; d < dim; ++d) {
             const double range = box.upper[d] - box.lower[d];
-            const double moved = current_[d] + step_ * range * random().normal();
+            const double moved = current_[d] + step_ * range * point[d];
             point[d] = reflect_into_bounds(moved, box.lower[d], box.upper[d]);
         }
     }

@@ -259,6 +259,52 @@ TEST(Protocol, AskTwiceReturnsTheSamePendingBatch) {
     }
 }
 
+TEST(Protocol, AskIntoAReusedBatchGivesTheSameRun) {
+    // GA with an odd child count and each crossover; the buffers swap between the engine's
+    // proposal and pending sets, so a stale coordinate would show up as a different candidate.
+    const std::vector<std::pair<std::string, AlgorithmParameters>> cases = {
+        {"ga", {}},
+        {"ga", {{"population", 9}, {"elites", 2}, {"crossover", 0}}},
+        {"ga", {{"population", 9}, {"elites", 2}, {"crossover", 2}}},
+        {"pso", {}},
+        {"sa", {}}};
+    for (const auto& [algorithm, overrides] : cases) {
+        SCOPED_TRACE(algorithm);
+        auto returned = make_optimizer(algorithm, box(5, -5.12, 5.12), 21, overrides);
+        auto filled = make_optimizer(algorithm, box(5, -5.12, 5.12), 21, overrides);
+        returned->set_initial_guess({1, 2, 3, 4, 5});
+        filled->set_initial_guess({1, 2, 3, 4, 5});
+        std::vector<Candidate> batch(3, Candidate{7, {9.0}});  // stale content to overwrite
+        for (int iteration = 0; iteration < 40; ++iteration) {
+            const std::vector<Candidate> expected = returned->ask();
+            filled->ask(batch);
+            ASSERT_EQ(batch.size(), expected.size());
+            for (std::size_t i = 0; i < batch.size(); ++i) {
+                ASSERT_EQ(batch[i].id, expected[i].id);
+                ASSERT_EQ(batch[i].x, expected[i].x);
+            }
+            std::vector<std::uint64_t> ids;
+            std::vector<double> costs;
+            for (const Candidate& candidate : expected) {
+                ids.push_back(candidate.id);
+                costs.push_back(rastrigin(candidate.x));
+            }
+            returned->tell(ids, costs);
+            // The filled engine hears the first half, re-asks into the same vector for the rest.
+            const std::size_t half = ids.size() / 2;
+            filled->tell({ids.begin(), ids.begin() + half}, {costs.begin(), costs.begin() + half});
+            if (half > 0) {
+                filled->ask(batch);
+                ASSERT_EQ(batch.size(), ids.size() - half);
+                EXPECT_EQ(batch.front().id, ids[half]);
+                EXPECT_EQ(batch.front().x, expected[half].x);
+            }
+            filled->tell({ids.begin() + half, ids.end()}, {costs.begin() + half, costs.end()});
+        }
+        expect_same_run(*returned, *filled);
+    }
+}
+
 TEST(Protocol, IdsAreUniqueAndUnknownIdsThrowWithoutSideEffects) {
     auto optimizer = make_optimizer("ga", box(3, -1, 1), 5);
     EXPECT_THROW(optimizer->tell({0}, {1.0}), Error);  // nothing asked yet
@@ -776,7 +822,7 @@ TEST(Random, PortableElementaryFunctionsAgreeWithLibm) {
             std::ldexp(1.0 + random.uniform(), static_cast<int>(random.below(2000)) - 1000);
         ASSERT_LE(ulps(portable_log(x), std::log(x)), 4.0) << x;
         const double y = random.uniform(-700.0, 700.0);
-        ASSERT_LE(ulps(portable_exp(y), std::exp(y)), 4.0) << y;
+        ASSERT_LE(ulps(portable_exp(y), std::exp(y)), 1.0) << y;  // fdlibm's bound
         const double b = random.uniform(0.0, 10.0);
         const double e = random.uniform(-3.0, 3.0);
         ASSERT_LE(ulps(portable_pow(b, e), std::pow(b, e)), 64.0) << b << "^" << e;
@@ -789,6 +835,27 @@ TEST(Random, PortableElementaryFunctionsAgreeWithLibm) {
     EXPECT_EQ(portable_exp(800.0), kInf);
     EXPECT_EQ(portable_pow(0.0, 0.5), 0.0);
     EXPECT_EQ(portable_pow(3.0, 0.0), 1.0);
+}
+
+TEST(Random, NormalsEqualSuccessiveNormalCalls) {
+    // Counts around the chunk of 16 pairs, odd and even, starting with and without a spare.
+    for (const std::size_t count : {0, 1, 2, 3, 31, 32, 33, 34, 100}) {
+        for (const bool spare : {false, true}) {
+            Random bulk(123 + count);
+            Random single(123 + count);
+            if (spare) {
+                EXPECT_TRUE(bitwise_equal(bulk.normal(), single.normal()));
+            }
+            std::vector<double> values(count + 1, -7.0);
+            bulk.normals(values.data(), count);
+            for (std::size_t i = 0; i < count; ++i) {
+                ASSERT_TRUE(bitwise_equal(values[i], single.normal())) << count << " " << i;
+            }
+            EXPECT_EQ(values[count], -7.0);  // nothing written past count
+            EXPECT_TRUE(bulk == single) << count;
+            EXPECT_TRUE(bitwise_equal(bulk.normal(), single.normal()));
+        }
+    }
 }
 
 TEST(Random, StateRoundTripsThroughBytes) {

@@ -85,6 +85,11 @@ class GeneticAlgorithm : public Optimizer {
     // Scratch, rebuilt in every propose().
     std::vector<std::size_t> rank_order_;
     std::vector<double> cumulative_weights_;
+    // Second child of the last pair when the child count is odd (discarded).
+    std::vector<double> spare_child_;
+    // Scratch of absorb(): the next population is built here, then swapped in.
+    std::vector<std::vector<double>> next_members_;
+    std::vector<double> next_costs_;
 };
 
 }  // namespace trajswarm

@@ -88,6 +88,9 @@ class Optimizer {
     Optimizer& operator=(const Optimizer&) = delete;
 
     std::vector<Candidate> ask();
+    // The same into `batch`, reusing its storage: once it has held a batch of this size and
+    // dimension, asking allocates nothing (the runners' hot loop).
+    void ask(std::vector<Candidate>& batch);
     void tell(const std::vector<std::uint64_t>& ids, const std::vector<double>& costs);
 
     // Makes x one member of the initial population (GA: member 0, PSO: particle 0) or the SA start
@@ -125,7 +128,9 @@ class Optimizer {
     bool has_initial_guess() const { return !initial_guess_.empty(); }
     const std::vector<double>& initial_guess() const { return initial_guess_; }
 
-    // Fills points with the next batch to evaluate; every point must lie within the bounds.
+    // Fills points with the next batch to evaluate; every point must lie within the bounds. points
+    // arrives holding earlier iterations' buffers (any count, sizes and contents): resize it and
+    // its points, and write every coordinate, so that the buffers are reused.
     virtual void propose(std::vector<std::vector<double>>& points) = 0;
     // Consumes the costs of the batch proposed last (costs[i] belongs to batch[i], id order, NaN
     // already mapped to +inf) and returns the population mean cost for the history.
@@ -156,7 +161,9 @@ class Optimizer {
     std::vector<double> pending_costs_;
     std::vector<std::uint8_t> pending_told_;
     std::size_t pending_told_count_ = 0;
-    std::vector<std::vector<double>> proposal_;  // reused buffer for propose()
+    // propose()'s output. Its point buffers are swapped into pending_ and back when the iteration
+    // completes, so that steady-state iterations allocate nothing.
+    std::vector<std::vector<double>> proposal_;
 };
 
 // "ga", "pso", "sa".
@@ -202,9 +209,18 @@ const char* to_string(StopReason reason);
 // reported as success even when another limit is hit at the same time).
 StopReason check_stop(const Budget& budget, const Optimizer& optimizer, double elapsed_seconds);
 
+// The excursion case of reflect_into_bounds below: value outside [low, high], or NaN.
+double reflect_excursion_into_bounds(double value, double low, double high);
+
 // Reflects value into [low, high] (mirror at the bounds, repeatedly for far excursions); infinite
-// values clamp to the nearer bound and NaN maps to low. Shared bound handling of the engines.
-double reflect_into_bounds(double value, double low, double high);
+// values clamp to the nearer bound and NaN maps to low. Shared bound handling of the engines,
+// called per coordinate: the usual in-bounds case is inline.
+inline double reflect_into_bounds(double value, double low, double high) {
+    if (value >= low && value <= high) {  // false for NaN
+        return value;
+    }
+    return reflect_excursion_into_bounds(value, low, high);
+}
 
 // Mean of the finite entries; +inf when there is none.
 double mean_of_finite(const std::vector<double>& values);
