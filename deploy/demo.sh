@@ -14,7 +14,8 @@
 #   DEMO_SKIP_SETUP=1          do not run deploy/setup.sh (the tests use this)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-[ "${DEMO_SKIP_SETUP:-0}" = 1 ] || "$root/deploy/setup.sh"
+# The demo needs only the trajswarm binary: tests and benchmarks are built by deploy/test.sh.
+[ "${DEMO_SKIP_SETUP:-0}" = 1 ] || BUILD_TARGETS="${BUILD_TARGETS:-trajswarm}" "$root/deploy/setup.sh"
 cli="${TRAJSWARM_CLI:-${BUILD_DIR:-$root/build}/services/trajswarm}"
 out="${DEMO_OUT:-$root/out}"
 budget="${DEMO_MAX_EVALUATIONS:-20000}"

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages trajswarm needs (only those missing) and builds into build/.
-# Usage: deploy/setup.sh            (Release build in build/)
+# Usage: deploy/setup.sh            (Release build in build/, every target)
 #        BUILD_DIR=dir deploy/setup.sh
+#        BUILD_TARGETS="trajswarm" deploy/setup.sh   (only those targets; the demo does this)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build_dir="${BUILD_DIR:-$root/build}"
@@ -25,5 +26,11 @@ else
 fi
 
 cmake -S "$root" -B "$build_dir" -DCMAKE_BUILD_TYPE="${BUILD_TYPE:-Release}" >/dev/null
-cmake --build "$build_dir" -j"${JOBS:-2}"
-echo "setup: built into $build_dir"
+if [ -n "${BUILD_TARGETS:-}" ]; then
+    read -r -a targets <<<"$BUILD_TARGETS"
+    cmake --build "$build_dir" -j"${JOBS:-2}" --target "${targets[@]}"
+    echo "setup: built ${targets[*]} into $build_dir"
+else
+    cmake --build "$build_dir" -j"${JOBS:-2}"
+    echo "setup: built into $build_dir"
+fi
