@@ -75,10 +75,22 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now)
     }
     if (!chosen)
         return nullptr;
+    chosen->overdue_holder =
+        chosen->assigned_worker != worker ? chosen->assigned_worker : std::string();
     chosen->assigned_worker = worker;
     chosen->attempts += 1;
     chosen->deadline = now + deadline_seconds(chosen->candidate_ids.size());
     return chosen;
+}
+
+const WorkBatch* BatchScheduler::outstanding_batch() const {
+    for (const auto& [id, batch] : batches_) {
+        const auto answered = batch_answered_.find(id);
+        if (!batch.assigned_worker.empty() && answered != batch_answered_.end() &&
+            !answered->second)
+            return &batch;
+    }
+    return nullptr;
 }
 
 bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,

@@ -30,6 +30,7 @@ struct WorkBatch {
     std::vector<double> values;  // row-major, candidate_ids.size() x dimension
     std::uint32_t dimension = 0;
     std::string assigned_worker;  // empty until dispatched
+    std::string overdue_holder;   // set by dispatch(): who let it pass its deadline (re-issue)
     double deadline = 0;          // absolute time
     int attempts = 0;
 };
@@ -57,6 +58,10 @@ class BatchScheduler {
 
     // Forgets the assignment of every batch held by `worker` (it left): they become due now.
     void release_worker(const std::string& worker);
+
+    // An unanswered batch held by some worker (nullptr if none): a probe for a suspect worker
+    // duplicates it, so the iteration never waits for the suspect.
+    const WorkBatch* outstanding_batch() const;
 
     bool iteration_complete() const;
     bool idle() const { return batches_.empty(); }

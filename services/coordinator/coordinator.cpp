@@ -31,6 +31,8 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 constexpr std::chrono::milliseconds kPollPeriod{2};
 // Expiry, wall-time and status checks run at most this often (s).
 constexpr double kTickSeconds = 0.05;
+// How often an unresponsive worker gets a duplicate batch to prove it hears the coordinator.
+constexpr double kProbeSeconds = 2.0;
 // A new worker whose batch reader may not be matched yet gets batches after this long (s).
 constexpr double kJoinGraceSeconds = 1.0;
 // A worker's claimed evaluation time is clamped to this (s): an absurd value must not push the
@@ -437,6 +439,9 @@ struct Coordinator::Impl {
         for (std::size_t i = 0; i < results.size(); ++i) {
             totals[i] = results[i].total;
         }
+        if (workers.mark_responsive(e.worker_id())) {
+            spdlog::info("worker '{}' answered again: back in service", e.worker_id());
+        }
         double seconds = e.evaluation_seconds();
         seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
         if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds)) {
@@ -514,6 +519,7 @@ struct Coordinator::Impl {
         // and only recovered by its deadline: a newly joined worker gets batches once as many
         // readers as live workers are matched, or after a grace period.
         const bool all_matched = batch_writer.matched_readers() >= workers.size();
+        std::vector<std::pair<std::string, std::size_t>> room;  // worker, free batch slots
         for (const std::string& worker : workers.live()) {
             if (!all_matched && t - workers.joined_at(worker) < kJoinGraceSeconds) {
                 continue;
@@ -522,8 +528,24 @@ struct Coordinator::Impl {
             for (const std::string& id : running) {
                 held += requests.at(id).scheduler->outstanding(worker);
             }
+            if (workers.unresponsive(worker)) {
+                probe(worker, t);
+                continue;
+            }
             const std::size_t capacity = workers.capacity(worker);
-            while (held < capacity) {
+            if (held < capacity) {
+                room.emplace_back(worker, capacity - held);
+            }
+        }
+        // Breadth first: one batch per worker with room, then the next round, so that an
+        // iteration of fewer batches than the workers' capacity is still spread over all of them.
+        bool sent = true;
+        while (sent) {
+            sent = false;
+            for (auto& [worker, free] : room) {
+                if (free == 0 || workers.unresponsive(worker)) {
+                    continue;  // full, or found unresponsive during this round
+                }
                 const WorkBatch* batch = nullptr;
                 Request* owner = nullptr;
                 for (std::size_t k = 0; k < running.size() && batch == nullptr; ++k) {
@@ -539,10 +561,35 @@ struct Coordinator::Impl {
                     }
                 }
                 if (batch == nullptr) {
-                    break;
+                    continue;
+                }
+                const std::string& holder = batch->overdue_holder;
+                if (!holder.empty() && workers.mark_unresponsive(holder)) {
+                    spdlog::warn(
+                        "worker '{}' let batch {} of request '{}' pass its deadline; it only "
+                        "gets duplicate probes until it answers",
+                        holder, batch->batch_id, owner->data.request_id);
                 }
                 send(*owner, *batch, worker);
-                ++held;
+                --free;
+                sent = true;
+            }
+        }
+    }
+
+    // An unresponsive worker gets, every kProbeSeconds, a copy of a batch another worker holds:
+    // if it answers, it is back in service; the iteration never waits for it.
+    void probe(const std::string& worker, double t) {
+        for (const std::string& id : running) {
+            const Request& r = requests.at(id);
+            if (r.state != trajswarm_idl::RUNNING) {
+                continue;
+            }
+            const WorkBatch* batch = r.scheduler->outstanding_batch();
+            if (batch != nullptr && batch->assigned_worker != worker &&
+                workers.take_probe(worker, t, kProbeSeconds)) {
+                send(r, *batch, worker);
+                return;
             }
         }
     }

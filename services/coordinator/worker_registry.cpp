@@ -65,6 +65,35 @@ std::size_t WorkerRegistry::capacity(const std::string& worker_id) const {
     return it == workers_.end() ? 0 : batches_per_thread_ * it->second.threads;
 }
 
+bool WorkerRegistry::mark_unresponsive(const std::string& worker_id) {
+    const auto it = workers_.find(worker_id);
+    if (it == workers_.end() || it->second.unresponsive)
+        return false;
+    it->second.unresponsive = true;
+    return true;
+}
+
+bool WorkerRegistry::mark_responsive(const std::string& worker_id) {
+    const auto it = workers_.find(worker_id);
+    if (it == workers_.end() || !it->second.unresponsive)
+        return false;
+    it->second.unresponsive = false;
+    return true;
+}
+
+bool WorkerRegistry::unresponsive(const std::string& worker_id) const {
+    const auto it = workers_.find(worker_id);
+    return it != workers_.end() && it->second.unresponsive;
+}
+
+bool WorkerRegistry::take_probe(const std::string& worker_id, double now, double interval) {
+    const auto it = workers_.find(worker_id);
+    if (it == workers_.end() || !it->second.unresponsive || now - it->second.last_probe < interval)
+        return false;
+    it->second.last_probe = now;
+    return true;
+}
+
 double WorkerRegistry::joined_at(const std::string& worker_id) const {
     const auto it = workers_.find(worker_id);
     return it == workers_.end() ? 0.0 : it->second.joined_at;

@@ -16,6 +16,10 @@ struct WorkerInfo {
     double last_heartbeat = 0.0;  // time of the last heartbeat received
     std::uint64_t heartbeat_seq = 0;
     double evaluations_per_second = 0.0;  // as the worker reports it
+    // Let a batch pass its deadline: it may not receive what the coordinator writes (e.g. its
+    // readers never matched), so it gets only probes until it answers something.
+    bool unresponsive = false;
+    double last_probe = -1e300;
 };
 
 class WorkerRegistry {
@@ -42,6 +46,14 @@ class WorkerRegistry {
     std::uint32_t total_threads() const;
     // When the worker's first heartbeat arrived (0 if unknown).
     double joined_at(const std::string& worker_id) const;
+
+    // A batch held by the worker passed its deadline: returns true if it was responsive so far.
+    bool mark_unresponsive(const std::string& worker_id);
+    // The worker answered a batch: returns true if it was unresponsive.
+    bool mark_responsive(const std::string& worker_id);
+    bool unresponsive(const std::string& worker_id) const;
+    // True (and the probe recorded) if an unresponsive worker's last probe is `interval` old.
+    bool take_probe(const std::string& worker_id, double now, double interval);
 
   private:
     double timeout_seconds_;

@@ -37,3 +37,21 @@ TEST(WorkerRegistry, HeartbeatsTimeoutsAndStopping) {
     EXPECT_THROW(WorkerRegistry(0.0, 2), trajswarm::Error);
     EXPECT_THROW(WorkerRegistry(1.0, 0), trajswarm::Error);
 }
+
+TEST(WorkerRegistry, UnresponsiveWorkersGetOnlyPeriodicProbes) {
+    WorkerRegistry registry(2.0, 2);
+    registry.heartbeat("w1", 1, "idle", 1, 0.0, 0.0);
+    EXPECT_FALSE(registry.unresponsive("w1"));
+    EXPECT_FALSE(registry.take_probe("w1", 0.0, 2.0));  // responsive: no probes
+    EXPECT_TRUE(registry.mark_unresponsive("w1"));
+    EXPECT_FALSE(registry.mark_unresponsive("w1"));  // already
+    EXPECT_TRUE(registry.unresponsive("w1"));
+    EXPECT_TRUE(registry.take_probe("w1", 10.0, 2.0));
+    EXPECT_FALSE(registry.take_probe("w1", 11.0, 2.0));  // too soon
+    EXPECT_TRUE(registry.take_probe("w1", 12.5, 2.0));
+    EXPECT_TRUE(registry.mark_responsive("w1"));
+    EXPECT_FALSE(registry.mark_responsive("w1"));
+    EXPECT_FALSE(registry.unresponsive("w1"));
+    EXPECT_FALSE(registry.mark_unresponsive("unknown"));
+    EXPECT_FALSE(registry.unresponsive("unknown"));
+}

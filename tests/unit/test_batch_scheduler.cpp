@@ -166,3 +166,28 @@ TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
     config.max_batch_size = 0;
     EXPECT_THROW(BatchScheduler{config}, Error);
 }
+
+TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
+    SchedulerConfig config;
+    config.batch_size = 5;
+    config.min_deadline_seconds = 1.0;
+    BatchScheduler s(config);
+    s.start_iteration(0, candidates(10), 0);
+    const WorkBatch first = *s.dispatch("deaf", 0.0);
+    const WorkBatch second = *s.dispatch("good", 0.0);
+    EXPECT_TRUE(first.overdue_holder.empty());
+    // Before the deadline nothing is due; the outstanding batch is the first one sent.
+    EXPECT_EQ(s.dispatch("good", 0.5), nullptr);
+    ASSERT_NE(s.outstanding_batch(), nullptr);
+    EXPECT_EQ(s.outstanding_batch()->batch_id, first.batch_id);
+    EXPECT_TRUE(s.record(second.batch_id, second.candidate_ids, costs_for(second), 0.1));
+    // Past the deadline the deaf worker's batch goes to the good one, naming the deaf one.
+    const WorkBatch* again = s.dispatch("good", 5.0);
+    ASSERT_NE(again, nullptr);
+    EXPECT_EQ(again->batch_id, first.batch_id);
+    EXPECT_EQ(again->overdue_holder, "deaf");
+    EXPECT_EQ(again->assigned_worker, "good");
+    EXPECT_TRUE(s.record(again->batch_id, again->candidate_ids, costs_for(*again), 0.1));
+    EXPECT_EQ(s.outstanding_batch(), nullptr);
+    EXPECT_TRUE(s.iteration_complete());
+}
