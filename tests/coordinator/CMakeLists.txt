@@ -13,20 +13,26 @@ foreach(test_name test_plan_session test_request_validation test_worker_registry
   set_tests_properties(coordinator_${test_name} PROPERTIES TIMEOUT 60 LABELS coordinator)
 endforeach()
 
+# A heartbeat-only worker (no batch reader) for the unresponsive-worker test.
+add_executable(silent_worker silent_worker.cpp)
+target_link_libraries(silent_worker PRIVATE trajswarm_dds)
+
 add_executable(test_coordinator_dds test_coordinator_dds.cpp coordinator_test_support.cpp)
 target_include_directories(test_coordinator_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_coordinator_dds PRIVATE trajswarm_coordinator trajswarm_core
   nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
 target_compile_definitions(test_coordinator_dds PRIVATE
   TRAJSWARM_CLI_PATH="$<TARGET_FILE:trajswarm>"
+  TRAJSWARM_SILENT_WORKER_PATH="$<TARGET_FILE:silent_worker>"
   TRAJSWARM_DEPLOY_DIR="${TRAJSWARM_DEPLOY_DIR}")
-add_dependencies(test_coordinator_dds trajswarm)
+add_dependencies(test_coordinator_dds trajswarm silent_worker)
 
 # One ctest test per case, each on its own domain (see the test file).
 foreach(case EndToEnd.OneTwoAndThreeWorkersGiveTheInProcessResult
     EndToEnd.WatchStartedMidRunGetsTheCurrentBestThenTheResult
     Faults.WorkerKilledAtTwoMomentsChangesNothing
     Faults.CoordinatorKilledAndRestartedResumesFromItsCheckpoint
+    Faults.SilentWorkerOnlyDelaysTheRequestOnce
     Requests.MalformedRequestsAreRejectedAndTheNextIsServed
     Requests.CancelStopsOneRequestAndTheOtherContinues
     Requests.TwoConcurrentClientsEachGetTheirOwnResult)

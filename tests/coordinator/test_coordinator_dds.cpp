@@ -266,6 +266,38 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
         static_cast<unsigned long long>(final_evaluations), best_after, lines.size());
 }
 
+// A worker that sends heartbeats but never hears a batch (its readers never matched): the first
+// batch it is given passes its deadline and goes elsewhere; from then on it only gets duplicate
+// probes, so the request is delayed once (about a deadline), not at every iteration.
+TEST_F(Faults, SilentWorkerOnlyDelaysTheRequestOnce) {
+    constexpr int kDomain = 227;
+    PlanArguments plan = plan_arguments("pso", 3, 6000);  // 200 iterations of 30
+    reference(plan, "reference");
+    Process& coordinator = start_coordinator(kDomain);
+    start_workers(kDomain, coordinator, 1, 1);
+    start("silent", {TRAJSWARM_SILENT_WORKER_PATH, "--domain", std::to_string(kDomain), "--profile",
+                     std::string(TRAJSWARM_DEPLOY_DIR) + "/dds/loopback.xml", "--name", "silent"});
+    ASSERT_TRUE(wait_until(
+        [&] { return coordinator.err().find("worker 'silent' joined") != std::string::npos; },
+        seconds(20)))
+        << tail(coordinator.err());
+    // Past the join grace (1 s) the silent worker is sent batches like any other.
+    std::this_thread::sleep_for(milliseconds(1500));
+    plan.out = path("dds_silent");
+    plan.request_id = "silent-1";
+    Process& client = start("dds_silent_plan", distributed_plan_command(kDomain, plan));
+    double taken = 0;
+    ASSERT_EQ(finish(client, &taken), std::optional<int>(0)) << tail(client.err());
+    expect_same_files("reference", "dds_silent");
+    const std::string log = coordinator.err();
+    EXPECT_NE(log.find("worker 'silent' let batch"), std::string::npos) << tail(log);
+    EXPECT_NE(log.find("request 'silent-1' answered by w1="), std::string::npos) << tail(log);
+    // Waiting a deadline (>= 1 s) at each of the 200 iterations would take minutes.
+    EXPECT_LT(taken, 40.0);
+    std::printf("[timing] with a silent worker: %llu evaluations in %.2f s (client process)\n",
+                static_cast<unsigned long long>(plan.max_evaluations), taken);
+}
+
 TEST_F(Faults, WorkerKilledAtTwoMomentsChangesNothing) {
     constexpr int kDomain = 222;
     PlanArguments plan = plan_arguments("pso", 5, 30000);
