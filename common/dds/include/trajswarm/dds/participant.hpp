@@ -26,9 +26,11 @@ constexpr std::uint32_t kMinInitialPeersRange = 32;
 eprosima::fastdds::dds::DomainParticipantQos load_participant_qos(const DdsSettings& settings);
 
 // Throws DdsError (naming `source`) unless the QoS uses no builtin transports and at least one user
-// transport; unless allow_non_loopback, also unless every transport is shared memory or UDPv4
-// whitelisted to 127.x, every locator and initial peer is loopback or shared memory, and no
-// multicast locator is set.
+// transport. Unless allow_non_loopback: with SIMPLE discovery, also unless every transport is
+// shared memory or UDPv4 whitelisted to 127.x, every locator and initial peer is loopback or
+// shared memory, no multicast locator is set and ROS_DISCOVERY_SERVER is unset; a Discovery
+// Server profile (the LAN opt-in) may name non-loopback addresses, but only definite unicast
+// ones (see DdsSettings::allow_non_loopback).
 void check_transport_policy(const eprosima::fastdds::dds::DomainParticipantQos& qos,
                             const std::string& source, bool allow_non_loopback);
 
