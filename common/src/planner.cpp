@@ -28,11 +28,13 @@ Bounds search_bounds(const PathModel& path) {
 AlgorithmParameters planner_defaults(const std::string& algorithm) {
     AlgorithmParameters parameters = default_parameters(algorithm);
     if (algorithm == "ga") {
-        // Tournaments of 3 instead of 2. With 2, the population can settle in a basin where the
-        // path crosses an obstacle (two_obstacles: seed 4 of 1..20 ends infeasible); with 3 all
-        // of seeds 1..50 end feasible and the median cost is lower on every shipped scenario.
-        // Measurements in docs/algorithms.md.
-        parameters["tournament_size"] = 3;
+        // Tournaments of 5 instead of the engine's 2. With 2, the population can settle in a
+        // basin where the path crosses an obstacle (two_obstacles, 20,000 evaluations: seed 4 of
+        // 1..20 ends infeasible). 3 fixed that (seeds 1..50 feasible), but its median stayed
+        // above pagmo's sga on free at 9,901 evaluations (+3.6%); 5 is below it on all three
+        // scenarios, and seeds 1..10 end feasible at 20,000 on every scenario (two_obstacles:
+        // 48 of seeds 1..50). Measurements in docs/algorithms.md.
+        parameters["tournament_size"] = 5;
     }
     return parameters;
 }

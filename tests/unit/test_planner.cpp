@@ -153,7 +153,7 @@ TEST(Planner, PsoInertiaScheduleFollowsTheBudget) {
               default_parameters("pso").at("max_iterations"));
     // The planner's own GA choice, and nothing else differs from the engines' defaults.
     AlgorithmParameters ga = default_parameters("ga");
-    ga["tournament_size"] = 3;
+    ga["tournament_size"] = 5;
     EXPECT_EQ(planner_defaults("ga"), ga);
     EXPECT_EQ(planner_defaults("sa"), default_parameters("sa"));
     AlgorithmParameters pso = planner_defaults("pso");
