@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <system_error>
 #include <utility>
 
@@ -24,8 +25,9 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr std::uint64_t kCheckpointMagic = 0x31544b43534a5254ULL;  // "TRJSCKT1"
-// Version 2: word-wise checksum (a checkpoint is written every iteration; byte-wise FNV-1a over
-// the whole file was a measurable share of the coordinator's time per iteration).
+// Version 2: a sequence number (two slots per request) and a word-wise checksum (a checkpoint is
+// written every iteration; byte-wise FNV-1a over the whole file was a measurable share of the
+// coordinator's time per iteration).
 constexpr std::uint64_t kCheckpointVersion = 2;
 constexpr char kExtension[] = ".ckpt";
 
@@ -65,10 +67,14 @@ std::uint64_t read_u64_at(const std::vector<std::uint8_t>& bytes, std::size_t of
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
+namespace {
+
+std::vector<std::uint8_t> encode_with_sequence(const Checkpoint& checkpoint,
+                                               std::uint64_t sequence) {
     ByteWriter writer;
     writer.write_u64(kCheckpointMagic);
     writer.write_u64(kCheckpointVersion);
+    writer.write_u64(sequence);
     write_request(writer, checkpoint.request);
     writer.write_u64(checkpoint.problem_revision);
     writer.write_u64(checkpoint.next_batch_id);
@@ -83,6 +89,12 @@ std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
     trailer.write_u64(checksum(bytes.data(), bytes.size()));
     bytes.insert(bytes.end(), trailer.bytes().begin(), trailer.bytes().end());
     return bytes;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
+    return encode_with_sequence(checkpoint, checkpoint.sequence);
 }
 
 Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes) {
@@ -109,6 +121,7 @@ Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes) {
         throw Error("checkpoint: unsupported version " + std::to_string(version_again));
     }
     Checkpoint checkpoint;
+    checkpoint.sequence = reader.read_u64();
     checkpoint.request = read_request(reader);
     checkpoint.problem_revision = reader.read_u64();
     checkpoint.next_batch_id = reader.read_u64();
@@ -172,59 +185,94 @@ CheckpointStore::~CheckpointStore() {
     }
 }
 
-std::string CheckpointStore::path_for(const std::string& request_id) const {
+std::string CheckpointStore::path_for(const std::string& request_id, int slot) const {
     const auto* data = reinterpret_cast<const std::uint8_t*>(request_id.data());
-    return directory_ + "/request-" + hex(fnv1a(data, request_id.size())) + kExtension;
+    return directory_ + "/request-" + hex(fnv1a(data, request_id.size())) +
+           (slot == 0 ? "" : ".1") + kExtension;
 }
 
 void CheckpointStore::save(const Checkpoint& checkpoint) const {
-    const std::vector<std::uint8_t> bytes = encode_checkpoint(checkpoint);
-    const std::string path = path_for(checkpoint.request.request_id);
-    const std::string temporary = path + ".tmp." + std::to_string(::getpid());
-    std::FILE* file = std::fopen(temporary.c_str(), "wb");
-    if (file == nullptr) {
-        throw Error("checkpoint '" + temporary + "': cannot open (" + std::strerror(errno) + ")");
+    Slots& slots = slots_[checkpoint.request.request_id];
+    const std::vector<std::uint8_t> bytes = encode_with_sequence(checkpoint, slots.sequence + 1);
+    const std::string path = path_for(checkpoint.request.request_id, slots.next);
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) {
+        throw Error("checkpoint '" + path + "': cannot open (" + std::strerror(errno) + ")");
     }
-    const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-    const bool closed = std::fclose(file) == 0;
-    if (!written || !closed) {
-        std::remove(temporary.c_str());
-        throw Error("checkpoint '" + temporary + "': write failed");
+    std::size_t written = 0;
+    while (written < bytes.size()) {
+        const ssize_t n = ::pwrite(fd, bytes.data() + written, bytes.size() - written,
+                                   static_cast<off_t>(written));
+        if (n < 0 && errno == EINTR) {
+            continue;
+        }
+        if (n <= 0) {
+            const std::string reason = std::strerror(errno);
+            ::close(fd);
+            throw Error("checkpoint '" + path + "': write failed (" + reason + ")");
+        }
+        written += static_cast<std::size_t>(n);
     }
-    if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-        const std::string reason = std::strerror(errno);
-        std::remove(temporary.c_str());
-        throw Error("checkpoint '" + path + "': rename failed (" + reason + ")");
+    // Shrinking to a non-zero size (never truncating to zero first) keeps ext4 from forcing a
+    // write-back, and a torn write still fails the checksum.
+    if (::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0 || ::close(fd) != 0) {
+        throw Error("checkpoint '" + path + "': write failed (" + std::strerror(errno) + ")");
     }
+    slots.sequence += 1;
+    slots.next = 1 - slots.next;
 }
 
 void CheckpointStore::remove(const std::string& request_id) const {
     std::error_code error;
-    fs::remove(path_for(request_id), error);
+    fs::remove(path_for(request_id, 0), error);
+    fs::remove(path_for(request_id, 1), error);
+    slots_.erase(request_id);
 }
 
 CheckpointStore::Loaded CheckpointStore::load_all() const {
     Loaded loaded;
-    std::vector<std::string> files;
+    // Slot files grouped by request: "request-<hex>" for both ".ckpt" and ".1.ckpt".
+    std::map<std::string, std::vector<std::string>> groups;
     std::error_code error;
     for (const auto& entry : fs::directory_iterator(directory_, error)) {
         if (entry.is_regular_file() && entry.path().extension() == kExtension) {
-            files.push_back(entry.path().string());
+            std::string stem = entry.path().stem().string();
+            if (stem.size() > 2 && stem.compare(stem.size() - 2, 2, ".1") == 0) {
+                stem.resize(stem.size() - 2);
+            }
+            groups[stem].push_back(entry.path().string());
         }
     }
     if (error) {
         loaded.problems.push_back(directory_ + ": " + error.message());
     }
-    std::sort(files.begin(), files.end());
-    for (const std::string& file : files) {
-        std::ifstream in(file, std::ios::binary);
-        const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                              std::istreambuf_iterator<char>());
-        try {
-            loaded.checkpoints.push_back(decode_checkpoint(bytes));
-        } catch (const std::exception& e) {
-            loaded.problems.push_back(file + ": " + e.what());
+    for (auto& [stem, files] : groups) {
+        std::sort(files.begin(), files.end());
+        std::optional<Checkpoint> latest;
+        int latest_slot = 0;
+        std::string reasons;
+        for (const std::string& file : files) {
+            std::ifstream in(file, std::ios::binary);
+            const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                                  std::istreambuf_iterator<char>());
+            try {
+                Checkpoint c = decode_checkpoint(bytes);
+                if (!latest || c.sequence > latest->sequence) {
+                    latest_slot =
+                        file.size() > 7 && file.compare(file.size() - 7, 7, ".1.ckpt") == 0;
+                    latest = std::move(c);
+                }
+            } catch (const std::exception& e) {
+                reasons += (reasons.empty() ? "" : "; ") + file + ": " + e.what();
+            }
         }
+        if (!latest) {
+            loaded.problems.push_back(reasons);
+            continue;
+        }
+        // The next save goes to the other slot, so the one just found stays intact.
+        slots_[latest->request.request_id] = {latest->sequence, 1 - latest_slot};
+        loaded.checkpoints.push_back(std::move(*latest));
     }
     return loaded;
 }

@@ -1,15 +1,17 @@
 #pragma once
 // Per-request checkpoints in a state directory, so that a restarted coordinator resumes every
-// unfinished request bit-identically. One file per request, rewritten after every completed
-// iteration by writing a temporary file and renaming it over the old one: a crash at any moment
-// leaves either the previous or the new checkpoint, never a mix (not fsync'ed: a power loss may
-// lose the latest iterations, which are then simply recomputed). A trailing FNV-1a checksum
-// catches files damaged otherwise.
+// unfinished request bit-identically. Two slot files per request, written in turn in place after
+// every completed iteration, each with a sequence number and a trailing checksum: a crash while
+// one slot is written leaves the other, the previous checkpoint, intact, and the loader takes the
+// valid slot with the highest sequence. (Not fsync'ed: a power loss may lose the latest
+// iterations, which are then simply recomputed.) Writing in place rather than renaming a fresh
+// file over the old one avoids ext4 starting a write-back at every iteration.
 //
 // A finished request keeps its file with `finished` set and the final state: a request that is
 // re-delivered after a restart is recognised (and answered with its final status) instead of
 // being run again. Those records stay until removed by hand.
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +20,7 @@
 namespace trajswarm::coordinator {
 
 struct Checkpoint {
+    std::uint64_t sequence = 0;  // set by CheckpointStore::save: which slot is the latest
     PlanRequestData request;
     std::uint64_t problem_revision = 1;    // of the Problem published for it
     std::uint64_t next_batch_id = 0;       // batch ids stay unique across restarts
@@ -48,10 +51,12 @@ class CheckpointStore {
     CheckpointStore& operator=(const CheckpointStore&) = delete;
 
     const std::string& directory() const { return directory_; }
-    // The file of a request: "request-<fnv1a of the id, hex>.ckpt".
-    std::string path_for(const std::string& request_id) const;
+    // The slot files of a request: "request-<fnv1a of the id, hex>.ckpt" (slot 0) and
+    // "request-<...>.1.ckpt" (slot 1).
+    std::string path_for(const std::string& request_id, int slot = 0) const;
 
-    // Atomically replaces the request's checkpoint. Throws Error on I/O failure.
+    // Writes the request's next checkpoint into the slot not holding the latest one (the
+    // sequence continues from what load_all() found). Throws Error on I/O failure.
     void save(const Checkpoint& checkpoint) const;
     void remove(const std::string& request_id) const;
 
@@ -59,12 +64,18 @@ class CheckpointStore {
         std::vector<Checkpoint> checkpoints;
         std::vector<std::string> problems;  // files that could not be read, with the reason
     };
-    // Every *.ckpt file of the directory, sorted by file name (leftover temporaries ignored).
+    // The latest valid slot of every request in the directory, sorted by file name (leftover
+    // temporaries ignored). A request none of whose slots is valid is a problem.
     Loaded load_all() const;
 
   private:
+    struct Slots {
+        std::uint64_t sequence = 0;  // of the latest checkpoint written or found
+        int next = 0;                // the slot the next save writes
+    };
     std::string directory_;
     int lock_fd_ = -1;
+    mutable std::map<std::string, Slots> slots_;  // by request id
 };
 
 }  // namespace trajswarm::coordinator

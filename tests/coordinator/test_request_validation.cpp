@@ -280,10 +280,35 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     bytes = encode_checkpoint(a);
     bytes.resize(bytes.size() - 3);
     EXPECT_THROW(decode_checkpoint(bytes), Error);
-    {
-        std::ofstream out(store.path_for("req-1"), std::ios::binary | std::ios::trunc);
-        out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<long>(bytes.size()));
+    const auto write_file = [](const std::string& file, const std::vector<std::uint8_t>& data) {
+        std::ofstream out(file, std::ios::binary | std::ios::trunc);
+        out.write(reinterpret_cast<const char*>(data.data()), static_cast<long>(data.size()));
+    };
+    // A torn latest slot (a crash while writing it): the previous checkpoint is loaded.
+    ASSERT_TRUE(std::filesystem::exists(store.path_for("req-1", 1)));  // req-1's second save
+    write_file(store.path_for("req-1", 1), bytes);
+    loaded = store.load_all();
+    EXPECT_TRUE(loaded.problems.empty());
+    ASSERT_EQ(loaded.checkpoints.size(), 2u);
+    for (const Checkpoint& c : loaded.checkpoints) {
+        if (c.request.request_id == "req-1") {
+            EXPECT_EQ(c.next_batch_id, 77u);  // the first save's content
+            EXPECT_EQ(c.sequence, 1u);
+        }
     }
+    // The next save goes to the torn slot, keeping the intact one; then it is the latest.
+    a.next_batch_id = 79;
+    store.save(a);
+    loaded = store.load_all();
+    for (const Checkpoint& c : loaded.checkpoints) {
+        if (c.request.request_id == "req-1") {
+            EXPECT_EQ(c.next_batch_id, 79u);
+            EXPECT_EQ(c.sequence, 2u);
+        }
+    }
+    // Both slots damaged: reported, the other request still loads.
+    write_file(store.path_for("req-1", 0), bytes);
+    write_file(store.path_for("req-1", 1), bytes);
     std::ofstream(store.directory() + "/leftover.ckpt.tmp.123") << "partial";
     // A second coordinator cannot open the same state directory while this one holds it.
     EXPECT_THROW(CheckpointStore{store.directory()}, Error);
