@@ -320,8 +320,13 @@ TEST_F(Faults, WorkerKilledAtTwoMomentsChangesNothing) {
         double taken = 0;
         ASSERT_EQ(finish(client, &taken), std::optional<int>(0)) << tail(client.err());
         expect_same_files("reference", name);
-        EXPECT_NE(coordinator.err().find("worker 'w" + std::to_string(victim) + "' lost"),
-                  std::string::npos);
+        // The coordinator noticed: by the heartbeat timeout, or (often first, and possibly the
+        // only sign before the request ends) by a batch of the victim's passing its deadline.
+        const std::string victim_name = "worker 'w" + std::to_string(victim) + "'";
+        const std::string log = coordinator.err();
+        EXPECT_TRUE(log.find(victim_name + " lost") != std::string::npos ||
+                    log.find(victim_name + " let batch") != std::string::npos)
+            << tail(log);
         std::printf(
             "[timing] worker w%d killed at %llu evaluations; the request finished %.2f s "
             "after the client started\n",
