@@ -71,7 +71,6 @@ std::string default_worker_id() {
 
 struct Worker::Impl {
     explicit Impl(WorkerOptions worker_options);
-    ~Impl();
 
     void run();
     void request_stop();
@@ -173,8 +172,6 @@ Worker::Impl::Impl(WorkerOptions worker_options)
           }
           wake.notify_one();
       }) {}
-
-Worker::Impl::~Impl() = default;
 
 void Worker::Impl::request_stop() {
     {

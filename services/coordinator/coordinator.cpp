@@ -180,28 +180,30 @@ struct Coordinator::Impl {
         }
     }
 
+    // The optimiser ranks a NaN cost as +inf.
+    static bool same_cost(double total, double ranked) {
+        return total == ranked || (std::isnan(total) && std::isinf(ranked));
+    }
+
     // The best's breakdown as the workers computed it (the session keeps it with the optimiser's
-    // ranking). Evaluated here only if the session has none for this point, e.g. a checkpoint
-    // written before the breakdown travelled in EvaluationBatch.
+    // ranking). Evaluated here only if the session's does not match the optimiser's best, which
+    // should not happen: then a worker whose cost differs from the coordinator's is logged.
     void refresh_best_breakdown(Request& r) {
         const BestPoint& best = r.session->optimizer().best();
         if (best.x.empty()) {
             return;
         }
-        const CostBreakdown& tracked = r.session->best_breakdown();
-        if (r.session->has_best() &&
-            (tracked.total == best.cost || (std::isnan(tracked.total) && std::isinf(best.cost)))) {
-            r.best_breakdown = tracked;
+        if (r.session->has_best() && same_cost(r.session->best_breakdown().total, best.cost)) {
+            r.best_breakdown = r.session->best_breakdown();
             return;
         }
         CostWorkspace workspace(*r.model);
         r.best_breakdown = evaluate(*r.model, best.x.data(), workspace);
-        const double total = r.best_breakdown.total;
-        if (!(total == best.cost || (std::isnan(total) && std::isinf(best.cost)))) {
+        if (!same_cost(r.best_breakdown.total, best.cost)) {
             spdlog::warn(
                 "request '{}': the best candidate's cost from the workers ({:.17g}) differs "
                 "from the coordinator's ({:.17g})",
-                r.data.request_id, best.cost, total);
+                r.data.request_id, best.cost, r.best_breakdown.total);
         }
     }
 
