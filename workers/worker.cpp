@@ -159,12 +159,16 @@ Worker::Impl::Impl(WorkerOptions worker_options)
                }
                wake.notify_one();
            }),
-      batches(participant,
-              [this] {
-                  // Taking the mutex orders this wake-up after the loop's check of the queue.
-                  { std::lock_guard<std::mutex> lock(mutex); }
-                  wake.notify_one();
-              }),
+      // Its own partition (the coordinator's writer for this worker) and the default one (any
+      // other sender of batches, such as a test).
+      batches(
+          participant,
+          [this] {
+              // Taking the mutex orders this wake-up after the loop's check of the queue.
+              { std::lock_guard<std::mutex> lock(mutex); }
+              wake.notify_one();
+          },
+          std::vector<std::string>{"", dds::worker_partition(id)}),
       problems(participant, [this](InstanceEvent<Problem>&& event) {
           {
               std::lock_guard<std::mutex> lock(mutex);

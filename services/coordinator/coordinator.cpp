@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <utility>
 #include <vector>
@@ -90,7 +91,6 @@ struct Coordinator::Impl {
           workers(c.worker_timeout_seconds, c.batches_per_thread),
           status_writer(participant),
           problem_writer(participant),
-          batch_writer(participant),
           progress_writer(participant),
           best_writer(participant),
           request_reader(participant),
@@ -518,12 +518,16 @@ struct Coordinator::Impl {
         }
         const double t = now();
         // A batch written before the worker's CandidateBatch reader matched is lost (VOLATILE)
-        // and only recovered by its deadline: a newly joined worker gets batches once as many
-        // readers as live workers are matched, or after a grace period.
-        const bool all_matched = batch_writer.matched_readers() >= workers.size();
+        // and only recovered by its deadline: a newly joined worker gets batches once its
+        // writer matched a reader, or after a grace period.
         std::vector<std::pair<std::string, std::size_t>> room;  // worker, free batch slots
         for (const std::string& worker : workers.live()) {
-            if (!all_matched && t - workers.joined_at(worker) < kJoinGraceSeconds) {
+            const auto writer = batch_writers.find(worker);
+            if (writer == batch_writers.end()) {
+                continue;  // its writer could not be created (logged at join)
+            }
+            if (writer->second->matched_readers() == 0 &&
+                t - workers.joined_at(worker) < kJoinGraceSeconds) {
                 continue;
             }
             std::size_t held = 0;
@@ -606,8 +610,12 @@ struct Coordinator::Impl {
         m.candidate_ids(b.candidate_ids);
         m.dimension(b.dimension);
         m.values(b.values);
+        const auto writer = batch_writers.find(worker);
+        if (writer == batch_writers.end()) {
+            return;  // not a live worker any more; the batch's deadline sends it elsewhere
+        }
         try {
-            batch_writer.write(m);
+            writer->second->write(m);
         } catch (const std::exception& e) {
             // The batch stays assigned; its deadline sends it again.
             spdlog::warn("request '{}': batch {} not sent to '{}': {}", r.data.request_id,
@@ -623,6 +631,16 @@ struct Coordinator::Impl {
                               w.evaluations_per_second(), now())) {
             spdlog::info("worker '{}' joined ({} threads); {} live", w.worker_id(), w.threads(),
                          workers.size());
+            try {
+                batch_writers[w.worker_id()] =
+                    std::make_unique<dds::Writer<trajswarm_idl::CandidateBatch>>(
+                        participant,
+                        std::vector<std::string>{dds::worker_partition(w.worker_id())});
+            } catch (const std::exception& e) {
+                batch_writers.erase(w.worker_id());
+                spdlog::error("worker '{}': no batch writer, it gets no work: {}", w.worker_id(),
+                              e.what());
+            }
         }
     }
 
@@ -632,6 +650,7 @@ struct Coordinator::Impl {
         for (const std::string& gone : workers.expire(t)) {
             spdlog::warn("worker '{}' lost (no heartbeat for {} s or stopping); {} live", gone,
                          config.worker_timeout_seconds, workers.size());
+            batch_writers.erase(gone);
             for (const std::string& id : running) {
                 requests.at(id).scheduler->release_worker(gone);
             }
@@ -796,7 +815,10 @@ struct Coordinator::Impl {
     WorkerRegistry workers;
     dds::Writer<trajswarm_idl::PlanStatus> status_writer;
     dds::Writer<trajswarm_idl::Problem> problem_writer;
-    dds::Writer<trajswarm_idl::CandidateBatch> batch_writer;
+    // One CandidateBatch writer per live worker, in that worker's partition: a batch reaches
+    // only the worker it is for (one shared writer would wake every worker with every batch).
+    std::map<std::string, std::unique_ptr<dds::Writer<trajswarm_idl::CandidateBatch>>>
+        batch_writers;
     dds::Writer<trajswarm_idl::Progress> progress_writer;
     dds::Writer<trajswarm_idl::BestTrajectory> best_writer;
     dds::Reader<trajswarm_idl::PlanRequest> request_reader;

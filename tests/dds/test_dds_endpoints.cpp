@@ -1,8 +1,10 @@
 // Topics, QoS classes and the typed Writer/Reader wrappers inside one process.
+#include <algorithm>
 #include <chrono>
 #include <map>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -125,6 +127,51 @@ TEST(DdsEndpoints, VolatileBatchesArriveInOrderAfterMatching) {
         EXPECT_EQ(batch->values().back(), static_cast<double>(id) + 0.5);
     }
     EXPECT_FALSE(reader.take(milliseconds(100)));
+}
+
+TEST(DdsEndpoints, WorkerPartitionNamesAreDistinctAndWildcardFree) {
+    EXPECT_EQ(worker_partition("w1"), "trajswarm.worker.7731");
+    EXPECT_EQ(worker_partition(""), "trajswarm.worker.");
+    EXPECT_NE(worker_partition("a*"), worker_partition("a?"));
+    const std::string awkward = worker_partition("*?[]\\ \xff");
+    EXPECT_EQ(awkward.find_first_of("*?[]\\ "), std::string::npos) << awkward;
+}
+
+// The coordinator writes each worker's batches in that worker's partition; a worker reads its
+// own partition and the default one. A batch for one worker must not reach another.
+TEST(DdsEndpoints, PartitionedBatchesReachOnlyTheirWorker) {
+    auto p = participant("endpoints_partitions");
+    Writer<trajswarm_idl::CandidateBatch> to_a(p, std::vector<std::string>{worker_partition("a")});
+    Writer<trajswarm_idl::CandidateBatch> to_everyone(p);
+    Reader<trajswarm_idl::CandidateBatch> a(p, nullptr, {"", worker_partition("a")});
+    Reader<trajswarm_idl::CandidateBatch> b(p, nullptr, {"", worker_partition("b")});
+    ASSERT_TRUE(to_everyone.wait_for_readers(2, milliseconds(5000)));
+    ASSERT_TRUE(to_a.wait_for_readers(1, milliseconds(5000)));
+    ASSERT_TRUE(a.wait_for_writers(2, milliseconds(5000)));
+    ASSERT_TRUE(b.wait_for_writers(1, milliseconds(5000)));
+    std::this_thread::sleep_for(milliseconds(200));  // a wrong match would show up by now
+    EXPECT_EQ(to_a.matched_readers(), 1u);
+    EXPECT_EQ(b.matched_writers(), 1u);
+
+    trajswarm_idl::CandidateBatch batch;
+    batch.batch_id(1);
+    batch.assigned_worker("a");
+    to_a.write(batch);
+    batch.batch_id(2);
+    batch.assigned_worker("");
+    to_everyone.write(batch);
+
+    std::vector<std::uint64_t> got_a;
+    while (auto sample = a.take(milliseconds(got_a.size() < 2 ? 5000 : 300))) {
+        got_a.push_back(sample->batch_id());
+    }
+    std::vector<std::uint64_t> got_b;
+    while (auto sample = b.take(milliseconds(got_b.empty() ? 5000 : 300))) {
+        got_b.push_back(sample->batch_id());
+    }
+    std::sort(got_a.begin(), got_a.end());
+    EXPECT_EQ(got_a, (std::vector<std::uint64_t>{1, 2}));
+    EXPECT_EQ(got_b, (std::vector<std::uint64_t>{2}));
 }
 
 TEST(DdsEndpoints, OverlongKeyIsRejectedBeforeWriting) {

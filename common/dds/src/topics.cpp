@@ -20,6 +20,17 @@ std::mutex& creation_mutex() {
 }
 }  // namespace
 
+std::string worker_partition(const std::string& worker_id) {
+    static const char kHex[] = "0123456789abcdef";
+    std::string partition = "trajswarm.worker.";
+    for (const char c : worker_id) {
+        const auto byte = static_cast<unsigned char>(c);
+        partition += kHex[byte >> 4];
+        partition += kHex[byte & 0xf];
+    }
+    return partition;
+}
+
 Topic* ensure_topic(DomainParticipant& participant, const std::string& name, TypeSupport type) {
     std::lock_guard<std::mutex> lock(creation_mutex());
     const std::string type_name = type.get_type_name();

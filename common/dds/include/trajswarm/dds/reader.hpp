@@ -39,13 +39,24 @@ class Reader {
     // must only signal (lock the waiter's mutex briefly, notify): never take or write from it.
     Reader(ParticipantHandle participant, std::function<void()> on_arrival,
            const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
+        : Reader(std::move(participant), std::move(on_arrival), std::vector<std::string>{}, qos) {}
+
+    // In the given DDS partitions (none: the default partition; "" in the list: the default
+    // partition as well as the others).
+    Reader(ParticipantHandle participant, std::function<void()> on_arrival,
+           const std::vector<std::string>& partitions,
+           const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
         : participant_(std::move(participant)) {
         listener_.on_arrival = std::move(on_arrival);
         if (!participant_)
             throw DdsError(std::string("Reader on '") + Traits::name + "': no participant");
         auto* topic = ensure_topic<T>(*participant_);
-        subscriber_ =
-            participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
+        eprosima::fastdds::dds::SubscriberQos subscriber_qos =
+            eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
+        for (const std::string& partition : partitions) {
+            subscriber_qos.partition().push_back(partition.c_str());
+        }
+        subscriber_ = participant_->create_subscriber(subscriber_qos);
         if (subscriber_ == nullptr) {
             throw DdsError(std::string("create_subscriber failed for '") + Traits::name + "'");
         }

@@ -30,6 +30,11 @@ inline constexpr char kWorkerStatus[] = "trajswarm/worker_status";
 // inside DataWriter::write. Writer<T> rejects such samples first.
 constexpr std::size_t kMaxKeyLength = 255;
 
+// The DDS partition of one worker's CandidateBatch reader: the coordinator writes each worker's
+// batches in its partition, so a worker is not woken by the batches of the others. Hex-encoded,
+// so that no worker id can contain a partition wildcard ('*', '?', '[').
+std::string worker_partition(const std::string& worker_id);
+
 // TopicTraits<T>: topic name, generated TopicDataType, QoS class and key (nullptr if unkeyed).
 template <typename T>
 struct TopicTraits;

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
@@ -26,11 +27,22 @@ class Writer {
     explicit Writer(
         ParticipantHandle participant,
         const eprosima::fastdds::dds::DataWriterQos& qos = writer_qos(Traits::qos_class))
+        : Writer(std::move(participant), std::vector<std::string>{}, qos) {}
+
+    // In the given DDS partitions (none: the default partition): it only matches readers whose
+    // subscriber shares one of them (see worker_partition()).
+    Writer(ParticipantHandle participant, const std::vector<std::string>& partitions,
+           const eprosima::fastdds::dds::DataWriterQos& qos = writer_qos(Traits::qos_class))
         : participant_(std::move(participant)) {
         if (!participant_)
             throw DdsError(std::string("Writer on '") + Traits::name + "': no participant");
         auto* topic = ensure_topic<T>(*participant_);
-        publisher_ = participant_->create_publisher(eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT);
+        eprosima::fastdds::dds::PublisherQos publisher_qos =
+            eprosima::fastdds::dds::PUBLISHER_QOS_DEFAULT;
+        for (const std::string& partition : partitions) {
+            publisher_qos.partition().push_back(partition.c_str());
+        }
+        publisher_ = participant_->create_publisher(publisher_qos);
         if (publisher_ == nullptr) {
             throw DdsError(std::string("create_publisher failed for '") + Traits::name + "'");
         }
