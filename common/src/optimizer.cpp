@@ -283,6 +283,11 @@ void Optimizer::complete_iteration() {
 
 std::vector<std::uint8_t> Optimizer::serialize() const {
     ByteWriter writer;
+    write_snapshot(writer);
+    return writer.release();
+}
+
+void Optimizer::write_snapshot(ByteWriter& writer) const {
     writer.write_u64(kSnapshotMagic);
     writer.write_u64(kSnapshotVersion);
     writer.write_string(algorithm_);
@@ -318,7 +323,6 @@ std::vector<std::uint8_t> Optimizer::serialize() const {
         writer.write_u8(pending_told_[i]);
     }
     save_state(writer);
-    return writer.release();
 }
 
 std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& bytes) {

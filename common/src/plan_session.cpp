@@ -205,6 +205,11 @@ void PlanSession::cancel() {
 
 std::vector<std::uint8_t> PlanSession::serialize() const {
     ByteWriter writer;
+    write_snapshot(writer);
+    return writer.release();
+}
+
+void PlanSession::write_snapshot(ByteWriter& writer) const {
     writer.write_u64(kSessionMagic);
     writer.write_u64(kSessionVersion);
     writer.write_string(spec_.algorithm);
@@ -223,8 +228,9 @@ std::vector<std::uint8_t> PlanSession::serialize() const {
     writer.write_f64_vector(spec_.bounds.upper);
     writer.write_f64_vector(spec_.initial_guess);
 
-    const std::vector<std::uint8_t> engine = optimizer_->serialize();
-    writer.write_string(std::string(engine.begin(), engine.end()));
+    const std::size_t engine = writer.begin_section();  // read back by read_string()
+    optimizer_->write_snapshot(writer);
+    writer.end_section(engine);
     writer.write_u64(static_cast<std::uint64_t>(stop_reason_));
     writer.write_u8(has_best_ ? 1 : 0);
     write_breakdown(writer, best_breakdown_);
@@ -235,7 +241,6 @@ std::vector<std::uint8_t> PlanSession::serialize() const {
         writer.write_u64(id);
         write_breakdown(writer, result);
     }
-    return writer.release();
 }
 
 std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t>& bytes) {

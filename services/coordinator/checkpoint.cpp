@@ -69,9 +69,10 @@ std::uint64_t read_u64_at(const std::vector<std::uint8_t>& bytes, std::size_t of
 
 namespace {
 
-std::vector<std::uint8_t> encode_with_sequence(const Checkpoint& checkpoint,
-                                               std::uint64_t sequence) {
-    ByteWriter writer;
+// Appends the encoding to `writer` (whose buffer the store reuses: a checkpoint is written every
+// iteration).
+void encode_with_sequence(const Checkpoint& checkpoint, std::uint64_t sequence,
+                          ByteWriter& writer) {
     writer.write_u64(kCheckpointMagic);
     writer.write_u64(kCheckpointVersion);
     writer.write_u64(sequence);
@@ -84,17 +85,15 @@ std::vector<std::uint8_t> encode_with_sequence(const Checkpoint& checkpoint,
     writer.write_u8(checkpoint.finished ? 1 : 0);
     writer.write_u64(checkpoint.final_state);
     writer.write_string(checkpoint.final_reason);
-    std::vector<std::uint8_t> bytes = writer.release();
-    ByteWriter trailer;
-    trailer.write_u64(checksum(bytes.data(), bytes.size()));
-    bytes.insert(bytes.end(), trailer.bytes().begin(), trailer.bytes().end());
-    return bytes;
+    writer.write_u64(checksum(writer.bytes().data(), writer.bytes().size()));
 }
 
 }  // namespace
 
 std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint) {
-    return encode_with_sequence(checkpoint, checkpoint.sequence);
+    ByteWriter writer;
+    encode_with_sequence(checkpoint, checkpoint.sequence, writer);
+    return writer.release();
 }
 
 Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes) {
@@ -193,7 +192,10 @@ std::string CheckpointStore::path_for(const std::string& request_id, int slot) c
 
 void CheckpointStore::save(const Checkpoint& checkpoint) const {
     Slots& slots = slots_[checkpoint.request.request_id];
-    const std::vector<std::uint8_t> bytes = encode_with_sequence(checkpoint, slots.sequence + 1);
+    ByteWriter writer(std::move(buffer_));
+    encode_with_sequence(checkpoint, slots.sequence + 1, writer);
+    buffer_ = writer.release();
+    const std::vector<std::uint8_t>& bytes = buffer_;
     const std::string path = path_for(checkpoint.request.request_id, slots.next);
     const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {

@@ -76,6 +76,7 @@ class CheckpointStore {
     std::string directory_;
     int lock_fd_ = -1;
     mutable std::map<std::string, Slots> slots_;  // by request id
+    mutable std::vector<std::uint8_t> buffer_;    // the last encoding, reused by the next save
 };
 
 }  // namespace trajswarm::coordinator

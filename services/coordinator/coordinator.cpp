@@ -13,6 +13,7 @@
 #include <spdlog/spdlog.h>
 
 #include "checkpoint.hpp"
+#include "trajswarm/byte_stream.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
@@ -71,6 +72,7 @@ struct Coordinator::Impl {
         std::uint64_t evaluations_at_start = 0;
         bool has_known_best = false;  // known_best holds the best seen so far
         double known_best = kInfinity;
+        std::vector<std::uint8_t> snapshot_buffer;  // the last checkpoint's session snapshot
         bool best_pending = false;  // an improved best not yet published (rate limit)
         double best_published_at = -kInfinity;
         CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
@@ -228,14 +230,16 @@ struct Coordinator::Impl {
         }
     }
 
-    void save_checkpoint(const Request& r) {
+    void save_checkpoint(Request& r) {
         Checkpoint c;
         c.request = r.data;
         c.problem_revision = r.revision;
         c.next_batch_id = r.scheduler ? r.scheduler->next_batch_id() : 0;
         c.evaluation_seconds = r.evaluation_seconds;
         c.max_worker_threads = r.max_threads;
-        c.session = r.session->serialize();
+        ByteWriter snapshot(std::move(r.snapshot_buffer));  // reused: written every iteration
+        r.session->write_snapshot(snapshot);
+        c.session = snapshot.release();
         c.finished = is_terminal(r.state);
         c.final_state = static_cast<std::uint32_t>(r.state);
         c.final_reason = r.reason;
@@ -244,6 +248,7 @@ struct Coordinator::Impl {
         } catch (const std::exception& e) {
             spdlog::error("request '{}': checkpoint not written: {}", r.data.request_id, e.what());
         }
+        r.snapshot_buffer = std::move(c.session);
     }
 
     // --- lifecycle --------------------------------------------------------------------------

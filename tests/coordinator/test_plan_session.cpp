@@ -205,6 +205,10 @@ TEST(PlanSession, RestoredSnapshotContinuesBitIdentically) {
         half.resize(half.size() / 2);
         first.tell(ids_of(half), evaluate_all(half), 2.5);
         const std::vector<std::uint8_t> bytes = first.serialize();
+        // The coordinator writes its checkpoints into a reused buffer: same bytes.
+        ByteWriter reused(std::vector<std::uint8_t>(3 * bytes.size(), 0xab));
+        first.write_snapshot(reused);
+        EXPECT_EQ(reused.bytes(), bytes);
         std::unique_ptr<PlanSession> restored = PlanSession::restore(bytes);
         EXPECT_EQ(restored->serialize(), bytes);
         EXPECT_EQ(restored->elapsed_seconds(), 2.5);

@@ -14,8 +14,18 @@
 
 namespace trajswarm {
 
+// Doubles and u64s are stored little-endian; on a little-endian host a vector is one memcpy.
+inline constexpr bool kLittleEndianHost = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
 class ByteWriter {
   public:
+    ByteWriter() = default;
+    // Writes into `storage` (cleared, its capacity kept): a caller that encodes every iteration
+    // hands the same buffer back each time instead of growing a new one.
+    explicit ByteWriter(std::vector<std::uint8_t> storage) : bytes_(std::move(storage)) {
+        bytes_.clear();
+    }
+
     void write_u8(std::uint8_t value) { bytes_.push_back(value); }
 
     void write_u64(std::uint64_t value) {
@@ -44,11 +54,17 @@ class ByteWriter {
         const std::size_t at = bytes_.size();
         bytes_.resize(at + 8 * values.size());
         std::uint8_t* out = bytes_.data() + at;
-        for (double value : values) {
-            std::uint64_t bits = 0;
-            std::memcpy(&bits, &value, sizeof bits);
-            for (int k = 0; k < 8; ++k) {
-                *out++ = static_cast<std::uint8_t>(bits >> (8 * k));
+        if constexpr (kLittleEndianHost) {
+            if (!values.empty()) {
+                std::memcpy(out, values.data(), 8 * values.size());
+            }
+        } else {
+            for (double value : values) {
+                std::uint64_t bits = 0;
+                std::memcpy(&bits, &value, sizeof bits);
+                for (int k = 0; k < 8; ++k) {
+                    *out++ = static_cast<std::uint8_t>(bits >> (8 * k));
+                }
             }
         }
     }
@@ -57,6 +73,20 @@ class ByteWriter {
     void write_bytes(const std::vector<std::uint8_t>& data) {
         write_u64(data.size());
         bytes_.insert(bytes_.end(), data.begin(), data.end());
+    }
+
+    // A length-prefixed section (the encoding of write_bytes) whose content is written in place:
+    // begin_section() returns its start, end_section() fills in its length.
+    std::size_t begin_section() {
+        write_u64(0);
+        return bytes_.size();
+    }
+    void end_section(std::size_t start) {
+        const std::uint64_t size = bytes_.size() - start;
+        for (int k = 0; k < 8; ++k) {
+            bytes_[start - 8 + static_cast<std::size_t>(k)] =
+                static_cast<std::uint8_t>(size >> (8 * k));
+        }
     }
 
     const std::vector<std::uint8_t>& bytes() const { return bytes_; }
@@ -102,8 +132,15 @@ class ByteReader {
     std::vector<double> read_f64_vector() {
         const std::uint64_t size = read_length(8);
         std::vector<double> values(size);
-        for (double& value : values) {
-            value = read_f64();
+        if constexpr (kLittleEndianHost) {
+            if (size != 0) {
+                std::memcpy(values.data(), bytes_.data() + position_, 8 * size);
+            }
+            position_ += 8 * size;
+        } else {
+            for (double& value : values) {
+                value = read_f64();
+            }
         }
         return values;
     }

@@ -115,6 +115,8 @@ class Optimizer {
     virtual bool finished() const { return false; }
 
     std::vector<std::uint8_t> serialize() const;
+    // The same snapshot appended to `writer` (no intermediate buffer).
+    void write_snapshot(ByteWriter& writer) const;
     // Throws Error on a snapshot that is truncated, corrupt or of an unknown algorithm.
     static std::unique_ptr<Optimizer> restore(const std::vector<std::uint8_t>& bytes);
 

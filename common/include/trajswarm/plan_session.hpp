@@ -52,6 +52,8 @@ class PlanSession {
     // Throws Error on a truncated or corrupt snapshot.
     static std::unique_ptr<PlanSession> restore(const std::vector<std::uint8_t>& bytes);
     std::vector<std::uint8_t> serialize() const;
+    // The same snapshot appended to `writer`: the optimiser's goes in place, not via a copy.
+    void write_snapshot(ByteWriter& writer) const;
 
     // The current iteration's candidates that still lack a result, in id order; empty once
     // stopped.
