@@ -488,8 +488,8 @@ struct Coordinator::Impl {
             r.known_best = best;
             refresh_best_breakdown(r);
         }
-        publish_progress(r);
         if (r.session->stopped()) {
+            publish_progress(r);
             finish(r);
             return;
         }
@@ -497,6 +497,7 @@ struct Coordinator::Impl {
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
                                      r.scheduler->next_batch_id(), workers.total_threads());
         dispatch();
+        publish_progress(r);
         if (improved) {
             r.best_pending = true;
         }
