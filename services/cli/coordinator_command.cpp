@@ -75,7 +75,7 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
                     "largest scenario YAML + URDF accepted")
         ->capture_default_str();
     sub->add_option("--batch-size", a->batch_size,
-                    "candidates per batch sent to a worker (0: automatic, about two batches per "
+                    "candidates per batch sent to a worker (0: automatic, about one batch per "
                     "live worker thread, at most 64 candidates)")
         ->capture_default_str();
     sub->add_option("--best-interval", a->best_interval,

@@ -52,7 +52,7 @@ double BatchScheduler::deadline_seconds(std::size_t candidates) const {
                                                       static_cast<double>(candidates));
 }
 
-const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now) {
+const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now, bool own_overdue) {
     WorkBatch* chosen = nullptr;
     // Never-sent batches first, in id order.
     for (auto& [id, batch] : batches_) {
@@ -64,7 +64,8 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now)
     // Then overdue batches, preferring those held by another worker.
     if (!chosen) {
         for (auto& [id, batch] : batches_) {
-            if (batch_answered_[id] || batch.deadline > now)
+            if (batch_answered_[id] || batch.deadline > now ||
+                (!own_overdue && batch.assigned_worker == worker))
                 continue;
             if (!chosen || (chosen->assigned_worker == worker && batch.assigned_worker != worker)) {
                 chosen = &batch;

@@ -13,13 +13,13 @@ namespace trajswarm::coordinator {
 
 struct SchedulerConfig {
     // Candidates per batch; 0 = automatic: the iteration in about batches_per_thread batches per
-    // live worker thread (so each thread holds its share at once and none waits for a refill),
-    // within [1, max_batch_size].
+    // live worker thread (each message costs both sides DDS and thread wake-ups, so one per
+    // thread when the share fits), within [1, max_batch_size].
     std::size_t batch_size = 16;
     double min_deadline_seconds = 2.0;  // never expect an answer sooner than this
     double deadline_factor = 4.0;       // deadline = factor x expected time (measured speed)
     double initial_seconds_per_candidate = 0.01;  // before any answer was measured
-    std::size_t batches_per_thread = 2;           // automatic batch size (batch_size 0)
+    std::size_t batches_per_thread = 1;           // automatic batch size (batch_size 0)
     std::size_t max_batch_size = 64;              // automatic batch size (batch_size 0)
 };
 
@@ -48,8 +48,9 @@ class BatchScheduler {
     std::size_t batch_size_for(std::size_t candidates, std::size_t worker_threads) const;
 
     // The next batch to send to `worker` at time `now`: a never-sent batch, else one whose
-    // deadline passed (preferably held by another worker). nullptr if none.
-    const WorkBatch* dispatch(const std::string& worker, double now);
+    // deadline passed (preferably held by another worker; with `own_overdue` false, never one
+    // `worker` itself let pass its deadline). nullptr if none.
+    const WorkBatch* dispatch(const std::string& worker, double now, bool own_overdue = true);
 
     // Records an answer. Returns false (and changes nothing) for an unknown batch, a batch of
     // another iteration, or a duplicate. Costs are matched to ids, not to positions.

@@ -551,40 +551,45 @@ struct Coordinator::Impl {
         }
         // Breadth first: one batch per worker with room, then the next round, so that an
         // iteration of fewer batches than the workers' capacity is still spread over all of them.
-        bool sent = true;
-        while (sent) {
-            sent = false;
-            for (auto& [worker, free] : room) {
-                if (free == 0 || workers.unresponsive(worker)) {
-                    continue;  // full, or found unresponsive during this round
-                }
-                const WorkBatch* batch = nullptr;
-                Request* owner = nullptr;
-                for (std::size_t k = 0; k < running.size() && batch == nullptr; ++k) {
-                    const std::size_t index = (next_request + k) % running.size();
-                    Request& r = requests.at(running[index]);
-                    if (r.state != trajswarm_idl::RUNNING) {
+        // An overdue batch goes to another worker with room before its holder may have it back
+        // (with room to spare, the holder would otherwise be given its own lost batch again and
+        // again, never marked unresponsive).
+        for (const bool own_overdue : {false, true}) {
+            bool sent = true;
+            while (sent) {
+                sent = false;
+                for (auto& [worker, free] : room) {
+                    if (free == 0 || workers.unresponsive(worker)) {
+                        continue;  // full, or found unresponsive during this round
+                    }
+                    const WorkBatch* batch = nullptr;
+                    Request* owner = nullptr;
+                    for (std::size_t k = 0; k < running.size() && batch == nullptr; ++k) {
+                        const std::size_t index = (next_request + k) % running.size();
+                        Request& r = requests.at(running[index]);
+                        if (r.state != trajswarm_idl::RUNNING) {
+                            continue;
+                        }
+                        batch = r.scheduler->dispatch(worker, t, own_overdue);
+                        if (batch != nullptr) {
+                            owner = &r;
+                            next_request = (index + 1) % running.size();
+                        }
+                    }
+                    if (batch == nullptr) {
                         continue;
                     }
-                    batch = r.scheduler->dispatch(worker, t);
-                    if (batch != nullptr) {
-                        owner = &r;
-                        next_request = (index + 1) % running.size();
+                    const std::string& holder = batch->overdue_holder;
+                    if (!holder.empty() && workers.mark_unresponsive(holder)) {
+                        spdlog::warn(
+                            "worker '{}' let batch {} of request '{}' pass its deadline; it only "
+                            "gets duplicate probes until it answers",
+                            holder, batch->batch_id, owner->data.request_id);
                     }
+                    send(*owner, *batch, worker);
+                    --free;
+                    sent = true;
                 }
-                if (batch == nullptr) {
-                    continue;
-                }
-                const std::string& holder = batch->overdue_holder;
-                if (!holder.empty() && workers.mark_unresponsive(holder)) {
-                    spdlog::warn(
-                        "worker '{}' let batch {} of request '{}' pass its deadline; it only "
-                        "gets duplicate probes until it answers",
-                        holder, batch->batch_id, owner->data.request_id);
-                }
-                send(*owner, *batch, worker);
-                --free;
-                sent = true;
             }
         }
     }

@@ -21,12 +21,14 @@ struct CoordinatorConfig {
     RequestLimits limits;
     SchedulerConfig scheduler = [] {
         SchedulerConfig c;
-        c.batch_size = 0;  // automatic: about batches_per_thread batches per worker thread
+        c.batch_size = 0;              // automatic: about one batch per worker thread
         c.min_deadline_seconds = 1.0;  // a lost batch costs at most about this long
         return c;
     }();
-    double worker_timeout_seconds = 2.0;   // no heartbeat for this long: the worker is gone
-    std::size_t batches_per_thread = 2;    // batches a worker may hold, per thread
+    double worker_timeout_seconds = 2.0;  // no heartbeat for this long: the worker is gone
+    // Batches a worker may hold, per thread: 2, so that it has the next one (e.g. of another
+    // request, or of a large population's second round) while it evaluates.
+    std::size_t batches_per_thread = 2;
     double status_interval_seconds = 0.5;  // RUNNING status refresh (progress: every iteration)
     // While running, an improved BestTrajectory is published at most this often (0: every one);
     // Progress reports every improvement's cost at once, and the final best is always published.

@@ -139,14 +139,15 @@ TEST(BatchScheduler, DeadlineFollowsMeasuredSpeed) {
 
 TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
     SchedulerConfig config;
-    config.batch_size = 0;  // automatic: 2 batches per thread, at most 64 candidates
+    config.batch_size = 0;  // automatic: 1 batch per thread, at most 64 candidates
     BatchScheduler s(config);
-    EXPECT_EQ(s.batch_size_for(64, 1), 32u);
-    EXPECT_EQ(s.batch_size_for(64, 2), 16u);
-    EXPECT_EQ(s.batch_size_for(65, 2), 17u);   // rounded up: never more than 2 per thread
+    EXPECT_EQ(s.batch_size_for(64, 1), 64u);
+    EXPECT_EQ(s.batch_size_for(64, 2), 32u);
+    EXPECT_EQ(s.batch_size_for(65, 2), 33u);   // rounded up: never more than 1 per thread
     EXPECT_EQ(s.batch_size_for(256, 1), 64u);  // capped
+    EXPECT_EQ(s.batch_size_for(256, 2), 64u);  // capped: 2 per thread
     EXPECT_EQ(s.batch_size_for(3, 8), 1u);
-    EXPECT_EQ(s.batch_size_for(10, 0), 5u);  // no worker yet: sized as for one thread
+    EXPECT_EQ(s.batch_size_for(10, 0), 10u);  // no worker yet: sized as for one thread
 
     s.start_iteration(0, candidates(64), 0, 2);
     std::vector<std::size_t> sizes;
@@ -155,9 +156,14 @@ TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
         sizes.push_back(b->candidate_ids.size());
         all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
     }
-    EXPECT_EQ(sizes, (std::vector<std::size_t>{16, 16, 16, 16}));
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{32, 32}));
     ASSERT_EQ(all_ids.size(), 64u);
     EXPECT_TRUE(std::is_sorted(all_ids.begin(), all_ids.end()));
+
+    // Two batches per thread, as configured.
+    SchedulerConfig two = config;
+    two.batches_per_thread = 2;
+    EXPECT_EQ(BatchScheduler(two).batch_size_for(64, 2), 16u);
 
     // A fixed size ignores the thread count.
     config.batch_size = 5;
@@ -165,6 +171,29 @@ TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
     config.batch_size = 0;
     config.max_batch_size = 0;
     EXPECT_THROW(BatchScheduler{config}, Error);
+}
+
+// The coordinator first offers overdue batches with own_overdue = false, so that a worker with
+// room to spare is not handed back the batch it let pass its deadline while another could take it.
+TEST(BatchScheduler, OverdueBatchIsNotOfferedBackToItsHolderWhenAskedNotTo) {
+    SchedulerConfig config;
+    config.batch_size = 5;
+    config.min_deadline_seconds = 1.0;
+    BatchScheduler s(config);
+    s.start_iteration(0, candidates(10), 0);
+    const WorkBatch lost = *s.dispatch("deaf", 0.0);
+    const WorkBatch answered = *s.dispatch("good", 0.0);
+    EXPECT_TRUE(s.record(answered.batch_id, answered.candidate_ids, costs_for(answered), 0.1));
+    EXPECT_EQ(s.dispatch("deaf", 5.0, false), nullptr);  // its own overdue batch only
+    const WorkBatch* taken = s.dispatch("good", 5.0, false);
+    ASSERT_NE(taken, nullptr);
+    EXPECT_EQ(taken->batch_id, lost.batch_id);
+    EXPECT_EQ(taken->overdue_holder, "deaf");
+    // Overdue again, and only its holder left: with own_overdue (the default) it gets it back.
+    const WorkBatch* back = s.dispatch("good", 20.0);
+    ASSERT_NE(back, nullptr);
+    EXPECT_EQ(back->batch_id, lost.batch_id);
+    EXPECT_TRUE(back->overdue_holder.empty());
 }
 
 TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
