@@ -11,6 +11,7 @@
 #include <mutex>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -90,13 +91,16 @@ struct Worker::Impl {
     const std::string id;
     const std::size_t thread_count;
 
-    // Filled by Fast DDS's listener (problems) and the pool (results, when no evaluation reader
-    // is matched); emptied by the main loop. Batches wait in `batches`' own queue, whose
-    // listener wakes the loop.
+    // Filled by Fast DDS's listeners (problems, batches the listener does not hand to the pool
+    // itself) and the pool (results, when no evaluation reader is matched); emptied by the main
+    // loop.
     std::mutex mutex;
     std::condition_variable wake;
     std::deque<InstanceEvent<Problem>> problem_events;
+    std::deque<CandidateBatch> arrived;
     std::deque<EvaluationBatch> done;
+    // The main loop's `cache` as of its last change, for the batch listener's fast path.
+    std::map<std::string, std::shared_ptr<CachedProblem>> listener_cache;
     bool stop_requested = false;
 
     // Main-loop state.
@@ -164,9 +168,32 @@ Worker::Impl::Impl(WorkerOptions worker_options)
       batches(
           participant,
           [this] {
-              // Taking the mutex orders this wake-up after the loop's check of the queue.
-              { std::lock_guard<std::mutex> lock(mutex); }
-              wake.notify_one();
+              // A batch for a cached Problem goes from Fast DDS's listener thread straight to
+              // the pool: it is queued while the pool still evaluates the previous one, instead
+              // of when the main loop next gets a core (on a loaded host, up to a time slice
+              // later). Everything else is the main loop's to decide and log.
+              std::vector<std::pair<std::shared_ptr<CachedProblem>, CandidateBatch>> ready;
+              bool for_loop = false;
+              {
+                  std::lock_guard<std::mutex> lock(mutex);
+                  for (CandidateBatch& batch : batches.take_all()) {
+                      const auto cached = listener_cache.find(batch.request_id());
+                      if (!stop_requested && cached != listener_cache.end() &&
+                          !batch.candidate_ids().empty() &&
+                          triage_batch(batch, id, cached->second.get()).action ==
+                              BatchAction::kEvaluate) {
+                          ready.emplace_back(cached->second, std::move(batch));
+                      } else {
+                          arrived.push_back(std::move(batch));
+                          for_loop = true;
+                      }
+                  }
+              }
+              for (auto& [problem, batch] : ready) {
+                  pool.submit(std::move(problem), std::move(batch));
+              }
+              if (for_loop)
+                  wake.notify_one();
           },
           std::vector<std::string>{"", dds::worker_partition(id)}),
       problems(participant, [this](InstanceEvent<Problem>&& event) {
@@ -205,14 +232,13 @@ void Worker::Impl::run() {
         {
             std::unique_lock<std::mutex> lock(mutex);
             wake.wait_until(lock, next_wakeup(next_heartbeat), [&] {
-                return stop_requested || !problem_events.empty() || batches.queued() > 0 ||
+                return stop_requested || !problem_events.empty() || !arrived.empty() ||
                        !done.empty();
             });
             new_problem_events.swap(problem_events);
+            new_batches.swap(arrived);
             stop = stop_requested;
         }
-        for (CandidateBatch& batch : batches.take_all())
-            new_batches.push_back(std::move(batch));
         collect_results();
         if (stop)
             break;
@@ -220,6 +246,10 @@ void Worker::Impl::run() {
         bool cache_changed = false;
         for (auto& event : new_problem_events)
             cache_changed = handle_problem_event(event) || cache_changed;
+        if (cache_changed) {
+            std::lock_guard<std::mutex> lock(mutex);
+            listener_cache = cache;
+        }
         // Batches that waited for a Problem go before the ones that just arrived (FIFO).
         if (cache_changed)
             retry_waiting(now);

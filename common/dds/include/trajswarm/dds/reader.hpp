@@ -35,8 +35,8 @@ class Reader {
         : Reader(std::move(participant), nullptr, qos) {}
 
     // `on_arrival` runs on Fast DDS's listener thread after new samples were queued, so that an
-    // application waiting on its own condition variable can wake without a relay thread. It
-    // must only signal (lock the waiter's mutex briefly, notify): never take or write from it.
+    // application waiting on its own condition variable can wake without a relay thread. It may
+    // take() the queued samples and hand them on, but must not write to DDS or block.
     Reader(ParticipantHandle participant, std::function<void()> on_arrival,
            const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
         : Reader(std::move(participant), std::move(on_arrival), std::vector<std::string>{}, qos) {}
