@@ -232,6 +232,9 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
     EXPECT_EQ(first_best["evaluations"], current_best["evaluations"]);
     EXPECT_EQ(first_best["cost"], current_best["cost"]);
     EXPECT_EQ(first_best["decision"], current_best["decision"]);
+    // Status and best are separate TRANSIENT_LOCAL topics: a late reader gets them in either
+    // order, so wait for the status too.
+    ASSERT_TRUE(wait_until([&] { return !first_of("status").is_null(); }, seconds(10)));
     EXPECT_TRUE(first_of("progress").is_null());  // nothing live happened meanwhile
     const Json first_status = first_of("status");
     ASSERT_FALSE(first_status.is_null());
