@@ -1,6 +1,8 @@
 // Topics, QoS classes and the typed Writer/Reader wrappers inside one process.
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <fstream>
 #include <map>
 #include <string>
 #include <thread>
@@ -127,6 +129,29 @@ TEST(DdsEndpoints, VolatileBatchesArriveInOrderAfterMatching) {
         EXPECT_EQ(batch->values().back(), static_cast<double>(id) + 0.5);
     }
     EXPECT_FALSE(reader.take(milliseconds(100)));
+}
+
+// A participant index whose shared-memory port file exists (e.g. left by a process killed with
+// SIGKILL) is skipped: a successor reopening it was sometimes never delivered to again.
+TEST(DdsEndpoints, ParticipantIndexSkipsExistingPortFiles) {
+    auto first = participant("index_first");
+    const std::int32_t taken = first->get_qos().wire_protocol().participant_id;
+    ASSERT_GE(taken, 0);
+    // A stale port file for the next index, as a killed process leaves it.
+    const auto& port = first->get_qos().wire_protocol().port;
+    const std::uint32_t next_port = port.portBase + port.domainIDGain * kDomain + port.offsetd3 +
+                                    port.participantIDGain * static_cast<std::uint32_t>(taken + 1);
+    const std::string stale = "/dev/shm/fastrtps_port" + std::to_string(next_port);
+    ASSERT_FALSE(std::ifstream(stale).good()) << stale << " exists already";
+    std::ofstream(stale) << "stale";
+    auto second = participant("index_second");
+    const std::int32_t chosen = second->get_qos().wire_protocol().participant_id;
+    std::remove(stale.c_str());
+    EXPECT_GT(chosen, taken + 1) << "reused the index of " << stale;
+    // Both still talk to each other.
+    Writer<trajswarm_idl::PlanStatus> writer(first);
+    Reader<trajswarm_idl::PlanStatus> reader(second);
+    EXPECT_TRUE(writer.wait_for_readers(1, milliseconds(5000)));
 }
 
 TEST(DdsEndpoints, WorkerPartitionNamesAreDistinctAndWildcardFree) {

@@ -4,6 +4,8 @@
 #include <ifaddrs.h>
 #include <net/if.h>
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <iterator>
 #include <memory>
@@ -371,6 +373,30 @@ DomainParticipantQos load_participant_qos(const DdsSettings& settings) {
     return qos;
 }
 
+namespace {
+
+// Fast DDS gives a new participant the lowest index whose ports are free, and the shared-memory
+// port of that index is the file /dev/shm/fastrtps_port<user unicast port>. A process killed
+// with SIGKILL leaves its port file behind, and its successor (a restarted coordinator) then
+// reopened it: sometimes the other processes never delivered to it again (docs/protocol.md,
+// "Operational notes"). So the index is chosen here: the lowest one (below the unicast discovery
+// range) with no port file, live or stale; -1 (Fast DDS's choice) if there is none.
+std::int32_t participant_index_without_port_file(const DomainParticipantQos& qos, int domain) {
+    const auto& port = qos.wire_protocol().port;
+    for (std::uint32_t index = 0; index < kMinInitialPeersRange; ++index) {
+        const std::uint32_t user_port = port.portBase +
+                                        port.domainIDGain * static_cast<std::uint32_t>(domain) +
+                                        port.offsetd3 + port.participantIDGain * index;
+        struct stat info {};
+        const std::string file = "/dev/shm/fastrtps_port" + std::to_string(user_port);
+        if (::stat(file.c_str(), &info) != 0)
+            return static_cast<std::int32_t>(index);
+    }
+    return -1;
+}
+
+}  // namespace
+
 ParticipantHandle make_participant(const DdsSettings& settings, const std::string& name) {
     if (settings.domain < 0 || settings.domain > kMaxDomainId) {
         throw DdsError("DDS domain " + std::to_string(settings.domain) + " is outside [0, " +
@@ -379,6 +405,10 @@ ParticipantHandle make_participant(const DdsSettings& settings, const std::strin
     DomainParticipantQos qos = load_participant_qos(settings);
     require_whitelisted_addresses_here(qos, "DDS profile '" + settings.profile_path + "'");
     qos.name(name);
+    if (qos.wire_protocol().participant_id < 0) {
+        qos.wire_protocol().participant_id =
+            participant_index_without_port_file(qos, settings.domain);
+    }
     auto* factory = DomainParticipantFactory::get_instance();
     DomainParticipant* participant = factory->create_participant(
         static_cast<eprosima::fastdds::dds::DomainId_t>(settings.domain), qos);
