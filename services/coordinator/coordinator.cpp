@@ -555,43 +555,55 @@ struct Coordinator::Impl {
         // (with room to spare, the holder would otherwise be given its own lost batch again and
         // again, never marked unresponsive).
         for (const bool own_overdue : {false, true}) {
-            bool sent = true;
-            while (sent) {
-                sent = false;
-                for (auto& [worker, free] : room) {
-                    if (free == 0 || workers.unresponsive(worker)) {
-                        continue;  // full, or found unresponsive during this round
-                    }
-                    const WorkBatch* batch = nullptr;
-                    Request* owner = nullptr;
-                    for (std::size_t k = 0; k < running.size() && batch == nullptr; ++k) {
-                        const std::size_t index = (next_request + k) % running.size();
-                        Request& r = requests.at(running[index]);
-                        if (r.state != trajswarm_idl::RUNNING) {
-                            continue;
-                        }
-                        batch = r.scheduler->dispatch(worker, t, own_overdue);
-                        if (batch != nullptr) {
-                            owner = &r;
-                            next_request = (index + 1) % running.size();
-                        }
-                    }
-                    if (batch == nullptr) {
-                        continue;
-                    }
-                    const std::string& holder = batch->overdue_holder;
-                    if (!holder.empty() && workers.mark_unresponsive(holder)) {
-                        spdlog::warn(
-                            "worker '{}' let batch {} of request '{}' pass its deadline; it only "
-                            "gets duplicate probes until it answers",
-                            holder, batch->batch_id, owner->data.request_id);
-                    }
-                    send(*owner, *batch, worker);
-                    --free;
-                    sent = true;
-                }
+            while (dispatch_round(room, t, own_overdue)) {
             }
         }
+    }
+
+    // One batch to every worker in `room` that still has a free slot; false if none was sent.
+    bool dispatch_round(std::vector<std::pair<std::string, std::size_t>>& room, double t,
+                        bool own_overdue) {
+        bool sent = false;
+        for (auto& [worker, free] : room) {
+            if (free == 0 || workers.unresponsive(worker)) {
+                continue;  // full, or found unresponsive during this round
+            }
+            Request* owner = nullptr;
+            const WorkBatch* batch = next_batch(worker, t, own_overdue, owner);
+            if (batch == nullptr) {
+                continue;
+            }
+            const std::string& holder = batch->overdue_holder;
+            if (!holder.empty() && workers.mark_unresponsive(holder)) {
+                spdlog::warn(
+                    "worker '{}' let batch {} of request '{}' pass its deadline; it only gets "
+                    "duplicate probes until it answers",
+                    holder, batch->batch_id, owner->data.request_id);
+            }
+            send(*owner, *batch, worker);
+            --free;
+            sent = true;
+        }
+        return sent;
+    }
+
+    // The next batch for `worker` from the running requests in round-robin order (its request
+    // in `owner`), or nullptr.
+    const WorkBatch* next_batch(const std::string& worker, double t, bool own_overdue,
+                                Request*& owner) {
+        for (std::size_t k = 0; k < running.size(); ++k) {
+            const std::size_t index = (next_request + k) % running.size();
+            Request& r = requests.at(running[index]);
+            if (r.state != trajswarm_idl::RUNNING) {
+                continue;
+            }
+            if (const WorkBatch* batch = r.scheduler->dispatch(worker, t, own_overdue)) {
+                owner = &r;
+                next_request = (index + 1) % running.size();
+                return batch;
+            }
+        }
+        return nullptr;
     }
 
     // An unresponsive worker gets, every kProbeSeconds, a copy of a batch another worker holds:
