@@ -14,25 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/nurbs.hpp"
-
-// Counts heap allocations so that the hot-path functions can be checked to make none.
-static std::atomic<long> g_allocations{0};
-
-// Out of line so that GCC does not pair the inlined malloc/free with new/delete expressions.
-__attribute__((noinline)) void* operator new(std::size_t size) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(size == 0 ? 1 : size))
-        return p;
-    throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept {
-    std::free(p);
-}
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
@@ -398,7 +382,7 @@ TEST(NurbsCurve, EvaluationDoesNotAllocate) {
     Vector3d out[4];
     double basis[NurbsCurve::kMaxDegree + 1];
     double sink = 0;
-    const long before = g_allocations.load();
+    const long before = trajswarm::test::allocation_count();
     for (int i = 0; i <= 100; ++i) {
         const double u = i / 100.0;
         sink += curve.point(u).x();
@@ -407,7 +391,7 @@ TEST(NurbsCurve, EvaluationDoesNotAllocate) {
         sink += out[3].y() + basis[0];
     }
     sink += curve.arc_length(0.1, 0.9);
-    EXPECT_EQ(g_allocations.load(), before);
+    EXPECT_EQ(trajswarm::test::allocation_count(), before);
     EXPECT_TRUE(std::isfinite(sink));
 }
 

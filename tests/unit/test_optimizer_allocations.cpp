@@ -9,39 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "trajswarm/optimizer.hpp"
-
-namespace {
-
-std::atomic<long> g_allocations{0};
-
-// Out of line, so that GCC does not see free() meet operator new's result
-// (-Wmismatched-new-delete) once the replaced operators are inlined.
-[[gnu::noinline]] void* counted_allocation(std::size_t size) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* memory = std::malloc(size == 0 ? 1 : size)) {
-        return memory;
-    }
-    throw std::bad_alloc();
-}
-
-[[gnu::noinline]] void release(void* memory) noexcept {
-    std::free(memory);
-}
-
-}  // namespace
-
-void* operator new(std::size_t size) {
-    return counted_allocation(size);
-}
-
-void operator delete(void* memory) noexcept {
-    release(memory);
-}
-
-void operator delete(void* memory, std::size_t) noexcept {
-    release(memory);
-}
 
 namespace trajswarm {
 namespace {
@@ -69,9 +38,9 @@ Counts count_allocations(Optimizer& optimizer, int iterations) {
     costs.reserve(1000);
     Counts counts;
     for (int iteration = 0; iteration < 10 + iterations; ++iteration) {
-        const long before_ask = g_allocations.load();
+        const long before_ask = trajswarm::test::allocation_count();
         optimizer.ask(batch);
-        const long after_ask = g_allocations.load();
+        const long after_ask = trajswarm::test::allocation_count();
         ids.clear();
         costs.clear();
         for (const Candidate& candidate : batch) {
@@ -79,9 +48,9 @@ Counts count_allocations(Optimizer& optimizer, int iterations) {
             costs.push_back(sphere(candidate.x));
         }
         const std::size_t history_capacity = optimizer.history().capacity();
-        const long before_tell = g_allocations.load();
+        const long before_tell = trajswarm::test::allocation_count();
         optimizer.tell(ids, costs);
-        const long after_tell = g_allocations.load();
+        const long after_tell = trajswarm::test::allocation_count();
         if (iteration >= 10) {
             counts.ask += after_ask - before_ask;
             counts.tell += after_tell - before_tell;
@@ -114,9 +83,9 @@ TEST(Allocations, TheCounterSeesAllocations) {
     // Negative control: the asks that build the buffers do allocate, and are counted.
     auto optimizer = make_optimizer("ga", Bounds{{0.0, 0.0}, {1.0, 1.0}}, 1);
     std::vector<Candidate> batch;
-    const long before = g_allocations.load();
+    const long before = trajswarm::test::allocation_count();
     optimizer->ask(batch);
-    EXPECT_GT(g_allocations.load() - before, 40);  // at least one buffer per member
+    EXPECT_GT(trajswarm::test::allocation_count() - before, 40);  // at least one buffer per member
 }
 
 }  // namespace

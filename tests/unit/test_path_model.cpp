@@ -14,27 +14,11 @@
 #include <string>
 #include <vector>
 
+#include "allocation_counter.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/nurbs.hpp"
 #include "trajswarm/path_model.hpp"
 #include "trajswarm/pose.hpp"
-
-// Counts heap allocations so that the hot path can be checked to make none. Out of line so that
-// GCC does not pair the inlined malloc/free with new/delete expressions.
-static std::atomic<long> g_allocations{0};
-
-__attribute__((noinline)) void* operator new(std::size_t size) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(size == 0 ? 1 : size))
-        return p;
-    throw std::bad_alloc();
-}
-__attribute__((noinline)) void operator delete(void* p) noexcept {
-    std::free(p);
-}
-__attribute__((noinline)) void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
@@ -492,7 +476,7 @@ TEST(PathModel, RawBuildAndOrientationDoNotAllocate) {
     for (int i = 0; i < 10; ++i)
         xs.push_back(random_x(model, rng));
     double sink = 0;
-    const long before = g_allocations.load();
+    const long before = trajswarm::test::allocation_count();
     for (const VectorXd& x : xs) {
         model.build(x.data(), curve);
         model.build(x, curve);
@@ -500,7 +484,7 @@ TEST(PathModel, RawBuildAndOrientationDoNotAllocate) {
             sink += model.orientation_at(i / 20.0).w() + curve.point(i / 20.0).x();
         }
     }
-    EXPECT_EQ(g_allocations.load(), before);
+    EXPECT_EQ(trajswarm::test::allocation_count(), before);
     EXPECT_TRUE(std::isfinite(sink));
 }
 

@@ -8,27 +8,13 @@
 #include <new>
 #include <thread>
 
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/fcl_distance.hpp"
 #include "trajswarm/trajectory_cost.hpp"
 
 using namespace trajswarm;
-
-// Counts heap allocations so that the hot path can be shown to make none.
-static std::atomic<long> g_allocations{0};
-void* operator new(std::size_t size) {
-    g_allocations.fetch_add(1, std::memory_order_relaxed);
-    if (void* p = std::malloc(size ? size : 1))
-        return p;
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace {
 
@@ -236,11 +222,11 @@ TEST(TrajectoryCost, EvaluationAllocatesNothing) {
     CostWorkspace ws(model);
     const Eigen::VectorXd x = model.path().initial_guess();
     evaluate(model, x.data(), ws);  // warm up
-    const long before = g_allocations.load();
+    const long before = trajswarm::test::allocation_count();
     double sum = 0;
     for (int i = 0; i < 100; ++i)
         sum += evaluate(model, x.data(), ws).total;
-    EXPECT_EQ(g_allocations.load() - before, 0);
+    EXPECT_EQ(trajswarm::test::allocation_count() - before, 0);
     EXPECT_TRUE(std::isfinite(sum));
 }
 
