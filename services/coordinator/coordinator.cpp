@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <utility>
 #include <vector>
@@ -106,10 +107,11 @@ struct Coordinator::Impl {
 
     // --- publishing -------------------------------------------------------------------------
 
-    void publish_status(Request& r, idl_state state, const std::string& reason,
-                        bool with_summary = false) {
-        r.state = state;
-        r.reason = reason;
+    // The status of `r` in `state`: its session's iteration and evaluations if it has one, and
+    // the summary with `summary_wall_seconds` as the wall time when that is given.
+    static trajswarm_idl::PlanStatus status_message(const Request& r, idl_state state,
+                                                    const std::string& reason,
+                                                    std::optional<double> summary_wall_seconds) {
         trajswarm_idl::PlanStatus s;
         s.request_id(r.data.request_id);
         s.state(state);
@@ -118,11 +120,22 @@ struct Coordinator::Impl {
         if (r.session) {
             s.iteration(r.session->iteration());
             s.evaluations(r.session->evaluations());
-            if (with_summary) {
+            if (summary_wall_seconds) {
                 s.has_summary(true);
-                s.summary(summary_of(*r.session, elapsed(r), r.evaluation_seconds, r.max_threads));
+                s.summary(summary_of(*r.session, *summary_wall_seconds, r.evaluation_seconds,
+                                     r.max_threads));
             }
         }
+        return s;
+    }
+
+    void publish_status(Request& r, idl_state state, const std::string& reason,
+                        bool with_summary = false) {
+        r.state = state;
+        r.reason = reason;
+        const trajswarm_idl::PlanStatus s = status_message(
+            r, state, reason,
+            with_summary && r.session ? std::optional<double>(elapsed(r)) : std::nullopt);
         r.last_status = s;
         r.last_status_time = now();
         write_status(s);
@@ -784,17 +797,7 @@ struct Coordinator::Impl {
     void publish_final_from_record(Request& r, idl_state state, const std::string& reason) {
         r.state = state;
         r.reason = reason;
-        trajswarm_idl::PlanStatus s;
-        s.request_id(r.data.request_id);
-        s.state(state);
-        s.reason(reason);
-        s.client_id(r.data.client_id);
-        s.iteration(r.session->iteration());
-        s.evaluations(r.session->evaluations());
-        s.has_summary(true);
-        s.summary(summary_of(*r.session, r.session->elapsed_seconds(), r.evaluation_seconds,
-                             r.max_threads));
-        r.last_status = s;
+        r.last_status = status_message(r, state, reason, r.session->elapsed_seconds());
         r.finished_at = now();
         r.session.reset();
     }
