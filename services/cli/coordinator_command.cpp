@@ -20,6 +20,7 @@ struct CoordinatorArguments {
     std::size_t max_population = 4096;
     std::size_t max_request_bytes = 1 << 20;
     std::size_t batch_size = 0;
+    double progress_interval = 0.05;
     double best_interval = 0.25;
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
@@ -28,6 +29,9 @@ struct CoordinatorArguments {
 int run_coordinator(const CoordinatorArguments& a) {
     if (a.batch_size > 1000000) {
         throw UsageError("--batch-size: at most 1000000 (0: automatic)");
+    }
+    if (!(a.progress_interval >= 0) || !std::isfinite(a.progress_interval)) {
+        throw UsageError("--progress-interval: must be a finite number of seconds >= 0");
     }
     if (!(a.best_interval >= 0) || !std::isfinite(a.best_interval)) {
         throw UsageError("--best-interval: must be a finite number of seconds >= 0");
@@ -45,6 +49,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     config.limits.max_population = a.max_population;
     config.limits.max_request_bytes = a.max_request_bytes;
     config.scheduler.batch_size = a.batch_size;
+    config.progress_interval_seconds = a.progress_interval;
     config.best_interval_seconds = a.best_interval;
     config.worker_timeout_seconds = a.worker_timeout;
     config.no_worker_timeout_seconds = a.no_worker_timeout;
@@ -77,6 +82,10 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--batch-size", a->batch_size,
                     "candidates per batch sent to a worker (0: automatic, about one batch per "
                     "live worker thread, at most 64 candidates)")
+        ->capture_default_str();
+    sub->add_option("--progress-interval", a->progress_interval,
+                    "while running, publish progress at most every this many seconds (0: after "
+                    "every iteration; the last iteration's is always published)")
         ->capture_default_str();
     sub->add_option("--best-interval", a->best_interval,
                     "while running, publish an improved best trajectory at most every this many "

@@ -74,6 +74,7 @@ struct Coordinator::Impl {
         bool has_known_best = false;  // known_best holds the best seen so far
         double known_best = kInfinity;
         std::vector<std::uint8_t> snapshot_buffer;  // the last checkpoint's session snapshot
+        double progress_published_at = -kInfinity;
         bool best_pending = false;  // an improved best not yet published (rate limit)
         double best_published_at = -kInfinity;
         CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
@@ -236,6 +237,7 @@ struct Coordinator::Impl {
                 ? static_cast<double>(session.evaluations() - r.evaluations_at_start) / running
                 : 0.0);
         p.active_workers(static_cast<std::uint32_t>(workers.size()));
+        r.progress_published_at = now();
         try {
             progress_writer.write(p);
         } catch (const std::exception& e) {
@@ -510,7 +512,9 @@ struct Coordinator::Impl {
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
                                      r.scheduler->next_batch_id(), workers.total_threads());
         dispatch();
-        publish_progress(r);
+        if (now() - r.progress_published_at >= config.progress_interval_seconds) {
+            publish_progress(r);
+        }
         if (improved) {
             r.best_pending = true;
         }
@@ -522,8 +526,8 @@ struct Coordinator::Impl {
     }
 
     // The timed export of an improved best costs about as much as a few evaluations: at most one
-    // every best_interval_seconds while running (Progress carries every improvement's cost and
-    // breakdown at once); the final best is always published by finish().
+    // every best_interval_seconds while running (the next Progress carries the improved cost and
+    // breakdown); the final best is always published by finish().
     void publish_best_if_due(Request& r) {
         if (r.best_pending && now() - r.best_published_at >= config.best_interval_seconds) {
             publish_best(r, false);

@@ -29,9 +29,12 @@ struct CoordinatorConfig {
     // Batches a worker may hold, per thread: 2, so that it has the next one (e.g. of another
     // request, or of a large population's second round) while it evaluates.
     std::size_t batches_per_thread = 2;
-    double status_interval_seconds = 0.5;  // RUNNING status refresh (progress: every iteration)
+    double status_interval_seconds = 0.5;  // RUNNING status refresh
+    // While running, Progress is published at most this often (0: after every iteration; each
+    // costs the coordinator and every subscriber a message); the last iteration's always is.
+    double progress_interval_seconds = 0.05;
     // While running, an improved BestTrajectory is published at most this often (0: every one);
-    // Progress reports every improvement's cost at once, and the final best is always published.
+    // the next Progress carries the improved cost, and the final best is always published.
     double best_interval_seconds = 0.25;
     // A request waiting for workers longer than this fails; 0: it waits for ever.
     double no_worker_timeout_seconds = 0.0;

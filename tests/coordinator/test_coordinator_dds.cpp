@@ -201,6 +201,7 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
     plan.out = path("dds");
     plan.request_id = "watched";
     Process& early = start_watch(kDomain, "watch_early", plan.request_id);
+    const auto early_start = Clock::now();
     Process& client = start("plan", distributed_plan_command(kDomain, plan));
     ASSERT_TRUE(wait_until([&] { return progress_evaluations(early) >= 4000; }, seconds(60)));
     workers_[1]->kill_now();
@@ -262,6 +263,21 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
     EXPECT_EQ(final_best["cost"], result["cost"]["total"]);
     EXPECT_EQ(final_best["decision"], result["x"]);
     EXPECT_GT(final_best["samples"].get<std::size_t>(), 10u);  // timed samples came along
+    // Progress is written at most every --progress-interval (0.05 s by default), not after each
+    // of the hundreds of iterations: the early watch, there from the start, saw at most one
+    // report per interval of its lifetime (plus the last iteration's).
+    ASSERT_EQ(early.wait(seconds(10)), std::optional<int>(0)) << tail(early.err());
+    const double early_seconds = since(early_start);
+    std::size_t early_progress = 0;
+    for (const Json& line : json_lines(early.out()))
+        if (line.value("type", "") == "progress")
+            ++early_progress;
+    const auto iterations = result["iterations"].get<std::size_t>();
+    EXPECT_GE(early_progress, 2u);
+    EXPECT_LE(early_progress, static_cast<std::size_t>(early_seconds / 0.05) + 2);
+    EXPECT_LT(early_progress, iterations / 2);
+    std::printf("[timing] early watch: %zu progress reports in %.2f s for %zu iterations\n",
+                early_progress, early_seconds, iterations);
     std::printf(
         "[timing] late watch: the current best (at %llu of %llu evaluations, while "
         "waiting for workers) after %.2f s; %zu lines until the end\n",
