@@ -28,12 +28,14 @@ class ByteWriter {
 
     void write_u8(std::uint8_t value) { bytes_.push_back(value); }
 
+    // Appends go through insert(), never resize(): resize would zero the new bytes first, and
+    // a checkpoint rewrites about 100 kB every iteration.
     void write_u64(std::uint64_t value) {
-        const std::size_t at = bytes_.size();
-        bytes_.resize(at + 8);  // one growth check instead of eight push_backs
+        std::uint8_t le[8];
         for (int k = 0; k < 8; ++k) {
-            bytes_[at + static_cast<std::size_t>(k)] = static_cast<std::uint8_t>(value >> (8 * k));
+            le[k] = static_cast<std::uint8_t>(value >> (8 * k));
         }
+        bytes_.insert(bytes_.end(), le, le + 8);
     }
 
     void write_f64(double value) {
@@ -49,16 +51,15 @@ class ByteWriter {
 
     void write_f64_vector(const std::vector<double>& values) {
         write_u64(values.size());
-        // One resize for the whole vector: snapshots of large populations are written every
+        // One copy for the whole vector: snapshots of large populations are written every
         // iteration by the coordinator's checkpoints.
-        const std::size_t at = bytes_.size();
-        bytes_.resize(at + 8 * values.size());
-        std::uint8_t* out = bytes_.data() + at;
         if constexpr (kLittleEndianHost) {
-            if (!values.empty()) {
-                std::memcpy(out, values.data(), 8 * values.size());
-            }
+            const auto* first = reinterpret_cast<const std::uint8_t*>(values.data());
+            bytes_.insert(bytes_.end(), first, first + 8 * values.size());
         } else {
+            const std::size_t at = bytes_.size();
+            bytes_.resize(at + 8 * values.size());
+            std::uint8_t* out = bytes_.data() + at;
             for (double value : values) {
                 std::uint64_t bits = 0;
                 std::memcpy(&bits, &value, sizeof bits);
