@@ -179,6 +179,9 @@ CheckpointStore::CheckpointStore(std::string directory) : directory_(std::move(d
 }
 
 CheckpointStore::~CheckpointStore() {
+    for (auto& [id, slots] : slots_) {
+        close_files(slots);
+    }
     if (lock_fd_ >= 0) {
         ::close(lock_fd_);  // releases the lock
     }
@@ -190,17 +193,38 @@ std::string CheckpointStore::path_for(const std::string& request_id, int slot) c
            (slot == 0 ? "" : ".1") + kExtension;
 }
 
+void CheckpointStore::close_files(Slots& slots) {
+    for (int& fd : slots.fd) {
+        if (fd >= 0) {
+            ::close(fd);
+            fd = -1;
+        }
+    }
+}
+
 void CheckpointStore::save(const Checkpoint& checkpoint) const {
     Slots& slots = slots_[checkpoint.request.request_id];
     ByteWriter writer(std::move(buffer_));
     encode_with_sequence(checkpoint, slots.sequence + 1, writer);
     buffer_ = writer.release();
     const std::vector<std::uint8_t>& bytes = buffer_;
-    const std::string path = path_for(checkpoint.request.request_id, slots.next);
-    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+    const int slot = slots.next;
+    const std::string path = path_for(checkpoint.request.request_id, slot);
+    int& fd = slots.fd[slot];
+    bool opened = false;
     if (fd < 0) {
-        throw Error("checkpoint '" + path + "': cannot open (" + std::strerror(errno) + ")");
+        fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
+        if (fd < 0) {
+            throw Error("checkpoint '" + path + "': cannot open (" + std::strerror(errno) + ")");
+        }
+        opened = true;  // whatever it held before is of unknown length
     }
+    auto fail = [&](const char* what) {
+        const std::string reason = std::strerror(errno);
+        ::close(fd);
+        fd = -1;
+        return Error("checkpoint '" + path + "': " + what + " (" + reason + ")");
+    };
     std::size_t written = 0;
     while (written < bytes.size()) {
         const ssize_t n = ::pwrite(fd, bytes.data() + written, bytes.size() - written,
@@ -209,22 +233,28 @@ void CheckpointStore::save(const Checkpoint& checkpoint) const {
             continue;
         }
         if (n <= 0) {
-            const std::string reason = std::strerror(errno);
-            ::close(fd);
-            throw Error("checkpoint '" + path + "': write failed (" + reason + ")");
+            throw fail("write failed");
         }
         written += static_cast<std::size_t>(n);
     }
     // Shrinking to a non-zero size (never truncating to zero first) keeps ext4 from forcing a
     // write-back, and a torn write still fails the checksum.
-    if (::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0 || ::close(fd) != 0) {
-        throw Error("checkpoint '" + path + "': write failed (" + std::strerror(errno) + ")");
+    if ((opened || bytes.size() < slots.size[slot]) &&
+        ::ftruncate(fd, static_cast<off_t>(bytes.size())) != 0) {
+        throw fail("write failed");
     }
+    slots.size[slot] = bytes.size();
     slots.sequence += 1;
-    slots.next = 1 - slots.next;
+    slots.next = 1 - slot;
+    if (checkpoint.finished) {
+        close_files(slots);  // a finished record is not written again
+    }
 }
 
 void CheckpointStore::remove(const std::string& request_id) const {
+    if (const auto it = slots_.find(request_id); it != slots_.end()) {
+        close_files(it->second);
+    }
     std::error_code error;
     fs::remove(path_for(request_id, 0), error);
     fs::remove(path_for(request_id, 1), error);
@@ -273,7 +303,10 @@ CheckpointStore::Loaded CheckpointStore::load_all() const {
             continue;
         }
         // The next save goes to the other slot, so the one just found stays intact.
-        slots_[latest->request.request_id] = {latest->sequence, 1 - latest_slot};
+        Slots& slots = slots_[latest->request.request_id];
+        close_files(slots);  // reopened by the next save
+        slots.sequence = latest->sequence;
+        slots.next = 1 - latest_slot;
         loaded.checkpoints.push_back(std::move(*latest));
     }
     return loaded;

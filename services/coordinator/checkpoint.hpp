@@ -72,7 +72,12 @@ class CheckpointStore {
     struct Slots {
         std::uint64_t sequence = 0;  // of the latest checkpoint written or found
         int next = 0;                // the slot the next save writes
+        // Kept open between saves (one pwrite per iteration instead of open, write, truncate,
+        // close); closed once a finished record is written, on remove() and by the destructor.
+        int fd[2] = {-1, -1};
+        std::size_t size[2] = {0, 0};  // bytes in each open file; a shorter save truncates
     };
+    static void close_files(Slots& slots);
     std::string directory_;
     int lock_fd_ = -1;
     mutable std::map<std::string, Slots> slots_;  // by request id

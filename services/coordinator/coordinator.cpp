@@ -73,7 +73,9 @@ struct Coordinator::Impl {
         std::uint64_t evaluations_at_start = 0;
         bool has_known_best = false;  // known_best holds the best seen so far
         double known_best = kInfinity;
-        std::vector<std::uint8_t> snapshot_buffer;  // the last checkpoint's session snapshot
+        // The last checkpoint written, kept so that the next one reuses its request copy (the
+        // scenario and URDF, tens of kilobytes, never change) and its snapshot buffer.
+        Checkpoint checkpoint;
         double progress_published_at = -kInfinity;
         bool best_pending = false;  // an improved best not yet published (rate limit)
         double best_published_at = -kInfinity;
@@ -246,13 +248,15 @@ struct Coordinator::Impl {
     }
 
     void save_checkpoint(Request& r) {
-        Checkpoint c;
-        c.request = r.data;
+        Checkpoint& c = r.checkpoint;
+        if (c.request.request_id != r.data.request_id) {
+            c.request = r.data;
+        }
         c.problem_revision = r.revision;
         c.next_batch_id = r.scheduler ? r.scheduler->next_batch_id() : 0;
         c.evaluation_seconds = r.evaluation_seconds;
         c.max_worker_threads = r.max_threads;
-        ByteWriter snapshot(std::move(r.snapshot_buffer));  // reused: written every iteration
+        ByteWriter snapshot(std::move(c.session));  // reused: written every iteration
         r.session->write_snapshot(snapshot);
         c.session = snapshot.release();
         c.finished = is_terminal(r.state);
@@ -263,7 +267,6 @@ struct Coordinator::Impl {
         } catch (const std::exception& e) {
             spdlog::error("request '{}': checkpoint not written: {}", r.data.request_id, e.what());
         }
-        r.snapshot_buffer = std::move(c.session);
     }
 
     // --- lifecycle --------------------------------------------------------------------------
@@ -437,6 +440,7 @@ struct Coordinator::Impl {
         r.results.clear();
         r.model.reset();
         r.session.reset();
+        r.checkpoint = Checkpoint();  // its buffers: the record on disk is final
     }
 
     // --- work -------------------------------------------------------------------------------

@@ -323,6 +323,52 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     EXPECT_TRUE(store.load_all().checkpoints.empty());
 }
 
+// The slot files stay open between saves: a shorter checkpoint written into an open, longer file
+// must leave no tail behind, and a finished record (or remove) closes them.
+TEST_F(CheckpointFiles, SlotFilesStayOpenShrinkAndCloseWhenFinished) {
+    const auto open_files = [] {
+        std::size_t n = 0;
+        for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+            (void)entry;
+            ++n;
+        }
+        return n;
+    };
+    const CheckpointStore store(directory_.string());
+    const std::size_t before = open_files();
+    Checkpoint c;
+    c.request = valid_request();
+    c.session = validate_request(valid_request(), {}).session->serialize();
+    c.final_reason = std::string(5000, 'x');
+    store.save(c);
+    store.save(c);  // both slots written and open
+    EXPECT_EQ(open_files(), before + 2);
+    c.final_reason = "short";
+    c.next_batch_id = 5;
+    store.save(c);
+    store.save(c);  // both slots shorter than before
+    EXPECT_EQ(open_files(), before + 2);
+    const std::size_t size = encode_checkpoint(c).size();
+    EXPECT_EQ(std::filesystem::file_size(store.path_for("req-1", 0)), size);
+    EXPECT_EQ(std::filesystem::file_size(store.path_for("req-1", 1)), size);
+    CheckpointStore::Loaded loaded = store.load_all();
+    EXPECT_TRUE(loaded.problems.empty());
+    ASSERT_EQ(loaded.checkpoints.size(), 1u);
+    EXPECT_EQ(loaded.checkpoints[0].final_reason, "short");
+    EXPECT_EQ(loaded.checkpoints[0].next_batch_id, 5u);
+    EXPECT_EQ(loaded.checkpoints[0].sequence, 4u);
+    EXPECT_EQ(open_files(), before);  // load_all closed them: the next save reopens
+    store.save(c);
+    EXPECT_EQ(open_files(), before + 1);
+    c.finished = true;
+    store.save(c);
+    EXPECT_EQ(open_files(), before);  // a finished record is final
+    store.save(c);
+    store.remove("req-1");
+    EXPECT_EQ(open_files(), before);
+    EXPECT_TRUE(store.load_all().checkpoints.empty());
+}
+
 TEST_F(CheckpointFiles, LockIsReleasedAndTemporariesAreCleanedOnOpen) {
     const std::string dir = (directory_ / "state").string();
     {
