@@ -103,10 +103,41 @@ ScratchDirectory::~ScratchDirectory() {
         std::filesystem::remove_all(path_, ignored);
 }
 
-void clean_shared_memory() {
-    if (std::system("fastdds shm clean > /dev/null 2>&1") != 0) {
-        // Nothing to clean, or the tool is missing: neither matters for the test's outcome.
+void clean_shared_memory(const std::set<int>& domains) {
+    std::string command = std::string(TRAJSWARM_DEPLOY_DIR) + "/dds/clean_shm.sh";
+    if (domains.empty()) {
+        command = "fastdds shm clean";
     }
+    for (int domain : domains) {
+        command += " " + std::to_string(domain);
+    }
+    if (std::system((command + " > /dev/null 2>&1").c_str()) != 0) {
+        // Nothing to clean, or the tool is missing: the caller checks what is left if it cares.
+    }
+}
+
+std::vector<std::string> shared_memory_files(int domain) {
+    std::vector<std::string> files;
+    const int first = 7400 + 250 * domain;
+    std::error_code error;
+    for (const auto& entry : std::filesystem::directory_iterator("/dev/shm", error)) {
+        std::string name = entry.path().filename().string();
+        if (name.rfind("sem.", 0) == 0) {
+            name = name.substr(4);
+        }
+        if (name.rfind("fastrtps_port", 0) != 0) {
+            continue;
+        }
+        const std::string digits = name.substr(13, name.find('_', 13) - 13);
+        if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) {
+            continue;
+        }
+        const int port = std::stoi(digits);
+        if (port >= first && port < first + 250) {
+            files.push_back(entry.path().string());
+        }
+    }
+    return files;
 }
 
 std::string scenario_path(const std::string& name) {

@@ -9,6 +9,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,14 @@ class ScratchDirectory {
     std::string path_;
 };
 
-// Removes the shared-memory segments killed processes leave (`fastdds shm clean`).
-void clean_shared_memory();
+// Removes the shared-memory segments killed processes leave (`fastdds shm clean`), and with
+// `domains` also the port segments of those domains that no process maps any more
+// (deploy/dds/clean_shm.sh).
+void clean_shared_memory(const std::set<int>& domains = {});
+
+// The files of `domain`'s shared-memory ports in /dev/shm (`fastrtps_port<N>`, its lock and
+// mutex), N from 7400 + 250 * domain.
+std::vector<std::string> shared_memory_files(int domain);
 
 std::string scenario_path(const std::string& name);  // deploy/scenarios/<name>.yaml
 

@@ -49,7 +49,13 @@ class CoordinatorDds : public ::testing::Test {
             }
         }
         processes_.clear();  // SIGKILL and reap whatever still runs
-        clean_shared_memory();
+        clean_shared_memory(domains_);
+        // Killed participants leave port segments that `fastdds shm clean` does not see.
+        for (int domain : domains_) {
+            const std::vector<std::string> left = shared_memory_files(domain);
+            EXPECT_TRUE(left.empty()) << left.size() << " shared-memory file(s) of domain "
+                                      << domain << " left, e.g. " << left.front();
+        }
         scratch_.reset();
     }
 
@@ -61,6 +67,7 @@ class CoordinatorDds : public ::testing::Test {
     }
 
     Process& start_coordinator(int domain, const std::string& name = "coordinator") {
+        domains_.insert(domain);
         Process& p = start(name, coordinator_command(domain, path("state")));
         return p;
     }
@@ -127,6 +134,7 @@ class CoordinatorDds : public ::testing::Test {
 
     std::unique_ptr<ScratchDirectory> scratch_;
     std::vector<std::unique_ptr<Process>> processes_;
+    std::set<int> domains_;  // of the coordinators started: cleaned of shared memory at the end
     std::map<int, Process*> workers_;
 };
 
