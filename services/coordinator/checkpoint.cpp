@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -204,6 +205,17 @@ void CheckpointStore::close_files(Slots& slots) {
 
 void CheckpointStore::save(const Checkpoint& checkpoint) const {
     Slots& slots = slots_[checkpoint.request.request_id];
+    try {
+        write_slot(checkpoint, slots);
+    } catch (...) {
+        if (checkpoint.finished) {
+            close_files(slots);  // not written again: its descriptors would stay open for ever
+        }
+        throw;
+    }
+}
+
+void CheckpointStore::write_slot(const Checkpoint& checkpoint, Slots& slots) const {
     ByteWriter writer(std::move(buffer_));
     encode_with_sequence(checkpoint, slots.sequence + 1, writer);
     buffer_ = writer.release();
@@ -211,6 +223,13 @@ void CheckpointStore::save(const Checkpoint& checkpoint) const {
     const int slot = slots.next;
     const std::string path = path_for(checkpoint.request.request_id, slot);
     int& fd = slots.fd[slot];
+    // A file removed behind our back (the state directory cleared by hand): write a new one
+    // rather than into the unlinked inode, which a restart would never see.
+    struct stat status {};
+    if (fd >= 0 && (::fstat(fd, &status) != 0 || status.st_nlink == 0)) {
+        ::close(fd);
+        fd = -1;
+    }
     bool opened = false;
     if (fd < 0) {
         fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
@@ -263,6 +282,9 @@ void CheckpointStore::remove(const std::string& request_id) const {
 
 CheckpointStore::Loaded CheckpointStore::load_all() const {
     Loaded loaded;
+    for (auto& [id, slots] : slots_) {
+        close_files(slots);  // the files are read afresh; the next save reopens
+    }
     // Slot files grouped by request: "request-<hex>" for both ".ckpt" and ".1.ckpt".
     std::map<std::string, std::vector<std::string>> groups;
     std::error_code error;
@@ -304,7 +326,6 @@ CheckpointStore::Loaded CheckpointStore::load_all() const {
         }
         // The next save goes to the other slot, so the one just found stays intact.
         Slots& slots = slots_[latest->request.request_id];
-        close_files(slots);  // reopened by the next save
         slots.sequence = latest->sequence;
         slots.next = 1 - latest_slot;
         loaded.checkpoints.push_back(std::move(*latest));

@@ -78,6 +78,7 @@ class CheckpointStore {
         std::size_t size[2] = {0, 0};  // bytes in each open file; a shorter save truncates
     };
     static void close_files(Slots& slots);
+    void write_slot(const Checkpoint& checkpoint, Slots& slots) const;
     std::string directory_;
     int lock_fd_ = -1;
     mutable std::map<std::string, Slots> slots_;  // by request id

@@ -77,7 +77,8 @@ struct Coordinator::Impl {
         // scenario and URDF, tens of kilobytes, never change) and its snapshot buffer.
         Checkpoint checkpoint;
         double progress_published_at = -kInfinity;
-        bool best_pending = false;  // an improved best not yet published (rate limit)
+        bool progress_pending = false;  // an iteration not yet reported (rate limit)
+        bool best_pending = false;      // an improved best not yet published (rate limit)
         double best_published_at = -kInfinity;
         CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
         double last_status_time = -kInfinity;
@@ -240,6 +241,7 @@ struct Coordinator::Impl {
                 : 0.0);
         p.active_workers(static_cast<std::uint32_t>(workers.size()));
         r.progress_published_at = now();
+        r.progress_pending = false;
         try {
             progress_writer.write(p);
         } catch (const std::exception& e) {
@@ -414,6 +416,9 @@ struct Coordinator::Impl {
         if (forced == trajswarm_idl::SUCCEEDED && reason == StopReason::cancelled) {
             state = trajswarm_idl::CANCELLED;
         }
+        if (r.progress_pending) {
+            publish_progress(r);  // the last iteration's, if the rate limit held it back
+        }
         publish_best(r, true);
         const std::string why = note.empty() ? to_string(reason) : note;
         publish_status(r, state, why, true);
@@ -516,9 +521,8 @@ struct Coordinator::Impl {
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
                                      r.scheduler->next_batch_id(), workers.total_threads());
         dispatch();
-        if (now() - r.progress_published_at >= config.progress_interval_seconds) {
-            publish_progress(r);
-        }
+        r.progress_pending = true;
+        publish_progress_if_due(r);
         if (improved) {
             r.best_pending = true;
         }
@@ -527,6 +531,15 @@ struct Coordinator::Impl {
             publish_status(r, r.state, r.reason);
         }
         save_checkpoint(r);
+    }
+
+    // Progress after at most progress_interval_seconds, whether or not iterations follow (the
+    // loop's tick catches a request that stopped iterating: waiting for workers, say).
+    void publish_progress_if_due(Request& r) {
+        if (r.progress_pending &&
+            now() - r.progress_published_at >= config.progress_interval_seconds) {
+            publish_progress(r);
+        }
     }
 
     // The timed export of an improved best costs about as much as a few evaluations: at most one
@@ -710,6 +723,7 @@ struct Coordinator::Impl {
                 continue;
             }
             update_waiting(r);
+            publish_progress_if_due(r);
             publish_best_if_due(r);
             if (r.state == trajswarm_idl::WAITING_FOR_WORKERS &&
                 config.no_worker_timeout_seconds > 0 &&

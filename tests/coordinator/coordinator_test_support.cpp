@@ -129,7 +129,8 @@ std::vector<std::string> shared_memory_files(int domain) {
             continue;
         }
         const std::string digits = name.substr(13, name.find('_', 13) - 13);
-        if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) {
+        if (digits.empty() || digits.size() > 5 ||
+            digits.find_first_not_of("0123456789") != std::string::npos) {
             continue;
         }
         const int port = std::stoi(digits);

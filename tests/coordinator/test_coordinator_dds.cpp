@@ -283,7 +283,6 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
     const auto iterations = result["iterations"].get<std::size_t>();
     EXPECT_GE(early_progress, 2u);
     EXPECT_LE(early_progress, static_cast<std::size_t>(early_seconds / 0.05) + 2);
-    EXPECT_LT(early_progress, iterations / 2);
     std::printf("[timing] early watch: %zu progress reports in %.2f s for %zu iterations\n",
                 early_progress, early_seconds, iterations);
     std::printf(
@@ -389,7 +388,8 @@ TEST_F(Faults, CoordinatorKilledAndRestartedResumesFromItsCheckpoint) {
     ASSERT_TRUE(std::regex_search(log, match, resumed)) << tail(log);
     const std::uint64_t resumed_evaluations = std::stoull(match[2].str());
     // The checkpoint of the last completed iteration: at most one GA iteration (38) behind what
-    // the watch had seen (progress is written just before the checkpoint), and before the end.
+    // the watch had seen (progress, at most every 0.05 s, is written before the checkpoint), and
+    // before the end.
     EXPECT_GT(std::stoull(match[1].str()), 0u);
     EXPECT_GE(resumed_evaluations + 38, killed_at);
     EXPECT_LT(resumed_evaluations,

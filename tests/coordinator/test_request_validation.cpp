@@ -360,6 +360,20 @@ TEST_F(CheckpointFiles, SlotFilesStayOpenShrinkAndCloseWhenFinished) {
     EXPECT_EQ(open_files(), before);  // load_all closed them: the next save reopens
     store.save(c);
     EXPECT_EQ(open_files(), before + 1);
+    // Both files removed by hand while one is open: the next saves write new files (not into
+    // the unlinked inode), and the state directory holds the latest checkpoint again.
+    std::filesystem::remove(store.path_for("req-1", 0));
+    std::filesystem::remove(store.path_for("req-1", 1));
+    c.next_batch_id = 6;
+    store.save(c);
+    store.save(c);
+    EXPECT_TRUE(std::filesystem::exists(store.path_for("req-1", 0)));
+    EXPECT_TRUE(std::filesystem::exists(store.path_for("req-1", 1)));
+    loaded = store.load_all();
+    EXPECT_TRUE(loaded.problems.empty());
+    ASSERT_EQ(loaded.checkpoints.size(), 1u);
+    EXPECT_EQ(loaded.checkpoints[0].next_batch_id, 6u);
+    store.save(c);
     c.finished = true;
     store.save(c);
     EXPECT_EQ(open_files(), before);  // a finished record is final
