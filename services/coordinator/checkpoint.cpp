@@ -148,7 +148,8 @@ std::string default_state_directory() {
     return "trajswarm-state";
 }
 
-CheckpointStore::CheckpointStore(std::string directory) : directory_(std::move(directory)) {
+CheckpointStore::CheckpointStore(std::string directory, std::size_t max_open_files)
+    : directory_(std::move(directory)), max_open_files_(std::max<std::size_t>(2, max_open_files)) {
     if (directory_.empty()) {
         throw Error("state directory: empty path");
     }
@@ -194,6 +195,25 @@ std::string CheckpointStore::path_for(const std::string& request_id, int slot) c
            (slot == 0 ? "" : ".1") + kExtension;
 }
 
+void CheckpointStore::make_room_for_a_file(const Slots& keep) const {
+    for (;;) {
+        std::size_t open = 0;
+        Slots* oldest = nullptr;
+        for (auto& [id, slots] : slots_) {
+            const std::size_t mine = (slots.fd[0] >= 0 ? 1 : 0) + (slots.fd[1] >= 0 ? 1 : 0);
+            open += mine;
+            if (mine > 0 && &slots != &keep &&
+                (oldest == nullptr || slots.last_save < oldest->last_save)) {
+                oldest = &slots;
+            }
+        }
+        if (open < max_open_files_ || oldest == nullptr) {
+            return;
+        }
+        close_files(*oldest);
+    }
+}
+
 void CheckpointStore::close_files(Slots& slots) {
     for (int& fd : slots.fd) {
         if (fd >= 0) {
@@ -232,6 +252,7 @@ void CheckpointStore::write_slot(const Checkpoint& checkpoint, Slots& slots) con
     }
     bool opened = false;
     if (fd < 0) {
+        make_room_for_a_file(slots);
         fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC, 0644);
         if (fd < 0) {
             throw Error("checkpoint '" + path + "': cannot open (" + std::strerror(errno) + ")");
@@ -263,6 +284,7 @@ void CheckpointStore::write_slot(const Checkpoint& checkpoint, Slots& slots) con
         throw fail("write failed");
     }
     slots.size[slot] = bytes.size();
+    slots.last_save = ++save_count_;
     slots.sequence += 1;
     slots.next = 1 - slot;
     if (checkpoint.finished) {

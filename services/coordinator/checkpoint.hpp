@@ -45,7 +45,9 @@ class CheckpointStore {
     // `<directory>/lock` for the store's lifetime (released by the kernel if the process dies),
     // so two coordinators never share one state directory; removes temporaries a killed
     // coordinator left. Throws Error if the directory cannot be created or is locked.
-    explicit CheckpointStore(std::string directory);
+    // At most `max_open_files` slot files stay open between saves (the least recently saved
+    // request's are closed first), so that many concurrent requests do not use up descriptors.
+    explicit CheckpointStore(std::string directory, std::size_t max_open_files = 64);
     ~CheckpointStore();
     CheckpointStore(const CheckpointStore&) = delete;
     CheckpointStore& operator=(const CheckpointStore&) = delete;
@@ -76,11 +78,17 @@ class CheckpointStore {
         // close); closed once a finished record is written, on remove() and by the destructor.
         int fd[2] = {-1, -1};
         std::size_t size[2] = {0, 0};  // bytes in each open file; a shorter save truncates
+        std::uint64_t last_save = 0;   // save_count_ at this request's latest save
     };
     static void close_files(Slots& slots);
+    // Closes the files of the least recently saved requests other than `keep` until fewer than
+    // max_open_files_ are open.
+    void make_room_for_a_file(const Slots& keep) const;
     void write_slot(const Checkpoint& checkpoint, Slots& slots) const;
     std::string directory_;
     int lock_fd_ = -1;
+    std::size_t max_open_files_;
+    mutable std::uint64_t save_count_ = 0;
     mutable std::map<std::string, Slots> slots_;  // by request id
     mutable std::vector<std::uint8_t> buffer_;    // the last encoding, reused by the next save
 };

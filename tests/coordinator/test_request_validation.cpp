@@ -4,6 +4,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -381,6 +382,41 @@ TEST_F(CheckpointFiles, SlotFilesStayOpenShrinkAndCloseWhenFinished) {
     store.remove("req-1");
     EXPECT_EQ(open_files(), before);
     EXPECT_TRUE(store.load_all().checkpoints.empty());
+}
+
+// With more running requests than open files allowed, the least recently saved request's files
+// are closed: descriptors stay bounded and every request's latest checkpoint is on disk.
+TEST_F(CheckpointFiles, OpenSlotFilesAreCapped) {
+    const auto open_files = [] {
+        std::size_t n = 0;
+        for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+            (void)entry;
+            ++n;
+        }
+        return n;
+    };
+    const CheckpointStore store(directory_.string(), 3);
+    const std::size_t before = open_files();
+    Checkpoint c;
+    c.request = valid_request();
+    c.session = validate_request(valid_request(), {}).session->serialize();
+    std::size_t most = 0;
+    for (std::uint64_t round = 1; round <= 4; ++round) {
+        for (const char* id : {"a", "b", "c"}) {
+            c.request.request_id = id;
+            c.next_batch_id = round;
+            store.save(c);
+            most = std::max(most, open_files() - before);
+        }
+    }
+    EXPECT_EQ(most, 3u);
+    const CheckpointStore::Loaded loaded = store.load_all();
+    EXPECT_TRUE(loaded.problems.empty());
+    ASSERT_EQ(loaded.checkpoints.size(), 3u);
+    for (const Checkpoint& latest : loaded.checkpoints) {
+        EXPECT_EQ(latest.next_batch_id, 4u) << latest.request.request_id;
+        EXPECT_EQ(latest.sequence, 4u) << latest.request.request_id;
+    }
 }
 
 TEST_F(CheckpointFiles, LockIsReleasedAndTemporariesAreCleanedOnOpen) {
