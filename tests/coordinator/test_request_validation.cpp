@@ -204,6 +204,16 @@ TEST(RequestValidation, EveryMalformedRequestIsRejectedWithAReason) {
     EXPECT_NE(reason(valid_request(), small).find("cap of 39"), std::string::npos);
 }
 
+// Descriptors this process has open (to see which slot files the store keeps open).
+std::size_t open_files() {
+    std::size_t n = 0;
+    for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
+        (void)entry;
+        ++n;
+    }
+    return n;
+}
+
 class CheckpointFiles : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -327,14 +337,6 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
 // The slot files stay open between saves: a shorter checkpoint written into an open, longer file
 // must leave no tail behind, and a finished record (or remove) closes them.
 TEST_F(CheckpointFiles, SlotFilesStayOpenShrinkAndCloseWhenFinished) {
-    const auto open_files = [] {
-        std::size_t n = 0;
-        for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
-            (void)entry;
-            ++n;
-        }
-        return n;
-    };
     const CheckpointStore store(directory_.string());
     const std::size_t before = open_files();
     Checkpoint c;
@@ -387,14 +389,6 @@ TEST_F(CheckpointFiles, SlotFilesStayOpenShrinkAndCloseWhenFinished) {
 // With more running requests than open files allowed, the least recently saved request's files
 // are closed: descriptors stay bounded and every request's latest checkpoint is on disk.
 TEST_F(CheckpointFiles, OpenSlotFilesAreCapped) {
-    const auto open_files = [] {
-        std::size_t n = 0;
-        for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) {
-            (void)entry;
-            ++n;
-        }
-        return n;
-    };
     const CheckpointStore store(directory_.string(), 3);
     const std::size_t before = open_files();
     Checkpoint c;

@@ -13,6 +13,14 @@ using namespace trajswarm::coordinator;
 
 namespace {
 
+// Batches of 5 candidates with a 1 s minimum deadline: the deadline tests' set-up.
+SchedulerConfig batches_of_five() {
+    SchedulerConfig config;
+    config.batch_size = 5;
+    config.min_deadline_seconds = 1.0;
+    return config;
+}
+
 std::vector<Candidate> candidates(std::size_t n, std::uint64_t first_id = 100) {
     std::vector<Candidate> out;
     for (std::size_t i = 0; i < n; ++i)
@@ -83,10 +91,7 @@ TEST(BatchScheduler, DuplicatesAndForeignAnswersAreIgnored) {
 }
 
 TEST(BatchScheduler, OverdueBatchGoesToAnotherWorkerAndFirstAnswerWins) {
-    SchedulerConfig config;
-    config.batch_size = 5;
-    config.min_deadline_seconds = 1.0;
-    BatchScheduler s(config);
+    BatchScheduler s(batches_of_five());
     s.start_iteration(0, candidates(10), 0);
     const WorkBatch a = *s.dispatch("w1", 0.0);
     const WorkBatch b = *s.dispatch("w1", 0.0);
@@ -176,10 +181,7 @@ TEST(BatchScheduler, AutomaticBatchSizeGivesEachWorkerThreadItsShare) {
 // The coordinator first offers overdue batches with own_overdue = false, so that a worker with
 // room to spare is not handed back the batch it let pass its deadline while another could take it.
 TEST(BatchScheduler, OverdueBatchIsNotOfferedBackToItsHolderWhenAskedNotTo) {
-    SchedulerConfig config;
-    config.batch_size = 5;
-    config.min_deadline_seconds = 1.0;
-    BatchScheduler s(config);
+    BatchScheduler s(batches_of_five());
     s.start_iteration(0, candidates(10), 0);
     const WorkBatch lost = *s.dispatch("deaf", 0.0);
     const WorkBatch answered = *s.dispatch("good", 0.0);
@@ -197,10 +199,7 @@ TEST(BatchScheduler, OverdueBatchIsNotOfferedBackToItsHolderWhenAskedNotTo) {
 }
 
 TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
-    SchedulerConfig config;
-    config.batch_size = 5;
-    config.min_deadline_seconds = 1.0;
-    BatchScheduler s(config);
+    BatchScheduler s(batches_of_five());
     s.start_iteration(0, candidates(10), 0);
     const WorkBatch first = *s.dispatch("deaf", 0.0);
     const WorkBatch second = *s.dispatch("good", 0.0);
