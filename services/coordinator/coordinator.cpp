@@ -49,6 +49,19 @@ ExportOptions interim_export_options() {
     return options;
 }
 
+// Something to publish at most once per interval: `pending` since it changed, `last` when it was
+// last published.
+struct RateLimited {
+    bool pending = false;
+    double last = -kInfinity;
+
+    bool due(double now, double interval) const { return pending && now - last >= interval; }
+    void published(double now) {
+        pending = false;
+        last = now;
+    }
+};
+
 }  // namespace
 
 struct Coordinator::Impl {
@@ -76,11 +89,9 @@ struct Coordinator::Impl {
         // The last checkpoint written, kept so that the next one reuses its request copy (the
         // scenario and URDF, tens of kilobytes, never change) and its snapshot buffer.
         Checkpoint checkpoint;
-        double progress_published_at = -kInfinity;
-        bool progress_pending = false;  // an iteration not yet reported (rate limit)
-        bool best_pending = false;      // an improved best not yet published (rate limit)
-        double best_published_at = -kInfinity;
-        CostBreakdown best_breakdown;  // of the best x, evaluated here (all fields)
+        RateLimited progress_publication;  // an iteration not yet reported
+        RateLimited best_publication;      // an improved best not yet published
+        CostBreakdown best_breakdown;      // of the best x, evaluated here (all fields)
         double last_status_time = -kInfinity;
 
         std::map<std::string, std::uint64_t> answered_by;  // batches accepted per worker
@@ -191,8 +202,7 @@ struct Coordinator::Impl {
         }
         try {
             best_writer.write(message);
-            r.best_pending = false;
-            r.best_published_at = now();
+            r.best_publication.published(now());
         } catch (const std::exception& e) {
             spdlog::error("request '{}': best trajectory not published: {}", r.data.request_id,
                           e.what());
@@ -240,8 +250,7 @@ struct Coordinator::Impl {
                 ? static_cast<double>(session.evaluations() - r.evaluations_at_start) / running
                 : 0.0);
         p.active_workers(static_cast<std::uint32_t>(workers.size()));
-        r.progress_published_at = now();
-        r.progress_pending = false;
+        r.progress_publication.published(now());
         try {
             progress_writer.write(p);
         } catch (const std::exception& e) {
@@ -416,7 +425,7 @@ struct Coordinator::Impl {
         if (forced == trajswarm_idl::SUCCEEDED && reason == StopReason::cancelled) {
             state = trajswarm_idl::CANCELLED;
         }
-        if (r.progress_pending) {
+        if (r.progress_publication.pending) {
             publish_progress(r);  // the last iteration's, if the rate limit held it back
         }
         publish_best(r, true);
@@ -521,10 +530,10 @@ struct Coordinator::Impl {
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
                                      r.scheduler->next_batch_id(), workers.total_threads());
         dispatch();
-        r.progress_pending = true;
+        r.progress_publication.pending = true;
         publish_progress_if_due(r);
         if (improved) {
-            r.best_pending = true;
+            r.best_publication.pending = true;
         }
         publish_best_if_due(r);
         if (now() - r.last_status_time >= config.status_interval_seconds) {
@@ -536,8 +545,7 @@ struct Coordinator::Impl {
     // Progress after at most progress_interval_seconds, whether or not iterations follow (the
     // loop's tick catches a request that stopped iterating: waiting for workers, say).
     void publish_progress_if_due(Request& r) {
-        if (r.progress_pending &&
-            now() - r.progress_published_at >= config.progress_interval_seconds) {
+        if (r.progress_publication.due(now(), config.progress_interval_seconds)) {
             publish_progress(r);
         }
     }
@@ -546,7 +554,7 @@ struct Coordinator::Impl {
     // every best_interval_seconds while running (the next Progress carries the improved cost and
     // breakdown); the final best is always published by finish().
     void publish_best_if_due(Request& r) {
-        if (r.best_pending && now() - r.best_published_at >= config.best_interval_seconds) {
+        if (r.best_publication.due(now(), config.best_interval_seconds)) {
             publish_best(r, false);
         }
     }
