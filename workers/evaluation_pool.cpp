@@ -73,10 +73,15 @@ void store(trajswarm_idl::EvaluationBatch& result, std::vector<unsigned char>& f
 
 }  // namespace
 
-EvaluationPool::EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done)
-    : worker_id_(std::move(worker_id)), on_done_(std::move(on_done)) {
+EvaluationPool::EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done,
+                               std::chrono::microseconds idle_spin)
+    : worker_id_(std::move(worker_id)), on_done_(std::move(on_done)), idle_spin_(idle_spin) {
     if (threads < 1)
         throw Error("evaluation pool: at least one thread is needed");
+    if (idle_spin < std::chrono::microseconds{0} || idle_spin > kMaxIdleSpin)
+        throw Error("evaluation pool: idle spin must be between 0 and " +
+                    std::to_string(kMaxIdleSpin.count()) + " us, not " +
+                    std::to_string(idle_spin.count()));
     threads_.reserve(threads);
     for (std::size_t k = 0; k < threads; ++k)
         threads_.emplace_back([this, k] { run_thread(k); });
@@ -87,6 +92,7 @@ EvaluationPool::~EvaluationPool() {
         std::lock_guard<std::mutex> lock(mutex_);
         stopping_ = true;
         queue_.clear();
+        publish_queue_size();
     }
     work_available_.notify_all();
     for (auto& thread : threads_)
@@ -110,6 +116,7 @@ void EvaluationPool::submit(std::shared_ptr<CachedProblem> problem,
     {
         std::lock_guard<std::mutex> lock(mutex_);
         queue_.push_back(std::move(job));
+        publish_queue_size();
         ++outstanding_;
     }
     work_available_.notify_all();
@@ -126,6 +133,7 @@ std::size_t EvaluationPool::discard_unstarted() {
             ++it;
         }
     }
+    publish_queue_size();
     outstanding_ -= discarded;
     if (outstanding_ == 0)
         idle_.notify_all();
@@ -147,9 +155,23 @@ EvaluationPool::Counters EvaluationPool::counters() const {
     return {evaluations_, std::chrono::duration<double>(busy_).count()};
 }
 
+void EvaluationPool::spin_until_queued() const {
+    const auto until = Clock::now() + idle_spin_;
+    while (queued_.load(std::memory_order_acquire) == 0 && !stopping_.load() &&
+           Clock::now() < until)
+        std::this_thread::yield();
+}
+
 void EvaluationPool::run_thread(std::size_t index) {
     std::unique_lock<std::mutex> lock(mutex_);
+    bool evaluated = false;  // spin only after work: an idle pool sleeps
     while (true) {
+        if (evaluated && idle_spin_.count() > 0 && queue_.empty() && !stopping_) {
+            lock.unlock();
+            spin_until_queued();
+            lock.lock();
+        }
+        evaluated = false;
         work_available_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
         if (stopping_)
             return;
@@ -157,8 +179,10 @@ void EvaluationPool::run_thread(std::size_t index) {
         const std::size_t i = job->next++;
         if (i == 0)
             job->started = Clock::now();
-        if (job->next == job->candidates)
+        if (job->next == job->candidates) {
             queue_.pop_front();
+            publish_queue_size();
+        }
         lock.unlock();
 
         const auto dimension = static_cast<std::size_t>(job->batch.dimension());
@@ -178,6 +202,7 @@ void EvaluationPool::run_thread(std::size_t index) {
         const auto end = Clock::now();
 
         lock.lock();
+        evaluated = true;
         busy_ += end - begin;
         ++evaluations_;
         job->failed = job->failed || !ok;

@@ -5,6 +5,13 @@
 // larger ones wait. Thread k always uses CachedProblem::workspaces[k]. Each cost is exactly
 // evaluate(model, x, workspace) on the batch's own doubles, so it is bit-identical to an
 // in-process evaluation whatever the thread count.
+//
+// A thread that runs out of candidates polls for the next batch for `idle_spin` before it sleeps,
+// yielding its core to any other runnable thread between polls. Next to a coordinator that sends
+// the next iteration's batches a fraction of a millisecond later, this keeps the core from going
+// idle and saves the wake-up of a sleeping thread (on a virtual machine, of a halted vCPU):
+// docs/benchmarks.md measures it. It costs at most `idle_spin` of polling after each batch.
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstddef>
@@ -25,6 +32,8 @@ namespace trajswarm::worker {
 
 class EvaluationPool {
   public:
+    static constexpr std::chrono::microseconds kMaxIdleSpin{1000000};
+
     // Receives each finished batch, on the pool thread that finished it: queue it and return.
     using Completion = std::function<void(trajswarm_idl::EvaluationBatch&&)>;
 
@@ -34,8 +43,10 @@ class EvaluationPool {
         double busy_seconds = 0;  // summed wall time spent inside evaluate()
     };
 
-    // threads >= 1 (Error otherwise). Results carry `worker_id`.
-    EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done);
+    // threads >= 1 and idle_spin in [0, kMaxIdleSpin] (Error otherwise). Results carry
+    // `worker_id`.
+    EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done,
+                   std::chrono::microseconds idle_spin = std::chrono::microseconds{0});
     // Abandons queued batches, lets running candidates finish, joins the threads.
     ~EvaluationPool();
     EvaluationPool(const EvaluationPool&) = delete;
@@ -61,17 +72,23 @@ class EvaluationPool {
     struct Job;
     void run_thread(std::size_t index);
     void finish(Job& job, std::unique_lock<std::mutex>& lock);
+    // Returns after idle_spin_, or as soon as a batch is queued or the pool stops.
+    void spin_until_queued() const;
+    // Under mutex_, after every change of queue_: what spin_until_queued() polls.
+    void publish_queue_size() { queued_.store(queue_.size(), std::memory_order_release); }
 
     const std::string worker_id_;
     const Completion on_done_;
+    const std::chrono::microseconds idle_spin_;
     mutable std::mutex mutex_;
     std::condition_variable work_available_;
     std::condition_variable idle_;
     std::deque<std::shared_ptr<Job>> queue_;  // batches with candidates not yet handed out
+    std::atomic<std::size_t> queued_{0};      // queue_.size(), readable without the mutex
     std::size_t outstanding_ = 0;
     std::uint64_t evaluations_ = 0;
     std::chrono::steady_clock::duration busy_{0};
-    bool stopping_ = false;
+    std::atomic<bool> stopping_{false};
     std::vector<std::thread> threads_;
 };
 

@@ -140,29 +140,31 @@ Worker::Impl::Impl(WorkerOptions worker_options)
       participant(dds::make_participant(options.dds, "worker " + id)),
       evaluations(participant),
       status(participant),
-      pool(thread_count, id,
-           [this](EvaluationBatch&& result) {
-               // Published from the pool thread that finished it: no hop through the main
-               // loop on the way back (the coordinator waits for it to start the next
-               // iteration). Without a matched reader the loop holds it back (flush_outbox).
-               if (evaluations.matched_readers() > 0) {
-                   try {
-                       evaluations.write(result);
-                       ++published_batches;
-                       return;
-                   } catch (const dds::DdsError& e) {
-                       spdlog::warn(
-                           "request '{}' batch {}: evaluation not published at once "
-                           "({}); retrying from the main loop",
-                           result.request_id(), result.batch_id(), e.what());
-                   }
-               }
-               {
-                   std::lock_guard<std::mutex> lock(mutex);
-                   done.push_back(std::move(result));
-               }
-               wake.notify_one();
-           }),
+      pool(
+          thread_count, id,
+          [this](EvaluationBatch&& result) {
+              // Published from the pool thread that finished it: no hop through the main
+              // loop on the way back (the coordinator waits for it to start the next
+              // iteration). Without a matched reader the loop holds it back (flush_outbox).
+              if (evaluations.matched_readers() > 0) {
+                  try {
+                      evaluations.write(result);
+                      ++published_batches;
+                      return;
+                  } catch (const dds::DdsError& e) {
+                      spdlog::warn(
+                          "request '{}' batch {}: evaluation not published at once "
+                          "({}); retrying from the main loop",
+                          result.request_id(), result.batch_id(), e.what());
+                  }
+              }
+              {
+                  std::lock_guard<std::mutex> lock(mutex);
+                  done.push_back(std::move(result));
+              }
+              wake.notify_one();
+          },
+          options.idle_spin),
       // Its own partition (the coordinator's writer for this worker) and the default one (any
       // other sender of batches, such as a test).
       batches(

@@ -17,6 +17,9 @@ struct WorkerOptions {
     dds::DdsSettings dds;
     std::string worker_id;    // empty: default_worker_id()
     std::size_t threads = 0;  // evaluation threads; 0: std::thread::hardware_concurrency()
+    // How long an evaluation thread that finished its work polls for the next batch before it
+    // sleeps (EvaluationPool); 0: it sleeps at once.
+    std::chrono::microseconds idle_spin{1000};
     std::chrono::milliseconds heartbeat_period{500};
     // A batch whose Problem (request id and revision) is not cached waits this long, then is
     // dropped with a warning (the coordinator re-sends it after its deadline).
@@ -33,7 +36,8 @@ std::string default_worker_id();
 
 class Worker {
   public:
-    // Validates the options (Error: empty or too long worker id, too many threads), creates the
+    // Validates the options (Error: empty or too long worker id, too many threads, idle_spin out of
+    // [0, 1 s]), creates the
     // participant (dds::DdsError on a bad profile or domain), the endpoints and the threads.
     explicit Worker(WorkerOptions options);
     ~Worker();

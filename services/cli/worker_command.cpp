@@ -4,6 +4,7 @@
 #include <signal.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/settings.hpp"
 #include "trajswarm/error.hpp"
+#include "workers/evaluation_pool.hpp"
 #include "workers/worker.hpp"
 
 namespace trajswarm::cli {
@@ -23,6 +25,7 @@ namespace {
 
 struct WorkerCommandOptions {
     int threads = 0;
+    long idle_spin_us = 1000;
     int domain = 0;
     std::string profile;
     std::string name;
@@ -78,11 +81,17 @@ class StopSignalThread {
 int run_worker(const WorkerCommandOptions& o) {
     if (o.threads < 0)
         throw UsageError("--threads must be at least 1 (or 0 for one per hardware thread)");
+    const long max_spin = static_cast<long>(worker::EvaluationPool::kMaxIdleSpin.count());
+    if (o.idle_spin_us < 0 || o.idle_spin_us > max_spin) {
+        throw UsageError("--idle-spin-us must be in [0, " + std::to_string(max_spin) +
+                         "] (0: evaluation threads sleep as soon as they run out of work)");
+    }
     if (o.domain < 0 || o.domain > dds::kMaxDomainId) {
         throw UsageError("--domain must be in [0, " + std::to_string(dds::kMaxDomainId) + "]");
     }
     worker::WorkerOptions options;
     options.threads = static_cast<std::size_t>(o.threads);
+    options.idle_spin = std::chrono::microseconds(o.idle_spin_us);
     options.dds.domain = o.domain;
     if (!o.profile.empty())
         options.dds.profile_path = o.profile;
@@ -114,6 +123,10 @@ void add_worker_command(CLI::App& app, std::function<int()>& action) {
         "worker", "evaluate candidate batches for the distributed planner (until SIGINT/SIGTERM)");
     sub->add_option("--threads", options->threads,
                     "evaluation threads (default 0: one per hardware thread)");
+    sub->add_option("--idle-spin-us", options->idle_spin_us,
+                    "how long an evaluation thread that finished its work polls for the next "
+                    "batch before it sleeps, yielding its core to other threads meanwhile "
+                    "(default 1000; 0: sleep at once)");
     sub->add_option("--domain", options->domain, "DDS domain id (default 0)");
     sub->add_option("--profile", options->profile,
                     "Fast DDS XML profile (default $TRAJSWARM_DDS_PROFILE or "

@@ -140,5 +140,10 @@ grep -qi "coordinator" "$tmp/err" || fail "no message about the coordinator: $(c
 [ -z "$out" ] || fail "DDS plan without a coordinator printed on stdout: $out"
 # Options of the other mode are refused.
 expect_usage_error plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds" --threads 2
+# The worker checks its options before it joins any DDS domain.
+expect_usage_error worker --threads -1
+expect_usage_error worker --idle-spin-us -1
+expect_usage_error worker --idle-spin-us 1000001
+expect_usage_error worker --idle-spin-us soon
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"

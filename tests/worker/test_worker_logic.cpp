@@ -7,8 +7,12 @@
 #include <condition_variable>
 #include <limits>
 #include <mutex>
+#include <thread>
 #include <vector>
 
+#include <time.h>
+
+#include "trajswarm/error.hpp"
 #include "worker_test_support.hpp"
 #include "workers/batch_triage.hpp"
 #include "workers/cached_problem.hpp"
@@ -256,6 +260,74 @@ TEST(EvaluationPool, DiscardsOnlyBatchesThatHaveNotStarted) {
     EXPECT_EQ(completions.batches[0].batch_id(), 1u);
     EXPECT_EQ(completions.batches[0].totals().size(), 1000u);
     EXPECT_EQ(pool.counters().evaluations, 1000u);
+}
+
+// CPU time of the whole test process (the pool's threads included), in seconds.
+double process_cpu_seconds() {
+    timespec t{};
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+TEST(EvaluationPool, RejectsAnIdleSpinOutOfRange) {
+    const auto none = [](trajswarm_idl::EvaluationBatch&&) {};
+    EXPECT_THROW(EvaluationPool(1, "pool-test", none, std::chrono::microseconds(-1)), Error);
+    EXPECT_THROW(EvaluationPool(1, "pool-test", none,
+                                EvaluationPool::kMaxIdleSpin + std::chrono::microseconds(1)),
+                 Error);
+    EXPECT_NO_THROW(EvaluationPool(1, "pool-test", none, EvaluationPool::kMaxIdleSpin));
+}
+
+TEST(EvaluationPool, IdleSpinTakesTheNextBatchThenSleeps) {
+    const auto cached = build_cached_problem(test::make_problem("req", 4, two_obstacles()), 1);
+    ASSERT_TRUE(cached->ok());
+    Completions completions;
+    constexpr std::chrono::milliseconds kSpin{300};
+    {
+        EvaluationPool pool(
+            1, "pool-test",
+            [&](trajswarm_idl::EvaluationBatch&& b) { completions.add(std::move(b)); }, kSpin);
+        // An idle pool that has not evaluated anything sleeps.
+        double cpu = process_cpu_seconds();
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        EXPECT_LT(process_cpu_seconds() - cpu, 0.05);
+
+        pool.submit(cached, valid_batch(3, 1, 1));
+        ASSERT_TRUE(completions.wait_for(1));
+        // While it spins (the main thread sleeps), the process uses CPU; a batch submitted then
+        // is evaluated as usual.
+        cpu = process_cpu_seconds();
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        EXPECT_GT(process_cpu_seconds() - cpu, 0.02);
+        const auto second = valid_batch(4, 2, 2);
+        pool.submit(cached, second);
+        ASSERT_TRUE(completions.wait_for(2));
+        EXPECT_TRUE(
+            test::check_evaluation(completions.batches[1], second, *cached->model, "pool-test")
+                .empty());
+
+        // After the spin it sleeps: almost no CPU over the next 300 ms.
+        std::this_thread::sleep_for(kSpin + std::chrono::milliseconds(100));
+        cpu = process_cpu_seconds();
+        std::this_thread::sleep_for(std::chrono::milliseconds(300));
+        EXPECT_LT(process_cpu_seconds() - cpu, 0.05);
+
+        // Stopping interrupts a spin: the destructor does not wait for it to run out.
+        pool.submit(cached, valid_batch(1, 3, 3));
+        ASSERT_TRUE(completions.wait_for(3));
+    }
+    EXPECT_EQ(completions.batches.size(), 3u);
+
+    const auto started = std::chrono::steady_clock::now();
+    {
+        EvaluationPool pool(
+            1, "pool-test",
+            [&](trajswarm_idl::EvaluationBatch&& b) { completions.add(std::move(b)); },
+            EvaluationPool::kMaxIdleSpin);
+        pool.submit(cached, valid_batch(1, 4, 4));
+        ASSERT_TRUE(completions.wait_for(4));
+    }
+    EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::milliseconds(500));
 }
 
 }  // namespace
