@@ -6,6 +6,14 @@
 
 namespace trajswarm::coordinator {
 
+namespace {
+// Weight of each new measurement in a worker's average seconds per candidate: about the last 10
+// batches count.
+constexpr double kWorkerSpeedWeight = 0.1;
+// Measured speeds per thread closer than this count as equal.
+constexpr double kEqualSpeedRatio = 1.05;
+}  // namespace
+
 BatchScheduler::BatchScheduler(SchedulerConfig config)
     : config_(config), seconds_per_candidate_(config.initial_seconds_per_candidate) {
     if (config_.batch_size == 0 && (config_.batches_per_thread == 0 || config_.max_batch_size == 0))
@@ -33,18 +41,122 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
     next_batch_id_ = std::max(next_batch_id_, first_batch_id);
     expected_ = candidates.size();
     for (std::size_t start = 0; start < candidates.size(); start += batch_size) {
-        WorkBatch batch;
-        batch.batch_id = next_batch_id_++;
-        batch.iteration = iteration;
-        const std::size_t end = std::min(candidates.size(), start + batch_size);
-        batch.dimension = static_cast<std::uint32_t>(candidates[start].x.size());
-        for (std::size_t i = start; i < end; ++i) {
-            batch.candidate_ids.push_back(candidates[i].id);
-            batch.values.insert(batch.values.end(), candidates[i].x.begin(), candidates[i].x.end());
-        }
-        batch_answered_[batch.batch_id] = false;
-        batches_.emplace(batch.batch_id, std::move(batch));
+        add_batch(candidates, start, std::min(candidates.size(), start + batch_size), "");
     }
+}
+
+void BatchScheduler::start_iteration(std::uint64_t iteration,
+                                     const std::vector<Candidate>& candidates,
+                                     std::uint64_t first_batch_id,
+                                     const std::vector<WorkerSlot>& workers) {
+    std::size_t total_threads = 0;
+    for (const WorkerSlot& w : workers)
+        total_threads += std::max<std::size_t>(1, w.threads);
+    if (config_.batch_size != 0 || workers.empty()) {
+        start_iteration(iteration, candidates, first_batch_id,
+                        std::max<std::size_t>(1, total_threads));
+        return;
+    }
+    // Speed per thread (candidates per second) of the workers that answered already: what a
+    // worker that has not is assumed to deliver per thread.
+    double measured_speed = 0;
+    std::size_t measured_threads = 0;
+    for (const WorkerSlot& w : workers) {
+        const double spc = worker_seconds_per_candidate(w.worker);
+        if (spc > 0) {
+            measured_speed += 1.0 / spc;
+            measured_threads += std::max<std::size_t>(1, w.threads);
+        }
+    }
+    const double speed_per_thread =
+        measured_threads > 0 ? measured_speed / static_cast<double>(measured_threads) : 1.0;
+    std::vector<double> weight(workers.size());
+    double slowest = 0, fastest = 0;  // measured speed per thread
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        const double threads = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
+        const double spc = worker_seconds_per_candidate(workers[k].worker);
+        weight[k] = spc > 0 ? 1.0 / spc : speed_per_thread * threads;
+        if (spc > 0) {
+            const double per_thread = 1.0 / (spc * threads);
+            slowest = slowest == 0 ? per_thread : std::min(slowest, per_thread);
+            fastest = std::max(fastest, per_thread);
+        }
+    }
+    // Workers within kEqualSpeedRatio of each other share by threads: the measurements carry
+    // the candidates' own spread of cost, and following it would add imbalance, not remove it.
+    if (fastest <= kEqualSpeedRatio * slowest) {
+        for (std::size_t k = 0; k < workers.size(); ++k)
+            weight[k] = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
+    }
+    double total_weight = 0;
+    for (const double w : weight)
+        total_weight += w;
+    // Shares: one candidate each while there are enough (so that every worker stays measured),
+    // the rest by largest remainder of the proportional split; ties go to the earlier worker.
+    const std::size_t n = candidates.size();
+    std::vector<std::size_t> share(workers.size(), n >= workers.size() ? 1 : 0);
+    const std::size_t rest = n >= workers.size() ? n - workers.size() : n;
+    std::vector<double> remainder(workers.size());
+    std::size_t given = 0;
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        const double exact = static_cast<double>(rest) * weight[k] / total_weight;
+        const auto whole = static_cast<std::size_t>(exact);
+        share[k] += whole;
+        given += whole;
+        remainder[k] = exact - static_cast<double>(whole);
+    }
+    std::vector<std::size_t> order(workers.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return remainder[a] > remainder[b]; });
+    for (std::size_t i = 0; given < rest; ++i, ++given)
+        share[order[i % order.size()]] += 1;
+
+    batches_.clear();
+    costs_.clear();
+    batch_answered_.clear();
+    iteration_ = iteration;
+    next_batch_id_ = std::max(next_batch_id_, first_batch_id);
+    expected_ = n;
+    std::size_t begin = 0;
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        if (share[k] == 0)
+            continue;
+        // batches_per_thread x threads batches, fewer if that would leave some empty, more if
+        // one would exceed max_batch_size.
+        const std::size_t wanted =
+            config_.batches_per_thread * std::max<std::size_t>(1, workers[k].threads);
+        const std::size_t count =
+            std::max(std::min(wanted, share[k]),
+                     (share[k] + config_.max_batch_size - 1) / config_.max_batch_size);
+        for (std::size_t b = 0; b < count; ++b) {
+            // Sizes differ by at most one.
+            const std::size_t size = share[k] / count + (b < share[k] % count ? 1 : 0);
+            add_batch(candidates, begin, begin + size, workers[k].worker);
+            begin += size;
+        }
+    }
+}
+
+void BatchScheduler::add_batch(const std::vector<Candidate>& candidates, std::size_t begin,
+                               std::size_t end, const std::string& intended_worker) {
+    WorkBatch batch;
+    batch.batch_id = next_batch_id_++;
+    batch.iteration = iteration_;
+    batch.intended_worker = intended_worker;
+    batch.dimension = static_cast<std::uint32_t>(candidates[begin].x.size());
+    for (std::size_t i = begin; i < end; ++i) {
+        batch.candidate_ids.push_back(candidates[i].id);
+        batch.values.insert(batch.values.end(), candidates[i].x.begin(), candidates[i].x.end());
+    }
+    batch_answered_[batch.batch_id] = false;
+    batches_.emplace(batch.batch_id, std::move(batch));
+}
+
+double BatchScheduler::worker_seconds_per_candidate(const std::string& worker) const {
+    const auto it = worker_seconds_per_candidate_.find(worker);
+    return it == worker_seconds_per_candidate_.end() ? 0.0 : it->second;
 }
 
 double BatchScheduler::deadline_seconds(std::size_t candidates) const {
@@ -54,12 +166,20 @@ double BatchScheduler::deadline_seconds(std::size_t candidates) const {
 
 const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now, bool own_overdue) {
     WorkBatch* chosen = nullptr;
-    // Never-sent batches first, in id order.
+    // Never-sent batches first, in id order: the worker's own, then anyone's, then another's.
+    int chosen_rank = 3;
     for (auto& [id, batch] : batches_) {
-        if (!batch_answered_[id] && batch.assigned_worker.empty()) {
+        if (batch_answered_[id] || !batch.assigned_worker.empty())
+            continue;
+        const int rank = batch.intended_worker == worker ? 0
+                         : batch.intended_worker.empty() ? 1
+                                                         : 2;
+        if (rank < chosen_rank) {
             chosen = &batch;
-            break;
+            chosen_rank = rank;
         }
+        if (rank == 0)
+            break;
     }
     // Then overdue batches, preferring those held by another worker.
     if (!chosen) {
@@ -95,7 +215,8 @@ const WorkBatch* BatchScheduler::outstanding_batch() const {
 }
 
 bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
-                            const std::vector<double>& costs, double evaluation_seconds) {
+                            const std::vector<double>& costs, double evaluation_seconds,
+                            const std::string& worker) {
     auto it = batches_.find(batch_id);
     if (it == batches_.end() || batch_answered_[batch_id])
         return false;
@@ -115,6 +236,15 @@ bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint6
         // worker); it sets the deadlines.
         const double measured = evaluation_seconds / static_cast<double>(ids.size());
         seconds_per_candidate_ = 0.7 * seconds_per_candidate_ + 0.3 * measured;
+        // The same per worker: it sizes the worker's share of the next iterations.
+        const std::string& answered_by = worker.empty() ? batch.assigned_worker : worker;
+        if (!answered_by.empty()) {
+            const auto [it_worker, first] =
+                worker_seconds_per_candidate_.emplace(answered_by, measured);
+            if (!first)
+                it_worker->second =
+                    (1 - kWorkerSpeedWeight) * it_worker->second + kWorkerSpeedWeight * measured;
+        }
     }
     return true;
 }

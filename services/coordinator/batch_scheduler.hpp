@@ -23,12 +23,20 @@ struct SchedulerConfig {
     std::size_t max_batch_size = 64;              // automatic batch size (batch_size 0)
 };
 
+// A live worker as start_iteration sees it: its share of an iteration follows its evaluation
+// threads until it has answered, then its measured speed.
+struct WorkerSlot {
+    std::string worker;
+    std::size_t threads = 1;
+};
+
 struct WorkBatch {
     std::uint64_t batch_id = 0;
     std::uint64_t iteration = 0;
     std::vector<std::uint64_t> candidate_ids;
     std::vector<double> values;  // row-major, candidate_ids.size() x dimension
     std::uint32_t dimension = 0;
+    std::string intended_worker;  // sized for this worker's share (empty: for anyone)
     std::string assigned_worker;  // empty until dispatched
     std::string overdue_holder;   // set by dispatch(): who let it pass its deadline (re-issue)
     double deadline = 0;          // absolute time
@@ -44,18 +52,30 @@ class BatchScheduler {
     // `worker_threads` (live worker threads now) sizes the batches when batch_size is 0.
     void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
                          std::uint64_t first_batch_id, std::size_t worker_threads = 1);
+    // The same, sized for these workers: with the automatic batch size, each worker's share of
+    // the candidates is proportional to its measured speed (candidates per second of batch wall
+    // time on it; before its first answer, its threads at the others' speed per thread), at
+    // least one candidate each while there are enough, in batches_per_thread x threads batches
+    // intended for it. Fixed shares leave every iteration waiting for the slowest worker: on
+    // shared cores one worker is often slower for hundreds of iterations. With a fixed
+    // batch_size, or no workers, this is start_iteration(..., total threads).
+    void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
+                         std::uint64_t first_batch_id, const std::vector<WorkerSlot>& workers);
     // The batch size start_iteration uses for `candidates` and `worker_threads`.
     std::size_t batch_size_for(std::size_t candidates, std::size_t worker_threads) const;
 
-    // The next batch to send to `worker` at time `now`: a never-sent batch, else one whose
+    // The next batch to send to `worker` at time `now`: a never-sent batch (one intended for it
+    // first, then one for anyone, then one intended for another worker), else one whose
     // deadline passed (preferably held by another worker; with `own_overdue` false, never one
     // `worker` itself let pass its deadline). nullptr if none.
     const WorkBatch* dispatch(const std::string& worker, double now, bool own_overdue = true);
 
-    // Records an answer. Returns false (and changes nothing) for an unknown batch, a batch of
+    // Records an answer from `worker` (empty: the batch's holder), whose evaluation took
+    // `evaluation_seconds`. Returns false (and changes nothing) for an unknown batch, a batch of
     // another iteration, or a duplicate. Costs are matched to ids, not to positions.
     bool record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
-                const std::vector<double>& costs, double evaluation_seconds);
+                const std::vector<double>& costs, double evaluation_seconds,
+                const std::string& worker = {});
 
     // Forgets the assignment of every batch held by `worker` (it left): they become due now.
     void release_worker(const std::string& worker);
@@ -75,9 +95,14 @@ class BatchScheduler {
     std::size_t undispatched() const;
     int reissued() const { return reissued_; }
     double seconds_per_candidate() const { return seconds_per_candidate_; }
+    // Measured seconds per candidate of batch wall time on `worker`; 0 before its first answer.
+    double worker_seconds_per_candidate(const std::string& worker) const;
     double deadline_seconds(std::size_t candidates) const;
 
   private:
+    void add_batch(const std::vector<Candidate>& candidates, std::size_t begin, std::size_t end,
+                   const std::string& intended_worker);
+
     SchedulerConfig config_;
     std::uint64_t iteration_ = 0;
     std::uint64_t next_batch_id_ = 0;
@@ -86,6 +111,7 @@ class BatchScheduler {
     std::map<std::uint64_t, bool> batch_answered_;  // batch id -> answered
     std::size_t expected_ = 0;
     double seconds_per_candidate_;
+    std::map<std::string, double> worker_seconds_per_candidate_;  // exponential averages
     int reissued_ = 0;
 };
 

@@ -377,7 +377,7 @@ struct Coordinator::Impl {
         }
         save_checkpoint(r);
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(), first_batch_id,
-                                     workers.total_threads());
+                                     serving_workers());
         update_waiting(r);
     }
 
@@ -484,7 +484,7 @@ struct Coordinator::Impl {
         }
         double seconds = e.evaluation_seconds();
         seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
-        if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds)) {
+        if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds, e.worker_id())) {
             return;  // duplicate, late (other iteration) or not matching the batch
         }
         for (std::size_t i = 0; i < results.size(); ++i) {
@@ -528,7 +528,7 @@ struct Coordinator::Impl {
         }
         // Workers first: the next iteration's batches go out before the bookkeeping below.
         r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
-                                     r.scheduler->next_batch_id(), workers.total_threads());
+                                     r.scheduler->next_batch_id(), serving_workers());
         dispatch();
         r.progress_publication.pending = true;
         publish_progress_if_due(r);
@@ -565,17 +565,9 @@ struct Coordinator::Impl {
             return;
         }
         const double t = now();
-        // A batch written before the worker's CandidateBatch reader matched is lost (VOLATILE)
-        // and only recovered by its deadline: a newly joined worker gets batches once its
-        // writer matched a reader, or after a grace period.
         std::vector<std::pair<std::string, std::size_t>> room;  // worker, free batch slots
         for (const std::string& worker : workers.live()) {
-            const auto writer = batch_writers.find(worker);
-            if (writer == batch_writers.end()) {
-                continue;  // its writer could not be created (logged at join)
-            }
-            if (writer->second->matched_readers() == 0 &&
-                t - workers.joined_at(worker) < kJoinGraceSeconds) {
+            if (!reachable(worker, t)) {
                 continue;
             }
             std::size_t held = 0;
@@ -600,6 +592,30 @@ struct Coordinator::Impl {
             while (dispatch_round(room, t, own_overdue)) {
             }
         }
+    }
+
+    // A batch written before the worker's CandidateBatch reader matched is lost (VOLATILE)
+    // and only recovered by its deadline: a newly joined worker gets batches once its writer
+    // matched a reader, or after a grace period.
+    bool reachable(const std::string& worker, double t) const {
+        const auto writer = batch_writers.find(worker);
+        if (writer == batch_writers.end()) {
+            return false;  // its writer could not be created (logged at join)
+        }
+        return writer->second->matched_readers() > 0 ||
+               t - workers.joined_at(worker) >= kJoinGraceSeconds;
+    }
+
+    // The workers an iteration starting now is shared between, in dispatch order.
+    std::vector<WorkerSlot> serving_workers() const {
+        const double t = now();
+        std::vector<WorkerSlot> slots;
+        for (const std::string& worker : workers.live()) {
+            if (reachable(worker, t) && !workers.unresponsive(worker)) {
+                slots.push_back({worker, std::max<std::size_t>(1, workers.threads(worker))});
+            }
+        }
+        return slots;
     }
 
     // One batch to every worker in `room` that still has a free slot; false if none was sent.

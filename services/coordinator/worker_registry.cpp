@@ -65,6 +65,11 @@ std::size_t WorkerRegistry::capacity(const std::string& worker_id) const {
     return it == workers_.end() ? 0 : batches_per_thread_ * it->second.threads;
 }
 
+std::uint32_t WorkerRegistry::threads(const std::string& worker_id) const {
+    const auto it = workers_.find(worker_id);
+    return it == workers_.end() ? 0 : it->second.threads;
+}
+
 bool WorkerRegistry::mark_unresponsive(const std::string& worker_id) {
     const auto it = workers_.find(worker_id);
     if (it == workers_.end() || it->second.unresponsive)

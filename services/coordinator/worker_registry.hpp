@@ -44,6 +44,8 @@ class WorkerRegistry {
     // Batches the worker may hold at once (at least 1).
     std::size_t capacity(const std::string& worker_id) const;
     std::uint32_t total_threads() const;
+    // The worker's evaluation threads (0 if unknown).
+    std::uint32_t threads(const std::string& worker_id) const;
     // When the worker's first heartbeat arrived (0 if unknown).
     double joined_at(const std::string& worker_id) const;
 

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
 #include <random>
+#include <string>
 
 #include "coordinator/batch_scheduler.hpp"
 #include "trajswarm/error.hpp"
@@ -218,4 +220,132 @@ TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
     EXPECT_TRUE(s.record(again->batch_id, again->candidate_ids, costs_for(*again), 0.1));
     EXPECT_EQ(s.outstanding_batch(), nullptr);
     EXPECT_TRUE(s.iteration_complete());
+}
+
+namespace {
+
+// Dispatches every batch of the iteration, asking the workers in turn; answers each batch at
+// once with `seconds_per_candidate[worker]` per candidate. Returns candidates per worker.
+std::map<std::string, std::size_t> run_iteration(
+    BatchScheduler& s, const std::vector<WorkerSlot>& workers,
+    const std::map<std::string, double>& seconds_per_candidate, std::uint64_t iteration) {
+    s.start_iteration(iteration, candidates(64, 1000 * iteration), s.next_batch_id(), workers);
+    std::map<std::string, std::size_t> taken;
+    std::vector<std::uint64_t> all_ids;
+    bool sent = true;
+    while (sent) {
+        sent = false;
+        for (const WorkerSlot& w : workers) {
+            const WorkBatch* b = s.dispatch(w.worker, 0.0);
+            if (b == nullptr)
+                continue;
+            sent = true;
+            EXPECT_EQ(b->intended_worker, w.worker);
+            taken[w.worker] += b->candidate_ids.size();
+            all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
+            const double seconds =
+                seconds_per_candidate.at(w.worker) * static_cast<double>(b->candidate_ids.size());
+            EXPECT_TRUE(s.record(b->batch_id, b->candidate_ids, costs_for(*b), seconds, w.worker));
+        }
+    }
+    EXPECT_TRUE(s.iteration_complete());
+    std::sort(all_ids.begin(), all_ids.end());
+    EXPECT_EQ(all_ids, [&] {
+        std::vector<std::uint64_t> ids;
+        for (const Candidate& c : candidates(64, 1000 * iteration))
+            ids.push_back(c.id);
+        return ids;
+    }());
+    return taken;
+}
+
+}  // namespace
+
+TEST(BatchScheduler, SharesFollowEachWorkersMeasuredSpeed) {
+    SchedulerConfig config;
+    config.batch_size = 0;
+    BatchScheduler s(config);
+    const std::vector<WorkerSlot> two = {{"fast", 1}, {"slow", 1}};
+    const std::map<std::string, double> speed = {{"fast", 0.001}, {"slow", 0.003}};
+    // Nothing measured yet: equal shares, as by thread count.
+    auto taken = run_iteration(s, two, speed, 1);
+    EXPECT_EQ(taken["fast"], 32u);
+    EXPECT_EQ(taken["slow"], 32u);
+    EXPECT_DOUBLE_EQ(s.worker_seconds_per_candidate("fast"), 0.001);
+    EXPECT_DOUBLE_EQ(s.worker_seconds_per_candidate("slow"), 0.003);
+    EXPECT_EQ(s.worker_seconds_per_candidate("never"), 0.0);
+    // Measured 3x faster: 1 each, then 62 split 3:1 = 46.5 / 15.5, the tie to the first.
+    taken = run_iteration(s, two, speed, 2);
+    EXPECT_EQ(taken["fast"], 48u);
+    EXPECT_EQ(taken["slow"], 16u);
+
+    // Speeds within 5% of each other count as equal: shares by threads again.
+    BatchScheduler close(config);
+    const std::map<std::string, double> similar = {{"fast", 0.001}, {"slow", 0.00104}};
+    run_iteration(close, two, similar, 1);
+    taken = run_iteration(close, two, similar, 2);
+    EXPECT_EQ(taken["fast"], 32u);
+    EXPECT_EQ(taken["slow"], 32u);
+    const std::map<std::string, double> apart = {{"fast", 0.001}, {"slow", 0.0012}};
+    taken = run_iteration(close, two, apart, 3);  // the average moved 2%: still equal
+    EXPECT_EQ(taken["fast"], 32u);
+    for (std::uint64_t i = 4; i < 30; ++i)  // the average approaches 20% slower
+        taken = run_iteration(close, two, apart, i);
+    EXPECT_EQ(taken["fast"], 35u);  // 1 + 62 x 1000 / (1000 + 833) = 34.8, rounded
+    EXPECT_EQ(taken["slow"], 29u);
+
+    // A worker not measured yet counts as its threads at the measured workers' speed per
+    // thread: "new" with 2 threads is worth 2 x the mean of 1000 and 333 candidates/s.
+    const std::vector<WorkerSlot> three = {{"fast", 1}, {"slow", 1}, {"new", 2}};
+    s.start_iteration(3, candidates(64, 3000), s.next_batch_id(), three);
+    std::map<std::string, std::size_t> planned;
+    std::map<std::string, std::size_t> batches;
+    while (const WorkBatch* b = s.dispatch("anyone", 0.0)) {  // takes the others' in turn
+        planned[b->intended_worker] += b->candidate_ids.size();
+        ++batches[b->intended_worker];
+    }
+    // Weights 1000 : 333 : 1333 of 61 after one each: 22.9, 7.6, 30.5 -> 23, 8, 30 (+1 each).
+    EXPECT_EQ(planned["fast"], 24u);
+    EXPECT_EQ(planned["slow"], 9u);
+    EXPECT_EQ(planned["new"], 31u);
+    EXPECT_EQ(batches["new"], 2u);  // one per thread
+    EXPECT_EQ(batches["fast"], 1u);
+}
+
+TEST(BatchScheduler, EveryWorkerKeepsACandidateAndOthersTakeUnsentShares) {
+    SchedulerConfig config;
+    config.batch_size = 0;
+    BatchScheduler s(config);
+    const std::vector<WorkerSlot> two = {{"fast", 1}, {"crawling", 1}};
+    const std::map<std::string, double> speed = {{"fast", 0.001}, {"crawling", 10.0}};
+    run_iteration(s, two, speed, 1);
+    // 10,000 x slower still gets one candidate, so that its speed stays measured.
+    auto taken = run_iteration(s, two, speed, 2);
+    EXPECT_EQ(taken["crawling"], 1u);
+    EXPECT_EQ(taken["fast"], 63u);
+
+    // A worker asking again takes its own batch first, then another worker's unsent one.
+    s.start_iteration(3, candidates(64, 3000), s.next_batch_id(), two);
+    const WorkBatch* own = s.dispatch("fast", 0.0);
+    ASSERT_NE(own, nullptr);
+    EXPECT_EQ(own->intended_worker, "fast");
+    const WorkBatch* other = s.dispatch("fast", 0.0);
+    ASSERT_NE(other, nullptr);
+    EXPECT_EQ(other->intended_worker, "crawling");
+    EXPECT_EQ(s.dispatch("fast", 0.0), nullptr);
+
+    // A fixed batch size ignores the speeds.
+    config.batch_size = 16;
+    BatchScheduler fixed(config);
+    fixed.start_iteration(0, candidates(64), 0, two);
+    EXPECT_EQ(fixed.undispatched(), 4u);
+    // Large shares are cut at max_batch_size: 256 candidates, 2 single-thread workers.
+    SchedulerConfig automatic;
+    automatic.batch_size = 0;
+    BatchScheduler big(automatic);
+    big.start_iteration(0, candidates(256), 0, two);
+    std::vector<std::size_t> sizes;
+    while (const WorkBatch* b = big.dispatch("fast", 0.0))
+        sizes.push_back(b->candidate_ids.size());
+    EXPECT_EQ(sizes, (std::vector<std::size_t>{64, 64, 64, 64}));
 }
