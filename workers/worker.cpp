@@ -51,6 +51,15 @@ std::size_t resolve_threads(std::size_t requested) {
     return requested;
 }
 
+std::chrono::microseconds checked_idle_spin(std::chrono::microseconds idle_spin) {
+    if (idle_spin < std::chrono::microseconds{0} || idle_spin > EvaluationPool::kMaxIdleSpin) {
+        throw Error("worker: idle spin of " + std::to_string(idle_spin.count()) +
+                    " us; it must be between 0 and " +
+                    std::to_string(EvaluationPool::kMaxIdleSpin.count()) + " us");
+    }
+    return idle_spin;
+}
+
 std::string resolve_id(const std::string& requested) {
     std::string id = requested.empty() ? default_worker_id() : requested;
     if (id.size() > dds::kMaxKeyLength) {
@@ -90,6 +99,7 @@ struct Worker::Impl {
     const WorkerOptions options;
     const std::string id;
     const std::size_t thread_count;
+    const std::chrono::microseconds idle_spin;  // checked before any DDS entity exists
 
     // Filled by Fast DDS's listeners (problems, batches the listener does not hand to the pool
     // itself) and the pool (results, when no evaluation reader is matched); emptied by the main
@@ -137,6 +147,7 @@ Worker::Impl::Impl(WorkerOptions worker_options)
     : options(std::move(worker_options)),
       id(resolve_id(options.worker_id)),
       thread_count(resolve_threads(options.threads)),
+      idle_spin(checked_idle_spin(options.idle_spin)),
       participant(dds::make_participant(options.dds, "worker " + id)),
       evaluations(participant),
       status(participant),
@@ -164,7 +175,7 @@ Worker::Impl::Impl(WorkerOptions worker_options)
               }
               wake.notify_one();
           },
-          options.idle_spin),
+          idle_spin),
       // Its own partition (the coordinator's writer for this worker) and the default one (any
       // other sender of batches, such as a test).
       batches(

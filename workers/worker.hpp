@@ -36,9 +36,9 @@ std::string default_worker_id();
 
 class Worker {
   public:
-    // Validates the options (Error: empty or too long worker id, too many threads, idle_spin out of
-    // [0, 1 s]), creates the
-    // participant (dds::DdsError on a bad profile or domain), the endpoints and the threads.
+    // Validates the options (Error: empty or too long worker id, too many threads, idle_spin
+    // outside [0, 1 s]), then creates the participant (dds::DdsError on a bad profile or
+    // domain), the endpoints and the threads.
     explicit Worker(WorkerOptions options);
     ~Worker();
     Worker(const Worker&) = delete;

@@ -12,6 +12,8 @@ namespace {
 constexpr double kWorkerSpeedWeight = 0.1;
 // Measured speeds per thread closer than this count as equal.
 constexpr double kEqualSpeedRatio = 1.05;
+// No candidate is evaluated faster than this (s): a floor for a worker's measured time.
+constexpr double kMinSecondsPerCandidate = 1e-7;
 }  // namespace
 
 BatchScheduler::BatchScheduler(SchedulerConfig config)
@@ -60,37 +62,31 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
     // Speed per thread (candidates per second) of the workers that answered already: what a
     // worker that has not is assumed to deliver per thread.
     double measured_speed = 0;
-    std::size_t measured_threads = 0;
+    std::size_t measured_count = 0;
+    double slowest = 0, fastest = 0;
     for (const WorkerSlot& w : workers) {
-        const double spc = worker_seconds_per_candidate(w.worker);
+        const double spc = worker_thread_seconds_per_candidate(w.worker);
         if (spc > 0) {
-            measured_speed += 1.0 / spc;
-            measured_threads += std::max<std::size_t>(1, w.threads);
-        }
-    }
-    const double speed_per_thread =
-        measured_threads > 0 ? measured_speed / static_cast<double>(measured_threads) : 1.0;
-    std::vector<double> weight(workers.size());
-    double slowest = 0, fastest = 0;  // measured speed per thread
-    for (std::size_t k = 0; k < workers.size(); ++k) {
-        const double threads = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
-        const double spc = worker_seconds_per_candidate(workers[k].worker);
-        weight[k] = spc > 0 ? 1.0 / spc : speed_per_thread * threads;
-        if (spc > 0) {
-            const double per_thread = 1.0 / (spc * threads);
+            const double per_thread = 1.0 / spc;
+            measured_speed += per_thread;
+            ++measured_count;
             slowest = slowest == 0 ? per_thread : std::min(slowest, per_thread);
             fastest = std::max(fastest, per_thread);
         }
     }
     // Workers within kEqualSpeedRatio of each other share by threads: the measurements carry
     // the candidates' own spread of cost, and following it would add imbalance, not remove it.
-    if (fastest <= kEqualSpeedRatio * slowest) {
-        for (std::size_t k = 0; k < workers.size(); ++k)
-            weight[k] = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
-    }
+    const bool by_speed = measured_count > 0 && fastest > kEqualSpeedRatio * slowest;
+    const double mean_speed =
+        measured_count > 0 ? measured_speed / static_cast<double>(measured_count) : 1.0;
+    std::vector<double> weight(workers.size());
     double total_weight = 0;
-    for (const double w : weight)
-        total_weight += w;
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        const double threads = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
+        const double spc = worker_thread_seconds_per_candidate(workers[k].worker);
+        weight[k] = threads * (!by_speed ? 1.0 : spc > 0 ? 1.0 / spc : mean_speed);
+        total_weight += weight[k];
+    }
     // Shares: one candidate each while there are enough (so that every worker stays measured),
     // the rest by largest remainder of the proportional split; ties go to the earlier worker.
     const std::size_t n = candidates.size();
@@ -100,7 +96,8 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
     std::size_t given = 0;
     for (std::size_t k = 0; k < workers.size(); ++k) {
         const double exact = static_cast<double>(rest) * weight[k] / total_weight;
-        const auto whole = static_cast<std::size_t>(exact);
+        // Speeds are bounded (record() floors the time per candidate), so exact is finite.
+        const auto whole = std::min(static_cast<std::size_t>(exact), rest - given);
         share[k] += whole;
         given += whole;
         remainder[k] = exact - static_cast<double>(whole);
@@ -154,9 +151,9 @@ void BatchScheduler::add_batch(const std::vector<Candidate>& candidates, std::si
     batches_.emplace(batch.batch_id, std::move(batch));
 }
 
-double BatchScheduler::worker_seconds_per_candidate(const std::string& worker) const {
-    const auto it = worker_seconds_per_candidate_.find(worker);
-    return it == worker_seconds_per_candidate_.end() ? 0.0 : it->second;
+double BatchScheduler::worker_thread_seconds_per_candidate(const std::string& worker) const {
+    const auto it = worker_thread_seconds_per_candidate_.find(worker);
+    return it == worker_thread_seconds_per_candidate_.end() ? 0.0 : it->second;
 }
 
 double BatchScheduler::deadline_seconds(std::size_t candidates) const {
@@ -164,7 +161,8 @@ double BatchScheduler::deadline_seconds(std::size_t candidates) const {
                                                       static_cast<double>(candidates));
 }
 
-const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now, bool own_overdue) {
+const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now, bool own_overdue,
+                                          bool others_shares) {
     WorkBatch* chosen = nullptr;
     // Never-sent batches first, in id order: the worker's own, then anyone's, then another's.
     int chosen_rank = 3;
@@ -174,6 +172,8 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
         const int rank = batch.intended_worker == worker ? 0
                          : batch.intended_worker.empty() ? 1
                                                          : 2;
+        if (rank == 2 && !others_shares)
+            continue;
         if (rank < chosen_rank) {
             chosen = &batch;
             chosen_rank = rank;
@@ -181,10 +181,11 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
         if (rank == 0)
             break;
     }
-    // Then overdue batches, preferring those held by another worker.
+    // Then overdue batches, preferring those held by another worker (never-sent ones were
+    // the loop above's to give).
     if (!chosen) {
         for (auto& [id, batch] : batches_) {
-            if (batch_answered_[id] || batch.deadline > now ||
+            if (batch_answered_[id] || batch.assigned_worker.empty() || batch.deadline > now ||
                 (!own_overdue && batch.assigned_worker == worker))
                 continue;
             if (!chosen || (chosen->assigned_worker == worker && batch.assigned_worker != worker)) {
@@ -216,7 +217,7 @@ const WorkBatch* BatchScheduler::outstanding_batch() const {
 
 bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
                             const std::vector<double>& costs, double evaluation_seconds,
-                            const std::string& worker) {
+                            const std::string& worker, std::size_t worker_threads) {
     auto it = batches_.find(batch_id);
     if (it == batches_.end() || batch_answered_[batch_id])
         return false;
@@ -236,14 +237,20 @@ bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint6
         // worker); it sets the deadlines.
         const double measured = evaluation_seconds / static_cast<double>(ids.size());
         seconds_per_candidate_ = 0.7 * seconds_per_candidate_ + 0.3 * measured;
-        // The same per worker: it sizes the worker's share of the next iterations.
+        // Per worker and thread: it sizes the worker's share of the next iterations. The
+        // pool spreads a batch over all its threads, so the batch's wall time covers
+        // candidates / min(candidates, threads) candidates per thread. Floored so that a bogus
+        // answer cannot make a worker infinitely fast.
         const std::string& answered_by = worker.empty() ? batch.assigned_worker : worker;
         if (!answered_by.empty()) {
-            const auto [it_worker, first] =
-                worker_seconds_per_candidate_.emplace(answered_by, measured);
+            const double parallel = static_cast<double>(
+                std::min<std::size_t>(ids.size(), std::max<std::size_t>(1, worker_threads)));
+            const double per_thread = std::max(kMinSecondsPerCandidate, measured * parallel);
+            const auto [entry, first] =
+                worker_thread_seconds_per_candidate_.emplace(answered_by, per_thread);
             if (!first)
-                it_worker->second =
-                    (1 - kWorkerSpeedWeight) * it_worker->second + kWorkerSpeedWeight * measured;
+                entry->second =
+                    (1 - kWorkerSpeedWeight) * entry->second + kWorkerSpeedWeight * per_thread;
         }
     }
     return true;

@@ -52,13 +52,15 @@ class BatchScheduler {
     // `worker_threads` (live worker threads now) sizes the batches when batch_size is 0.
     void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
                          std::uint64_t first_batch_id, std::size_t worker_threads = 1);
-    // The same, sized for these workers: with the automatic batch size, each worker's share of
-    // the candidates is proportional to its measured speed (candidates per second of batch wall
-    // time on it; before its first answer, its threads at the others' speed per thread), at
-    // least one candidate each while there are enough, in batches_per_thread x threads batches
-    // intended for it. Fixed shares leave every iteration waiting for the slowest worker: on
-    // shared cores one worker is often slower for hundreds of iterations. With a fixed
-    // batch_size, or no workers, this is start_iteration(..., total threads).
+    // The same, sized for these workers (with the automatic batch size). Each worker's share of
+    // the candidates is proportional to its threads, or, once the measured speeds per thread
+    // (worker_thread_seconds_per_candidate) differ by more than 5%, to threads x measured speed
+    // (a worker not measured yet: the measured ones' mean); at least one candidate each while
+    // there are as many candidates as workers; in batches_per_thread x threads batches (fewer
+    // if the share is smaller, more if one would exceed max_batch_size) intended for it. Fixed
+    // shares leave every iteration waiting for the slowest worker: on shared cores one worker
+    // is often slower for hundreds of iterations. With a fixed batch_size, or no workers, this
+    // is start_iteration(..., total threads).
     void start_iteration(std::uint64_t iteration, const std::vector<Candidate>& candidates,
                          std::uint64_t first_batch_id, const std::vector<WorkerSlot>& workers);
     // The batch size start_iteration uses for `candidates` and `worker_threads`.
@@ -68,14 +70,18 @@ class BatchScheduler {
     // first, then one for anyone, then one intended for another worker), else one whose
     // deadline passed (preferably held by another worker; with `own_overdue` false, never one
     // `worker` itself let pass its deadline). nullptr if none.
-    const WorkBatch* dispatch(const std::string& worker, double now, bool own_overdue = true);
+    // With `others_shares` false, never a never-sent batch intended for another worker (the
+    // coordinator first lets every worker take its own share).
+    const WorkBatch* dispatch(const std::string& worker, double now, bool own_overdue = true,
+                              bool others_shares = true);
 
-    // Records an answer from `worker` (empty: the batch's holder), whose evaluation took
-    // `evaluation_seconds`. Returns false (and changes nothing) for an unknown batch, a batch of
-    // another iteration, or a duplicate. Costs are matched to ids, not to positions.
+    // Records an answer from `worker` (empty: the batch's holder), with `worker_threads`
+    // evaluation threads, whose evaluation took `evaluation_seconds`. Returns false (and changes
+    // nothing) for an unknown batch, a batch of another iteration, or a duplicate. Costs are
+    // matched to ids, not to positions.
     bool record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
                 const std::vector<double>& costs, double evaluation_seconds,
-                const std::string& worker = {});
+                const std::string& worker = {}, std::size_t worker_threads = 1);
 
     // Forgets the assignment of every batch held by `worker` (it left): they become due now.
     void release_worker(const std::string& worker);
@@ -95,8 +101,9 @@ class BatchScheduler {
     std::size_t undispatched() const;
     int reissued() const { return reissued_; }
     double seconds_per_candidate() const { return seconds_per_candidate_; }
-    // Measured seconds per candidate of batch wall time on `worker`; 0 before its first answer.
-    double worker_seconds_per_candidate(const std::string& worker) const;
+    // Measured seconds per candidate for one of `worker`'s threads (batch wall time x the
+    // threads the batch kept busy / its candidates, averaged); 0 before its first answer.
+    double worker_thread_seconds_per_candidate(const std::string& worker) const;
     double deadline_seconds(std::size_t candidates) const;
 
   private:
@@ -111,7 +118,7 @@ class BatchScheduler {
     std::map<std::uint64_t, bool> batch_answered_;  // batch id -> answered
     std::size_t expected_ = 0;
     double seconds_per_candidate_;
-    std::map<std::string, double> worker_seconds_per_candidate_;  // exponential averages
+    std::map<std::string, double> worker_thread_seconds_per_candidate_;  // exponential averages
     int reissued_ = 0;
 };
 

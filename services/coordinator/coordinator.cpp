@@ -376,8 +376,7 @@ struct Coordinator::Impl {
             return;
         }
         save_checkpoint(r);
-        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(), first_batch_id,
-                                     serving_workers());
+        start_iteration(r, first_batch_id);
         update_waiting(r);
     }
 
@@ -484,7 +483,8 @@ struct Coordinator::Impl {
         }
         double seconds = e.evaluation_seconds();
         seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
-        if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds, e.worker_id())) {
+        if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds, e.worker_id(),
+                                 std::max<std::uint32_t>(1, workers.threads(e.worker_id())))) {
             return;  // duplicate, late (other iteration) or not matching the batch
         }
         for (std::size_t i = 0; i < results.size(); ++i) {
@@ -527,8 +527,7 @@ struct Coordinator::Impl {
             return;
         }
         // Workers first: the next iteration's batches go out before the bookkeeping below.
-        r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
-                                     r.scheduler->next_batch_id(), serving_workers());
+        start_iteration(r, r.scheduler->next_batch_id());
         dispatch();
         r.progress_publication.pending = true;
         publish_progress_if_due(r);
@@ -588,8 +587,11 @@ struct Coordinator::Impl {
         // An overdue batch goes to another worker with room before its holder may have it back
         // (with room to spare, the holder would otherwise be given its own lost batch again and
         // again, never marked unresponsive).
-        for (const bool own_overdue : {false, true}) {
-            while (dispatch_round(room, t, own_overdue)) {
+        // Every worker takes its own share first; only then may one with room to spare take
+        // another's unsent share (a worker that left or does not get batches now).
+        for (const auto& [others_shares, own_overdue] :
+             {std::pair{false, false}, std::pair{true, false}, std::pair{true, true}}) {
+            while (dispatch_round(room, t, own_overdue, others_shares)) {
             }
         }
     }
@@ -606,6 +608,19 @@ struct Coordinator::Impl {
                t - workers.joined_at(worker) >= kJoinGraceSeconds;
     }
 
+    // Shares the session's pending iteration between the workers that can take batches now;
+    // if none can yet (all just joined, or unresponsive), sized for all live workers' threads.
+    void start_iteration(Request& r, std::uint64_t first_batch_id) {
+        const std::vector<WorkerSlot> slots = serving_workers();
+        if (slots.empty()) {
+            r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
+                                         first_batch_id, workers.total_threads());
+        } else {
+            r.scheduler->start_iteration(r.session->iteration(), r.session->pending(),
+                                         first_batch_id, slots);
+        }
+    }
+
     // The workers an iteration starting now is shared between, in dispatch order.
     std::vector<WorkerSlot> serving_workers() const {
         const double t = now();
@@ -620,14 +635,14 @@ struct Coordinator::Impl {
 
     // One batch to every worker in `room` that still has a free slot; false if none was sent.
     bool dispatch_round(std::vector<std::pair<std::string, std::size_t>>& room, double t,
-                        bool own_overdue) {
+                        bool own_overdue, bool others_shares) {
         bool sent = false;
         for (auto& [worker, free] : room) {
             if (free == 0 || workers.unresponsive(worker)) {
                 continue;  // full, or found unresponsive during this round
             }
             Request* owner = nullptr;
-            const WorkBatch* batch = next_batch(worker, t, own_overdue, owner);
+            const WorkBatch* batch = next_batch(worker, t, own_overdue, others_shares, owner);
             if (batch == nullptr) {
                 continue;
             }
@@ -648,14 +663,15 @@ struct Coordinator::Impl {
     // The next batch for `worker` from the running requests in round-robin order (its request
     // in `owner`), or nullptr.
     const WorkBatch* next_batch(const std::string& worker, double t, bool own_overdue,
-                                Request*& owner) {
+                                bool others_shares, Request*& owner) {
         for (std::size_t k = 0; k < running.size(); ++k) {
             const std::size_t index = (next_request + k) % running.size();
             Request& r = requests.at(running[index]);
             if (r.state != trajswarm_idl::RUNNING) {
                 continue;
             }
-            if (const WorkBatch* batch = r.scheduler->dispatch(worker, t, own_overdue)) {
+            if (const WorkBatch* batch =
+                    r.scheduler->dispatch(worker, t, own_overdue, others_shares)) {
                 owner = &r;
                 next_request = (index + 1) % running.size();
                 return batch;

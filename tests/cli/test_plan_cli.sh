@@ -100,7 +100,7 @@ cmp -s "$tmp/run/history.csv" "$tmp/run1/history.csv" || fail "history.csv diffe
 # Bad input: a message on stderr, exit 2, nothing on stdout.
 expect_usage_error() {
     set +e
-    out=$("$cli" "$@" 2>"$tmp/err"); rc=$?
+    out=$(timeout 20 "$cli" "$@" 2>"$tmp/err"); rc=$?  # 124 if it ran on instead
     set -e
     [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
     [ -s "$tmp/err" ] || fail "'$*' printed no message"
@@ -140,10 +140,11 @@ grep -qi "coordinator" "$tmp/err" || fail "no message about the coordinator: $(c
 [ -z "$out" ] || fail "DDS plan without a coordinator printed on stdout: $out"
 # Options of the other mode are refused.
 expect_usage_error plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds" --threads 2
-# The worker checks its options before it joins any DDS domain.
-expect_usage_error worker --threads -1
-expect_usage_error worker --idle-spin-us -1
-expect_usage_error worker --idle-spin-us 1000001
-expect_usage_error worker --idle-spin-us soon
+# The worker checks its options before it joins any DDS domain (212: unused by other tests, in
+# case a check regressed and it started serving).
+expect_usage_error worker --domain 212 --threads -1
+expect_usage_error worker --domain 212 --idle-spin-us -1
+expect_usage_error worker --domain 212 --idle-spin-us 1000001
+expect_usage_error worker --domain 212 --idle-spin-us soon
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"

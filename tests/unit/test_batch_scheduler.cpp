@@ -224,28 +224,34 @@ TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
 
 namespace {
 
-// Dispatches every batch of the iteration, asking the workers in turn; answers each batch at
-// once with `seconds_per_candidate[worker]` per candidate. Returns candidates per worker.
+// Dispatches every batch of the iteration as the coordinator does (each worker its own share
+// first, then anyone's); answers each batch at once as a pool of `threads` would: each candidate
+// takes `seconds_per_candidate[worker]` on one thread, the batch's candidates spread over the
+// threads. Returns candidates per worker.
 std::map<std::string, std::size_t> run_iteration(
     BatchScheduler& s, const std::vector<WorkerSlot>& workers,
     const std::map<std::string, double>& seconds_per_candidate, std::uint64_t iteration) {
     s.start_iteration(iteration, candidates(64, 1000 * iteration), s.next_batch_id(), workers);
     std::map<std::string, std::size_t> taken;
     std::vector<std::uint64_t> all_ids;
-    bool sent = true;
-    while (sent) {
-        sent = false;
-        for (const WorkerSlot& w : workers) {
-            const WorkBatch* b = s.dispatch(w.worker, 0.0);
-            if (b == nullptr)
-                continue;
-            sent = true;
-            EXPECT_EQ(b->intended_worker, w.worker);
-            taken[w.worker] += b->candidate_ids.size();
-            all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
-            const double seconds =
-                seconds_per_candidate.at(w.worker) * static_cast<double>(b->candidate_ids.size());
-            EXPECT_TRUE(s.record(b->batch_id, b->candidate_ids, costs_for(*b), seconds, w.worker));
+    for (const bool others_shares : {false, true}) {
+        bool sent = true;
+        while (sent) {
+            sent = false;
+            for (const WorkerSlot& w : workers) {
+                const WorkBatch* b = s.dispatch(w.worker, 0.0, true, others_shares);
+                if (b == nullptr)
+                    continue;
+                sent = true;
+                EXPECT_EQ(b->intended_worker, w.worker);
+                const std::size_t n = b->candidate_ids.size();
+                taken[w.worker] += n;
+                all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
+                const double rounds = static_cast<double>((n + w.threads - 1) / w.threads);
+                const double seconds = seconds_per_candidate.at(w.worker) * rounds;
+                EXPECT_TRUE(s.record(b->batch_id, b->candidate_ids, costs_for(*b), seconds,
+                                     w.worker, w.threads));
+            }
         }
     }
     EXPECT_TRUE(s.iteration_complete());
@@ -266,18 +272,18 @@ TEST(BatchScheduler, SharesFollowEachWorkersMeasuredSpeed) {
     config.batch_size = 0;
     BatchScheduler s(config);
     const std::vector<WorkerSlot> two = {{"fast", 1}, {"slow", 1}};
-    const std::map<std::string, double> speed = {{"fast", 0.001}, {"slow", 0.003}};
+    const std::map<std::string, double> speed = {{"fast", 0.001}, {"slow", 0.004}};
     // Nothing measured yet: equal shares, as by thread count.
     auto taken = run_iteration(s, two, speed, 1);
     EXPECT_EQ(taken["fast"], 32u);
     EXPECT_EQ(taken["slow"], 32u);
-    EXPECT_DOUBLE_EQ(s.worker_seconds_per_candidate("fast"), 0.001);
-    EXPECT_DOUBLE_EQ(s.worker_seconds_per_candidate("slow"), 0.003);
-    EXPECT_EQ(s.worker_seconds_per_candidate("never"), 0.0);
-    // Measured 3x faster: 1 each, then 62 split 3:1 = 46.5 / 15.5, the tie to the first.
+    EXPECT_DOUBLE_EQ(s.worker_thread_seconds_per_candidate("fast"), 0.001);
+    EXPECT_DOUBLE_EQ(s.worker_thread_seconds_per_candidate("slow"), 0.004);
+    EXPECT_EQ(s.worker_thread_seconds_per_candidate("never"), 0.0);
+    // Measured 4x faster: 1 each, then 62 split 4:1 = 49.6 / 12.4 -> 50 / 12.
     taken = run_iteration(s, two, speed, 2);
-    EXPECT_EQ(taken["fast"], 48u);
-    EXPECT_EQ(taken["slow"], 16u);
+    EXPECT_EQ(taken["fast"], 51u);
+    EXPECT_EQ(taken["slow"], 13u);
 
     // Speeds within 5% of each other count as equal: shares by threads again.
     BatchScheduler close(config);
@@ -286,16 +292,15 @@ TEST(BatchScheduler, SharesFollowEachWorkersMeasuredSpeed) {
     taken = run_iteration(close, two, similar, 2);
     EXPECT_EQ(taken["fast"], 32u);
     EXPECT_EQ(taken["slow"], 32u);
+    // 20% slower from now on: the average follows over about 10 batches.
     const std::map<std::string, double> apart = {{"fast", 0.001}, {"slow", 0.0012}};
-    taken = run_iteration(close, two, apart, 3);  // the average moved 2%: still equal
-    EXPECT_EQ(taken["fast"], 32u);
-    for (std::uint64_t i = 4; i < 30; ++i)  // the average approaches 20% slower
+    for (std::uint64_t i = 3; i < 30; ++i)
         taken = run_iteration(close, two, apart, i);
-    EXPECT_EQ(taken["fast"], 35u);  // 1 + 62 x 1000 / (1000 + 833) = 34.8, rounded
+    EXPECT_EQ(taken["fast"], 35u);  // 1 + 62 x 1000 / (1000 + 840) = 34.7, rounded up
     EXPECT_EQ(taken["slow"], 29u);
 
-    // A worker not measured yet counts as its threads at the measured workers' speed per
-    // thread: "new" with 2 threads is worth 2 x the mean of 1000 and 333 candidates/s.
+    // A worker not measured yet counts as its threads at the measured workers' mean speed
+    // per thread: "new" with 2 threads is worth 2 x the mean of 1000 and 250 candidates/s.
     const std::vector<WorkerSlot> three = {{"fast", 1}, {"slow", 1}, {"new", 2}};
     s.start_iteration(3, candidates(64, 3000), s.next_batch_id(), three);
     std::map<std::string, std::size_t> planned;
@@ -304,12 +309,43 @@ TEST(BatchScheduler, SharesFollowEachWorkersMeasuredSpeed) {
         planned[b->intended_worker] += b->candidate_ids.size();
         ++batches[b->intended_worker];
     }
-    // Weights 1000 : 333 : 1333 of 61 after one each: 22.9, 7.6, 30.5 -> 23, 8, 30 (+1 each).
-    EXPECT_EQ(planned["fast"], 24u);
-    EXPECT_EQ(planned["slow"], 9u);
-    EXPECT_EQ(planned["new"], 31u);
+    // Weights 1000 : 250 : 1250 of 61 after one each: 24.4, 6.1, 30.5 -> 24, 6, 31 (+1 each).
+    EXPECT_EQ(planned["fast"], 25u);
+    EXPECT_EQ(planned["slow"], 7u);
+    EXPECT_EQ(planned["new"], 32u);
     EXPECT_EQ(batches["new"], 2u);  // one per thread
     EXPECT_EQ(batches["fast"], 1u);
+}
+
+TEST(BatchScheduler, MultiThreadWorkersAreMeasuredPerThread) {
+    SchedulerConfig config;
+    config.batch_size = 0;
+    BatchScheduler s(config);
+    // Two 8-thread workers, the second 10% slower per thread. A share of 32 is 8 batches of 4:
+    // each batch's 4 candidates run at once, so its wall time is one candidate's time.
+    const std::vector<WorkerSlot> two = {{"a", 8}, {"b", 8}};
+    const std::map<std::string, double> speed = {{"a", 0.001}, {"b", 0.0011}};
+    auto taken = run_iteration(s, two, speed, 1);
+    EXPECT_EQ(taken["a"], 32u);
+    EXPECT_DOUBLE_EQ(s.worker_thread_seconds_per_candidate("a"), 0.001);
+    EXPECT_DOUBLE_EQ(s.worker_thread_seconds_per_candidate("b"), 0.0011);
+    // 8000 : 7273 per second: 1 + 32.5 and 1 + 29.5 -> 33 / 31, and it stays there.
+    for (std::uint64_t i = 2; i < 6; ++i) {
+        taken = run_iteration(s, two, speed, i);
+        EXPECT_EQ(taken["a"], 33u) << "iteration " << i;
+        EXPECT_EQ(taken["b"], 31u) << "iteration " << i;
+    }
+    EXPECT_NEAR(s.worker_thread_seconds_per_candidate("a"), 0.001, 1e-12);
+
+    // A single-thread worker next to an 8-thread one of the same speed per thread: 8 : 1.
+    BatchScheduler mixed(config);
+    const std::vector<WorkerSlot> uneven = {{"eight", 8}, {"one", 1}};
+    const std::map<std::string, double> same = {{"eight", 0.001}, {"one", 0.001}};
+    for (std::uint64_t i = 1; i < 5; ++i) {
+        taken = run_iteration(mixed, uneven, same, i);
+        EXPECT_EQ(taken["eight"], 56u) << "iteration " << i;  // 1 + 55.1, 1 + 6.9
+        EXPECT_EQ(taken["one"], 8u) << "iteration " << i;
+    }
 }
 
 TEST(BatchScheduler, EveryWorkerKeepsACandidateAndOthersTakeUnsentShares) {
@@ -333,6 +369,27 @@ TEST(BatchScheduler, EveryWorkerKeepsACandidateAndOthersTakeUnsentShares) {
     ASSERT_NE(other, nullptr);
     EXPECT_EQ(other->intended_worker, "crawling");
     EXPECT_EQ(s.dispatch("fast", 0.0), nullptr);
+
+    // Asked not to take another's share, it gets nothing more.
+    s.start_iteration(4, candidates(64, 4000), s.next_batch_id(), two);
+    ASSERT_NE(s.dispatch("fast", 0.0, true, false), nullptr);
+    EXPECT_EQ(s.dispatch("fast", 0.0, true, false), nullptr);
+    EXPECT_NE(s.dispatch("crawling", 0.0, true, false), nullptr);
+
+    // Fewer candidates than workers: the first workers get one each.
+    s.start_iteration(5, candidates(1, 5000), s.next_batch_id(), two);
+    EXPECT_EQ(s.undispatched(), 1u);
+    const WorkBatch* single = s.dispatch("crawling", 0.0);
+    ASSERT_NE(single, nullptr);
+    EXPECT_EQ(single->candidate_ids.size(), 1u);
+
+    // A bogus evaluation time (far too small, as a broken worker could send) is floored: the
+    // shares stay finite and cover every candidate once.
+    BatchScheduler bogus(config);
+    run_iteration(bogus, two, {{"fast", 1e-300}, {"crawling", 0.001}}, 1);
+    taken = run_iteration(bogus, two, {{"fast", 0.001}, {"crawling", 0.001}}, 2);
+    EXPECT_EQ(taken["fast"] + taken["crawling"], 64u);
+    EXPECT_GE(taken["crawling"], 1u);
 
     // A fixed batch size ignores the speeds.
     config.batch_size = 16;

@@ -294,14 +294,18 @@ TEST(EvaluationPool, IdleSpinTakesTheNextBatchThenSleeps) {
 
         pool.submit(cached, valid_batch(3, 1, 1));
         ASSERT_TRUE(completions.wait_for(1));
-        // While it spins (the main thread sleeps), the process uses CPU; a batch submitted then
-        // is evaluated as usual.
+        // While it spins (the main thread sleeps), the process uses CPU, even on a loaded
+        // machine where the spinning thread gets a small part of a core.
         cpu = process_cpu_seconds();
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        EXPECT_GT(process_cpu_seconds() - cpu, 0.02);
+        EXPECT_GT(process_cpu_seconds() - cpu, 0.005);
+        // A batch submitted then is taken by the spinning thread, which no notification
+        // reaches: at once, not when the spin runs out.
         const auto second = valid_batch(4, 2, 2);
+        const auto submitted = std::chrono::steady_clock::now();
         pool.submit(cached, second);
         ASSERT_TRUE(completions.wait_for(2));
+        EXPECT_LT(std::chrono::steady_clock::now() - submitted, kSpin / 2);
         EXPECT_TRUE(
             test::check_evaluation(completions.batches[1], second, *cached->model, "pool-test")
                 .empty());
@@ -327,7 +331,8 @@ TEST(EvaluationPool, IdleSpinTakesTheNextBatchThenSleeps) {
         pool.submit(cached, valid_batch(1, 4, 4));
         ASSERT_TRUE(completions.wait_for(4));
     }
-    EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::milliseconds(500));
+    // Well under the 1 s spin it interrupted.
+    EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::milliseconds(800));
 }
 
 }  // namespace
