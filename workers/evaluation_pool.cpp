@@ -73,15 +73,19 @@ void store(trajswarm_idl::EvaluationBatch& result, std::vector<unsigned char>& f
 
 }  // namespace
 
+std::chrono::microseconds EvaluationPool::checked_idle_spin(std::chrono::microseconds idle_spin) {
+    if (idle_spin < std::chrono::microseconds{0} || idle_spin > kMaxIdleSpin)
+        throw Error("idle spin must be between 0 and " + std::to_string(kMaxIdleSpin.count()) +
+                    " us, not " + std::to_string(idle_spin.count()));
+    return idle_spin;
+}
+
 EvaluationPool::EvaluationPool(std::size_t threads, std::string worker_id, Completion on_done,
                                std::chrono::microseconds idle_spin)
     : worker_id_(std::move(worker_id)), on_done_(std::move(on_done)), idle_spin_(idle_spin) {
     if (threads < 1)
         throw Error("evaluation pool: at least one thread is needed");
-    if (idle_spin < std::chrono::microseconds{0} || idle_spin > kMaxIdleSpin)
-        throw Error("evaluation pool: idle spin must be between 0 and " +
-                    std::to_string(kMaxIdleSpin.count()) + " us, not " +
-                    std::to_string(idle_spin.count()));
+    checked_idle_spin(idle_spin);
     threads_.reserve(threads);
     for (std::size_t k = 0; k < threads; ++k)
         threads_.emplace_back([this, k] { run_thread(k); });

@@ -33,6 +33,8 @@ namespace trajswarm::worker {
 class EvaluationPool {
   public:
     static constexpr std::chrono::microseconds kMaxIdleSpin{1000000};
+    // `idle_spin` if it is in [0, kMaxIdleSpin], else Error.
+    static std::chrono::microseconds checked_idle_spin(std::chrono::microseconds idle_spin);
 
     // Receives each finished batch, on the pool thread that finished it: queue it and return.
     using Completion = std::function<void(trajswarm_idl::EvaluationBatch&&)>;

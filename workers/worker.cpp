@@ -51,15 +51,6 @@ std::size_t resolve_threads(std::size_t requested) {
     return requested;
 }
 
-std::chrono::microseconds checked_idle_spin(std::chrono::microseconds idle_spin) {
-    if (idle_spin < std::chrono::microseconds{0} || idle_spin > EvaluationPool::kMaxIdleSpin) {
-        throw Error("worker: idle spin of " + std::to_string(idle_spin.count()) +
-                    " us; it must be between 0 and " +
-                    std::to_string(EvaluationPool::kMaxIdleSpin.count()) + " us");
-    }
-    return idle_spin;
-}
-
 std::string resolve_id(const std::string& requested) {
     std::string id = requested.empty() ? default_worker_id() : requested;
     if (id.size() > dds::kMaxKeyLength) {
@@ -147,7 +138,7 @@ Worker::Impl::Impl(WorkerOptions worker_options)
     : options(std::move(worker_options)),
       id(resolve_id(options.worker_id)),
       thread_count(resolve_threads(options.threads)),
-      idle_spin(checked_idle_spin(options.idle_spin)),
+      idle_spin(EvaluationPool::checked_idle_spin(options.idle_spin)),
       participant(dds::make_participant(options.dds, "worker " + id)),
       evaluations(participant),
       status(participant),

@@ -14,6 +14,39 @@ constexpr double kWorkerSpeedWeight = 0.1;
 constexpr double kEqualSpeedRatio = 1.05;
 // No candidate is evaluated faster than this (s): a floor for a worker's measured time.
 constexpr double kMinSecondsPerCandidate = 1e-7;
+
+std::size_t threads_of(const WorkerSlot& w) {
+    return std::max<std::size_t>(1, w.threads);
+}
+
+// `n` candidates split by `weight` (positive, finite): one each while there are as many
+// candidates as weights (so that every worker stays measured), the rest by largest remainder
+// of the proportional split; ties go to the earlier weight.
+std::vector<std::size_t> apportion(std::size_t n, const std::vector<double>& weight) {
+    double total_weight = 0;
+    for (const double w : weight)
+        total_weight += w;
+    std::vector<std::size_t> share(weight.size(), n >= weight.size() ? 1 : 0);
+    const std::size_t rest = n >= weight.size() ? n - weight.size() : n;
+    std::vector<double> remainder(weight.size());
+    std::size_t given = 0;
+    for (std::size_t k = 0; k < weight.size(); ++k) {
+        const double exact = static_cast<double>(rest) * weight[k] / total_weight;
+        // Speeds are bounded (record() floors the time per candidate), so exact is finite.
+        const auto whole = std::min(static_cast<std::size_t>(exact), rest - given);
+        share[k] += whole;
+        given += whole;
+        remainder[k] = exact - static_cast<double>(whole);
+    }
+    std::vector<std::size_t> order(weight.size());
+    for (std::size_t k = 0; k < order.size(); ++k)
+        order[k] = k;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return remainder[a] > remainder[b]; });
+    for (std::size_t i = 0; given < rest; ++i, ++given)
+        share[order[i % order.size()]] += 1;
+    return share;
+}
 }  // namespace
 
 BatchScheduler::BatchScheduler(SchedulerConfig config)
@@ -36,12 +69,7 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
                                      const std::vector<Candidate>& candidates,
                                      std::uint64_t first_batch_id, std::size_t worker_threads) {
     const std::size_t batch_size = batch_size_for(candidates.size(), worker_threads);
-    batches_.clear();
-    costs_.clear();
-    batch_answered_.clear();
-    iteration_ = iteration;
-    next_batch_id_ = std::max(next_batch_id_, first_batch_id);
-    expected_ = candidates.size();
+    begin_iteration(iteration, first_batch_id, candidates.size());
     for (std::size_t start = 0; start < candidates.size(); start += batch_size) {
         add_batch(candidates, start, std::min(candidates.size(), start + batch_size), "");
     }
@@ -51,23 +79,46 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
                                      const std::vector<Candidate>& candidates,
                                      std::uint64_t first_batch_id,
                                      const std::vector<WorkerSlot>& workers) {
-    std::size_t total_threads = 0;
-    for (const WorkerSlot& w : workers)
-        total_threads += std::max<std::size_t>(1, w.threads);
     if (config_.batch_size != 0 || workers.empty()) {
+        std::size_t total_threads = 0;
+        for (const WorkerSlot& w : workers)
+            total_threads += threads_of(w);
         start_iteration(iteration, candidates, first_batch_id,
                         std::max<std::size_t>(1, total_threads));
         return;
     }
+    const std::vector<std::size_t> share = apportion(candidates.size(), share_weights(workers));
+    begin_iteration(iteration, first_batch_id, candidates.size());
+    std::size_t begin = 0;
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        if (share[k] == 0)
+            continue;
+        // batches_per_thread x threads batches, fewer if that would leave some empty, more if
+        // one would exceed max_batch_size.
+        const std::size_t wanted = config_.batches_per_thread * threads_of(workers[k]);
+        const std::size_t count =
+            std::max(std::min(wanted, share[k]),
+                     (share[k] + config_.max_batch_size - 1) / config_.max_batch_size);
+        for (std::size_t b = 0; b < count; ++b) {
+            // Sizes differ by at most one.
+            const std::size_t size = share[k] / count + (b < share[k] % count ? 1 : 0);
+            add_batch(candidates, begin, begin + size, workers[k].worker);
+            begin += size;
+        }
+    }
+}
+
+std::vector<double> BatchScheduler::share_weights(const std::vector<WorkerSlot>& workers) const {
+    std::vector<double> seconds(workers.size());  // per candidate and thread; 0: not measured
     // Speed per thread (candidates per second) of the workers that answered already: what a
     // worker that has not is assumed to deliver per thread.
     double measured_speed = 0;
     std::size_t measured_count = 0;
     double slowest = 0, fastest = 0;
-    for (const WorkerSlot& w : workers) {
-        const double spc = worker_thread_seconds_per_candidate(w.worker);
-        if (spc > 0) {
-            const double per_thread = 1.0 / spc;
+    for (std::size_t k = 0; k < workers.size(); ++k) {
+        seconds[k] = worker_thread_seconds_per_candidate(workers[k].worker);
+        if (seconds[k] > 0) {
+            const double per_thread = 1.0 / seconds[k];
             measured_speed += per_thread;
             ++measured_count;
             slowest = slowest == 0 ? per_thread : std::min(slowest, per_thread);
@@ -80,60 +131,21 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
     const double mean_speed =
         measured_count > 0 ? measured_speed / static_cast<double>(measured_count) : 1.0;
     std::vector<double> weight(workers.size());
-    double total_weight = 0;
     for (std::size_t k = 0; k < workers.size(); ++k) {
-        const double threads = static_cast<double>(std::max<std::size_t>(1, workers[k].threads));
-        const double spc = worker_thread_seconds_per_candidate(workers[k].worker);
-        weight[k] = threads * (!by_speed ? 1.0 : spc > 0 ? 1.0 / spc : mean_speed);
-        total_weight += weight[k];
+        const double speed = !by_speed ? 1.0 : seconds[k] > 0 ? 1.0 / seconds[k] : mean_speed;
+        weight[k] = static_cast<double>(threads_of(workers[k])) * speed;
     }
-    // Shares: one candidate each while there are enough (so that every worker stays measured),
-    // the rest by largest remainder of the proportional split; ties go to the earlier worker.
-    const std::size_t n = candidates.size();
-    std::vector<std::size_t> share(workers.size(), n >= workers.size() ? 1 : 0);
-    const std::size_t rest = n >= workers.size() ? n - workers.size() : n;
-    std::vector<double> remainder(workers.size());
-    std::size_t given = 0;
-    for (std::size_t k = 0; k < workers.size(); ++k) {
-        const double exact = static_cast<double>(rest) * weight[k] / total_weight;
-        // Speeds are bounded (record() floors the time per candidate), so exact is finite.
-        const auto whole = std::min(static_cast<std::size_t>(exact), rest - given);
-        share[k] += whole;
-        given += whole;
-        remainder[k] = exact - static_cast<double>(whole);
-    }
-    std::vector<std::size_t> order(workers.size());
-    for (std::size_t k = 0; k < order.size(); ++k)
-        order[k] = k;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return remainder[a] > remainder[b]; });
-    for (std::size_t i = 0; given < rest; ++i, ++given)
-        share[order[i % order.size()]] += 1;
+    return weight;
+}
 
+void BatchScheduler::begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id,
+                                     std::size_t candidates) {
     batches_.clear();
     costs_.clear();
     batch_answered_.clear();
     iteration_ = iteration;
     next_batch_id_ = std::max(next_batch_id_, first_batch_id);
-    expected_ = n;
-    std::size_t begin = 0;
-    for (std::size_t k = 0; k < workers.size(); ++k) {
-        if (share[k] == 0)
-            continue;
-        // batches_per_thread x threads batches, fewer if that would leave some empty, more if
-        // one would exceed max_batch_size.
-        const std::size_t wanted =
-            config_.batches_per_thread * std::max<std::size_t>(1, workers[k].threads);
-        const std::size_t count =
-            std::max(std::min(wanted, share[k]),
-                     (share[k] + config_.max_batch_size - 1) / config_.max_batch_size);
-        for (std::size_t b = 0; b < count; ++b) {
-            // Sizes differ by at most one.
-            const std::size_t size = share[k] / count + (b < share[k] % count ? 1 : 0);
-            add_batch(candidates, begin, begin + size, workers[k].worker);
-            begin += size;
-        }
-    }
+    expected_ = candidates;
 }
 
 void BatchScheduler::add_batch(const std::vector<Candidate>& candidates, std::size_t begin,

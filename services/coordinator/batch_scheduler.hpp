@@ -107,6 +107,11 @@ class BatchScheduler {
     double deadline_seconds(std::size_t candidates) const;
 
   private:
+    // Forgets the previous iteration's batches and answers.
+    void begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id,
+                         std::size_t candidates);
+    // Each worker's weight in the split of an iteration (threads, or threads x measured speed).
+    std::vector<double> share_weights(const std::vector<WorkerSlot>& workers) const;
     void add_batch(const std::vector<Candidate>& candidates, std::size_t begin, std::size_t end,
                    const std::string& intended_worker);
 
