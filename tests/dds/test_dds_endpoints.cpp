@@ -85,6 +85,13 @@ TEST(DdsEndpoints, QosClassesHaveConsistentHistories) {
     EXPECT_EQ(writer_qos(QosClass::kLatestState).durability().kind,
               eprosima::fastdds::dds::TRANSIENT_LOCAL_DURABILITY_QOS);
     EXPECT_EQ(writer_qos(QosClass::kWorkStream).history().depth, kWorkStreamDepth);
+    const auto work = writer_qos(QosClass::kWorkStream);
+    EXPECT_EQ(work.reliable_writer_qos().times.nackSupressionDuration.seconds, 0);
+    EXPECT_EQ(work.reliable_writer_qos().times.nackSupressionDuration.nanosec,
+              kHeartbeatPeriodNanoseconds);
+    const auto state = writer_qos(QosClass::kLatestState);
+    EXPECT_EQ(state.reliable_writer_qos().times.nackSupressionDuration.seconds, 0);
+    EXPECT_EQ(state.reliable_writer_qos().times.nackSupressionDuration.nanosec, 0u);
 }
 
 // KEEP_LAST 1 per instance + TRANSIENT_LOCAL: a late reader gets the newest sample of each live

@@ -50,6 +50,14 @@ DataWriterQos writer_qos(QosClass qos_class) {
     qos.reliability().max_blocking_time = eprosima::fastrtps::Duration_t(1, 0);
     qos.reliable_writer_qos().times.heartbeatPeriod =
         eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNanoseconds);
+    if (qos_class == QosClass::kWorkStream) {
+        // Fast DDS's default suppression of 0 ends at once, and re-arming the ended timer on the
+        // next write wakes the writer's event thread: one more context switch per batch, in every
+        // process, at every iteration. One heartbeat period lets one timer cover many writes; a
+        // NACK for a batch in its first 50 ms waits for the next heartbeat (only after a loss).
+        qos.reliable_writer_qos().times.nackSupressionDuration =
+            eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNanoseconds);
+    }
     return qos;
 }
 
