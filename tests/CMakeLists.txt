@@ -28,6 +28,15 @@ foreach(test_script ${TRAJSWARM_CLI_TESTS})
   set_tests_properties(cli_${test_name} PROPERTIES TIMEOUT 300)
 endforeach()
 
+# The command line's --cpus parsing and pinning, built from its source (the CLI is no library).
+add_executable(test_cpu_affinity cli/test_cpu_affinity.cpp
+  ${PROJECT_SOURCE_DIR}/services/cli/cpu_affinity.cpp)
+target_include_directories(test_cpu_affinity PRIVATE ${PROJECT_SOURCE_DIR}/services/cli
+  ${PROJECT_SOURCE_DIR}/common/include)
+target_link_libraries(test_cpu_affinity PRIVATE GTest::gtest_main Threads::Threads)
+add_test(NAME test_cpu_affinity COMMAND test_cpu_affinity)
+set_tests_properties(test_cpu_affinity PROPERTIES TIMEOUT 60)
+
 if(TRAJSWARM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()

@@ -1,5 +1,6 @@
 #include "workers/worker.hpp"
 
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -41,9 +42,18 @@ constexpr std::size_t kRateWindowHeartbeats = 4;
 // How often the loop retries evaluations held back while no evaluation reader is matched.
 constexpr milliseconds kOutboxRetry{20};
 
+// 0: one thread per CPU this process may run on (taskset, `--cpus`, a cgroup's cpuset), at most
+// kMaxThreads.
 std::size_t resolve_threads(std::size_t requested) {
-    if (requested == 0)
-        requested = std::max(1u, std::thread::hardware_concurrency());
+    if (requested == 0) {
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        const int usable = sched_getaffinity(0, sizeof set, &set) == 0
+                               ? CPU_COUNT(&set)
+                               : static_cast<int>(std::thread::hardware_concurrency());
+        return std::clamp<std::size_t>(static_cast<std::size_t>(std::max(usable, 1)), 1,
+                                       kMaxThreads);
+    }
     if (requested > kMaxThreads) {
         throw Error("worker: " + std::to_string(requested) + " threads requested, at most " +
                     std::to_string(kMaxThreads) + " are allowed");

@@ -16,7 +16,7 @@ namespace trajswarm::worker {
 struct WorkerOptions {
     dds::DdsSettings dds;
     std::string worker_id;    // empty: default_worker_id()
-    std::size_t threads = 0;  // evaluation threads; 0: std::thread::hardware_concurrency()
+    std::size_t threads = 0;  // evaluation threads; 0: one per CPU it may run on, at most 256
     // How long an evaluation thread that finished its work polls for the next batch before it
     // sleeps (EvaluationPool); 0: it sleeps at once.
     std::chrono::microseconds idle_spin{1000};

@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
@@ -9,6 +11,7 @@
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/coordinator.hpp"
 #include "coordinator/shutdown_signal.hpp"
+#include "cpu_affinity.hpp"
 #include "plan_client.hpp"
 
 namespace trajswarm::cli {
@@ -24,6 +27,8 @@ struct CoordinatorArguments {
     double best_interval = 0.25;
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
+    std::string cpus;
+    bool cpus_given = false;
 };
 
 int run_coordinator(const CoordinatorArguments& a) {
@@ -41,6 +46,11 @@ int run_coordinator(const CoordinatorArguments& a) {
     }
     if (!(a.no_worker_timeout >= 0)) {
         throw UsageError("--no-worker-timeout: must be >= 0");
+    }
+    if (a.cpus_given) {
+        const std::vector<int> cpus = parse_cpu_list(a.cpus, "--cpus");
+        pin_process_to_cpus(cpus, "--cpus");  // before DDS starts its threads
+        spdlog::info("coordinator: restricted to CPUs {}", format_cpu_list(cpus));
     }
     coordinator::ShutdownSignal shutdown;  // before DDS starts its threads
     coordinator::CoordinatorConfig config;
@@ -97,7 +107,14 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--no-worker-timeout", a->no_worker_timeout,
                     "fail a request that waited this long for a worker (0: wait for ever)")
         ->capture_default_str();
-    sub->callback([a, &action] { action = [a] { return run_coordinator(*a); }; });
+    CLI::Option* cpus =
+        sub->add_option("--cpus", a->cpus,
+                        "run the coordinator, DDS threads included, on these CPUs only, like "
+                        "taskset -c (e.g. 1 or 0-3; default: wherever the kernel places it)");
+    sub->callback([a, cpus, &action] {
+        a->cpus_given = cpus->count() > 0;
+        action = [a] { return run_coordinator(*a); };
+    });
 }
 
 }  // namespace trajswarm::cli

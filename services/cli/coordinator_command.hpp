@@ -6,7 +6,8 @@
 namespace trajswarm::cli {
 
 // `trajswarm coordinator [--state-dir DIR] [--domain N] [--profile FILE.xml] [--max-population N]
-// [--max-request-bytes N] [--batch-size N] [--worker-timeout S] [--no-worker-timeout S]`: serves
+// [--max-request-bytes N] [--batch-size N] [--worker-timeout S] [--no-worker-timeout S]
+// [--cpus LIST]`: serves
 // plan requests over DDS until SIGINT/SIGTERM; resumes the unfinished requests checkpointed in
 // DIR (default $XDG_STATE_HOME/trajswarm, else ~/.local/state/trajswarm, else
 // ./trajswarm-state).

@@ -10,10 +10,12 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
+#include "cpu_affinity.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/settings.hpp"
 #include "trajswarm/error.hpp"
@@ -29,6 +31,8 @@ struct WorkerCommandOptions {
     int domain = 0;
     std::string profile;
     std::string name;
+    std::string cpus;
+    bool cpus_given = false;
 };
 
 sigset_t stop_signals() {
@@ -80,7 +84,8 @@ class StopSignalThread {
 
 int run_worker(const WorkerCommandOptions& o) {
     if (o.threads < 0)
-        throw UsageError("--threads must be at least 1 (or 0 for one per hardware thread)");
+        throw UsageError(
+            "--threads must be at least 1 (or 0 for one per CPU the worker may run on)");
     const long max_spin = static_cast<long>(worker::EvaluationPool::kMaxIdleSpin.count());
     if (o.idle_spin_us < 0 || o.idle_spin_us > max_spin) {
         throw UsageError("--idle-spin-us must be in [0, " + std::to_string(max_spin) +
@@ -89,6 +94,8 @@ int run_worker(const WorkerCommandOptions& o) {
     if (o.domain < 0 || o.domain > dds::kMaxDomainId) {
         throw UsageError("--domain must be in [0, " + std::to_string(dds::kMaxDomainId) + "]");
     }
+    const std::vector<int> cpus =
+        o.cpus_given ? parse_cpu_list(o.cpus, "--cpus") : std::vector<int>{};
     worker::WorkerOptions options;
     options.threads = static_cast<std::size_t>(o.threads);
     options.idle_spin = std::chrono::microseconds(o.idle_spin_us);
@@ -97,6 +104,10 @@ int run_worker(const WorkerCommandOptions& o) {
         options.dds.profile_path = o.profile;
     options.worker_id = o.name;
 
+    if (o.cpus_given) {
+        pin_process_to_cpus(cpus, "--cpus");  // before DDS and the pool start their threads
+        spdlog::info("worker: restricted to CPUs {}", format_cpu_list(cpus));
+    }
     // Before any thread exists, so that every thread inherits the mask.
     const sigset_t set = stop_signals();
     if (pthread_sigmask(SIG_BLOCK, &set, nullptr) != 0)
@@ -121,8 +132,9 @@ void add_worker_command(CLI::App& app, std::function<int()>& action) {
     auto options = std::make_shared<WorkerCommandOptions>();
     CLI::App* sub = app.add_subcommand(
         "worker", "evaluate candidate batches for the distributed planner (until SIGINT/SIGTERM)");
-    sub->add_option("--threads", options->threads,
-                    "evaluation threads (default 0: one per hardware thread)");
+    sub->add_option(
+        "--threads", options->threads,
+        "evaluation threads (default 0: one per CPU the worker may run on, see --cpus)");
     sub->add_option("--idle-spin-us", options->idle_spin_us,
                     "how long an evaluation thread that finished its work polls for the next "
                     "batch before it sleeps, yielding its core to other threads meanwhile "
@@ -132,7 +144,14 @@ void add_worker_command(CLI::App& app, std::function<int()>& action) {
                     "Fast DDS XML profile (default $TRAJSWARM_DDS_PROFILE or "
                     "deploy/dds/loopback.xml)");
     sub->add_option("--name", options->name, "worker id (default <hostname>-<pid>)");
-    sub->callback([options, &action] { action = [options] { return run_worker(*options); }; });
+    CLI::Option* cpus =
+        sub->add_option("--cpus", options->cpus,
+                        "run the whole worker, DDS threads included, on these CPUs only, like "
+                        "taskset -c (e.g. 0, 0,2 or 0-3; default: wherever the kernel places it)");
+    sub->callback([options, cpus, &action] {
+        options->cpus_given = cpus->count() > 0;
+        action = [options] { return run_worker(*options); };
+    });
 }
 
 }  // namespace trajswarm::cli

@@ -5,8 +5,10 @@
         [--repeats 5] [--evaluations 64000] [--populations 64,256] [--domain 230] [--out FILE]
 
 For each population P, plans `two_obstacles` with PSO (swarm_size = P, so every iteration is one
-batch of exactly P candidates) and the same seed in four set-ups:
-  in-process with 1 and 2 threads, and over DDS (coordinator + 1 or 2 single-thread workers).
+batch of exactly P candidates) and the same seed in five set-ups:
+  in-process with 1 and 2 threads, and over DDS (coordinator + 1 or 2 single-thread workers,
+  each worker on a CPU of its own with `--cpus` and the coordinator on the last CPU, as
+  docs/deploy.md recommends; and 2 workers again with no `--cpus`, where the kernel places them).
 The set-ups are interleaved within each repetition so that machine noise hits them alike; every
 figure is the median over the repetitions.
 
@@ -57,18 +59,20 @@ def run_plan(cli, deploy, out_dir, population, evaluations, extra):
 class Cluster:
     """A coordinator and `workers` single-thread workers on one domain, stopped by PID."""
 
-    def __init__(self, cli, profile, domain, workers, work_dir):
+    def __init__(self, cli, profile, domain, workers, work_dir, pinned):
         self.processes = []
         self.log = work_dir / f"cluster_{workers}.log"
         log = open(self.log, "w")
         common = ["--domain", str(domain), "--profile", str(profile)]
+        cpus = sorted(os.sched_getaffinity(0))
+        pin = (lambda cpu: ["--cpus", str(cpu)]) if pinned else (lambda cpu: [])
         self.processes.append(subprocess.Popen(
-            [cli, "coordinator", "--state-dir", str(work_dir / f"state_{workers}")] + common,
-            stdout=log, stderr=subprocess.STDOUT))
+            [cli, "coordinator", "--state-dir", str(work_dir / f"state_{workers}")] + common
+            + pin(cpus[-1]), stdout=log, stderr=subprocess.STDOUT))
         for i in range(workers):
             self.processes.append(subprocess.Popen(
-                [cli, "worker", "--threads", "1", "--name", f"bench-w{i}"] + common,
-                stdout=log, stderr=subprocess.STDOUT))
+                [cli, "worker", "--threads", "1", "--name", f"bench-w{i}"] + common
+                + pin(cpus[i % len(cpus)]), stdout=log, stderr=subprocess.STDOUT))
         # The coordinator's clock starts when it accepts a request: submit only once it has
         # registered every worker, or the wait for them would count as its wall time.
         deadline = time.monotonic() + 30
@@ -120,7 +124,7 @@ def main():
     populations = [int(p) for p in args.populations.split(",")]
     if args.repeats < 1 or args.evaluations < 2 * max(populations):
         sys.exit("bench_distributed: need --repeats >= 1 and --evaluations >= 2 x population")
-    setups = [("in-process", 1), ("in-process", 2), ("dds", 1), ("dds", 2)]
+    setups = [("in-process", 1), ("in-process", 2), ("dds", 1), ("dds", 2), ("dds-unpinned", 2)]
     samples = {}  # (setup, executors, population, budget) -> list of figures
     budgets = (args.evaluations, args.evaluations // 2)
 
@@ -129,8 +133,9 @@ def main():
     try:
         for repeat in range(args.repeats):
             for kind, executors in setups:
-                if kind == "dds":
-                    cluster = Cluster(cli, profile, args.domain, executors, work)
+                if kind != "in-process":
+                    cluster = Cluster(cli, profile, args.domain, executors, work,
+                                      pinned=kind == "dds")
                 for population in populations:
                     for budget in budgets:
                         if kind == "in-process":
@@ -162,7 +167,9 @@ def main():
     full, half = budgets
     lines = [f"Scenario `{SCENARIO}`, {ALGORITHM} (swarm_size = population, one batch per "
              f"iteration), seed {SEED}, {full} evaluations, medians of {args.repeats} "
-             f"repetitions; DDS: coordinator defaults (automatic batch size), single-thread workers.", "",
+             f"repetitions; DDS: coordinator defaults (automatic batch size), single-thread workers, "
+             f"each on its own CPU and the coordinator on the last one (`--cpus`) unless "
+             f"unpinned.", "",
              "| population | set-up | evaluations/s | vs in-process, same executors "
              "| idle ms/iteration | steady idle ms/iteration | final cost |",
              "|---|---|---|---|---|---|---|"]
@@ -182,17 +189,19 @@ def main():
             cost = "%.6f" % costs.pop() if len(costs) == 1 else "varies!"
             label = (f"in-process, {executors} thread{'s' if executors > 1 else ''}"
                      if kind == "in-process"
-                     else f"DDS, {executors} worker{'s' if executors > 1 else ''}")
+                     else f"DDS, {executors} worker{'s' if executors > 1 else ''}"
+                     + (", unpinned" if kind == "dds-unpinned" else ""))
             ratio = "1 (reference)" if kind == "in-process" else f"{throughput / reference:.3f}"
             lines.append(f"| {population} | {label} | {throughput:.0f} | {ratio} | "
                          f"{1e3 * idle:.3f} | {1e3 * steady:.3f} | {cost} |")
     for population in populations:
-        two_workers = median("throughput", "dds", 2, population, full)
         two_threads = median("throughput", "in-process", 2, population, full)
         lines.append("")
-        lines.append(f"Population {population}: 2 workers reach "
-                     f"{100 * two_workers / two_threads:.1f}% of the 2-thread in-process "
-                     f"throughput (target >= 90%).")
+        for kind, how in (("dds", "with --cpus"), ("dds-unpinned", "unpinned")):
+            two_workers = median("throughput", kind, 2, population, full)
+            lines.append(f"Population {population}: 2 workers ({how}) reach "
+                         f"{100 * two_workers / two_threads:.1f}% of the 2-thread in-process "
+                         f"throughput (target >= 90%).")
     text = "\n".join(lines) + "\n"
     if args.out:
         pathlib.Path(args.out).write_text(text)
