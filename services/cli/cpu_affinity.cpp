@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <memory>
 
 #include "cli_common.hpp"
@@ -85,8 +86,9 @@ std::vector<int> allowed_cpus() {
     cpu_set_t set;
     CPU_ZERO(&set);
     if (sched_getaffinity(0, sizeof set, &set) != 0) {
+        const int error = errno;
         throw Error(std::string("cannot read this process's CPU affinity: ") +
-                    std::strerror(errno));
+                    std::strerror(error));
     }
     std::vector<int> cpus;
     for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
@@ -101,30 +103,59 @@ void pin_process_to_cpus(const std::vector<int>& cpus, const std::string& option
     if (cpus.empty()) {
         throw UsageError(option + ": no CPU given");
     }
-    const std::vector<int> allowed = allowed_cpus();
+    cpu_set_t before;
+    CPU_ZERO(&before);
+    if (sched_getaffinity(0, sizeof before, &before) != 0) {
+        const int error = errno;
+        throw Error(std::string("cannot read this process's CPU affinity: ") +
+                    std::strerror(error));
+    }
     cpu_set_t set;
     CPU_ZERO(&set);
     for (int cpu : cpus) {
-        if (!std::binary_search(allowed.begin(), allowed.end(), cpu)) {
-            throw UsageError(
-                option + ": CPU " + std::to_string(cpu) +
-                " is not available to this process (available: " + format_cpu_list(allowed) + ")");
-        }
         CPU_SET(cpu, &set);
     }
-    // sched_setaffinity() sets one thread: every thread that exists now is listed here.
+    // The kernel, not our current mask, decides what is usable (as for taskset: CPUs outside the
+    // mask we inherited but in our cpuset, isolated CPUs): it keeps the online CPUs of our
+    // cpuset, so a CPU missing when read back cannot be used.
+    const int refused = sched_setaffinity(0, sizeof set, &set) != 0 ? errno : 0;
+    const std::vector<int> kept = refused == 0 ? allowed_cpus() : std::vector<int>{};
+    if (kept != cpus) {
+        sched_setaffinity(0, sizeof before, &before);
+        std::vector<int> missing;
+        std::set_difference(cpus.begin(), cpus.end(), kept.begin(), kept.end(),
+                            std::back_inserter(missing));
+        throw UsageError(option + ": CPU" + (missing.size() > 1 ? "s " : " ") +
+                         format_cpu_list(missing) + (missing.size() > 1 ? " are" : " is") +
+                         " not available to this process (offline, absent or outside its "
+                         "cpuset; it may use " +
+                         format_cpu_list(allowed_cpus()) + " now)");
+    }
+    // sched_setaffinity() sets one thread: every other thread that exists now is listed here.
     std::unique_ptr<DIR, int (*)(DIR*)> tasks(opendir("/proc/self/task"), closedir);
     if (!tasks) {
-        throw Error(std::string("cannot list this process's threads: ") + std::strerror(errno));
+        const int error = errno;
+        throw Error(std::string("cannot list this process's threads: ") + std::strerror(error));
     }
-    while (const dirent* entry = readdir(tasks.get())) {
+    while (true) {
+        errno = 0;
+        const dirent* entry = readdir(tasks.get());
+        if (entry == nullptr) {
+            if (errno != 0) {
+                const int error = errno;
+                throw Error(std::string("cannot list this process's threads: ") +
+                            std::strerror(error));
+            }
+            break;
+        }
         const pid_t tid = static_cast<pid_t>(std::atol(entry->d_name));
         if (tid <= 0) {
             continue;  // "." and ".."
         }
         if (sched_setaffinity(tid, sizeof set, &set) != 0 && errno != ESRCH) {
+            const int error = errno;
             throw Error("cannot restrict thread " + std::to_string(tid) + " to CPUs " +
-                        format_cpu_list(cpus) + ": " + std::strerror(errno));
+                        format_cpu_list(cpus) + ": " + std::strerror(error));
         }
     }
 }

@@ -15,11 +15,14 @@ std::vector<int> parse_cpu_list(const std::string& text, const std::string& opti
 // The kernel's format again: "0-3,5" for {0, 1, 2, 3, 5}.
 std::string format_cpu_list(const std::vector<int>& cpus);
 
-// The CPUs the calling thread may run on.
+// The CPUs the calling thread may run on now (at most CPU_SETSIZE, 1024).
 std::vector<int> allowed_cpus();
 
-// Restricts every thread of this process to `cpus`; threads started later inherit that. Throws
-// UsageError, naming `option`, if a CPU is not among allowed_cpus(), Error if the kernel refuses.
+// Restricts every thread of this process to `cpus` (sorted, as parse_cpu_list returns them);
+// threads started later inherit that. Call it before other threads start: one created while it
+// runs may keep the old mask. Throws UsageError, naming `option`, if the kernel will not run the
+// process on one of `cpus` (offline, absent, outside its cpuset; the affinity is then left as it
+// was), Error if a thread cannot be restricted.
 void pin_process_to_cpus(const std::vector<int>& cpus, const std::string& option);
 
 }  // namespace trajswarm::cli

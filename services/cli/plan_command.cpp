@@ -18,6 +18,7 @@
 #include "cli_common.hpp"
 #include "coordinator/shutdown_signal.hpp"
 #include "coordinator/wire.hpp"
+#include "cpu_affinity.hpp"
 #include "plan_client.hpp"
 #include "result_files.hpp"
 #include "trajswarm/error.hpp"
@@ -100,7 +101,7 @@ PlanRequest parse_request(const PlanArguments& a) {
     o.algorithm = a.algorithm;
     o.seed = parse_count(a.seed, "--seed", 0);
     if (a.threads.empty()) {
-        o.threads = std::max(1u, std::thread::hardware_concurrency());
+        o.threads = std::max<std::size_t>(1, allowed_cpus().size());  // taskset, cpusets
     } else {
         o.threads = static_cast<std::size_t>(parse_count(a.threads, "--threads", 1));
         if (o.threads > 1024) {
@@ -301,7 +302,7 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--algorithm", a->algorithm, "ga, pso or sa")->required();
     sub->add_option("--seed", a->seed, "random seed (non-negative integer)")->required();
     sub->add_option("--threads", a->threads,
-                    "evaluation threads (default: the machine's hardware threads)");
+                    "evaluation threads (default: one per CPU this process may run on)");
     sub->add_option("--max-evaluations", a->max_evaluations, "evaluation budget, never exceeded")
         ->capture_default_str();
     sub->add_option("--stall-iterations", a->stall_iterations,

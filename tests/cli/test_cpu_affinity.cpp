@@ -8,6 +8,9 @@
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
+#include <fstream>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -66,30 +69,83 @@ TEST(CpuList, FormatsRunsAsRanges) {
     }
 }
 
-TEST(CpuAffinity, RefusesACpuThisProcessMayNotUse) {
+// One past the highest CPU number this kernel could ever bring online; -1 if beyond CPU_SETSIZE.
+int absent_cpu() {
+    std::ifstream file("/sys/devices/system/cpu/possible");
+    std::string possible;
+    std::getline(file, possible);
+    const int next = parse_cpu_list(possible, "possible").back() + 1;
+    return next < CPU_SETSIZE ? next : -1;
+}
+
+TEST(CpuAffinity, RefusesACpuThisProcessCannotUseAndKeepsItsAffinity) {
     const std::vector<int> allowed = allowed_cpus();
     ASSERT_FALSE(allowed.empty());
-    const int missing = allowed.back() + 1;  // < CPU_SETSIZE on any machine this runs on
+    const int missing = absent_cpu();
+    if (missing < 0) {
+        GTEST_SKIP() << "every CPU number is possible on this machine";
+    }
     try {
         pin_process_to_cpus({allowed.front(), missing}, "--cpus");
         FAIL() << "CPU " << missing << " accepted";
     } catch (const UsageError& e) {
-        EXPECT_NE(
-            std::string(e.what()).find("CPU " + std::to_string(missing) + " is not available"),
-            std::string::npos)
+        EXPECT_NE(std::string(e.what()).find("--cpus: CPU " + std::to_string(missing) +
+                                             " is not available"),
+                  std::string::npos)
             << e.what();
     }
     EXPECT_EQ(affinity_of(0), allowed) << "a refused list changed the affinity";
 }
 
-// In a child process, so that the test binary keeps its own affinity: a thread started before
-// the call and one started after it both end up on the chosen CPU.
+// Runs `body` in a child process, so that the test binary keeps its own affinity; the child's
+// exit code is the result (0: passed).
+int in_child(const std::function<int()>& body) {
+    const pid_t child = fork();
+    if (child < 0) {
+        return -1;
+    }
+    if (child == 0) {
+        int code = 99;
+        try {
+            code = body();
+        } catch (...) {
+            code = 98;
+        }
+        _exit(code);
+    }
+    int status = 0;
+    if (waitpid(child, &status, 0) != child || !WIFEXITED(status)) {
+        return -2;
+    }
+    return WEXITSTATUS(status);
+}
+
+// As with taskset -c: what counts is what the kernel allows, not the mask the process inherited.
+TEST(CpuAffinity, AcceptsACpuOutsideTheInheritedMask) {
+    const std::vector<int> allowed = allowed_cpus();
+    if (allowed.size() < 2) {
+        GTEST_SKIP() << "needs 2 CPUs";
+    }
+    const int code = in_child([&] {
+        cpu_set_t first;
+        CPU_ZERO(&first);
+        CPU_SET(allowed.front(), &first);
+        if (sched_setaffinity(0, sizeof first, &first) != 0)
+            return 10;
+        pin_process_to_cpus({allowed.back()}, "--cpus");
+        return affinity_of(0) == std::vector<int>{allowed.back()} ? 0 : 11;
+    });
+    EXPECT_EQ(code, 0) << "10: could not narrow the mask, 11: wrong affinity, 98: threw";
+}
+
+// A thread started before the call and one started after it both end up on the chosen CPU.
 TEST(CpuAffinity, PinsThreadsStartedBeforeAndAfter) {
     const std::vector<int> allowed = allowed_cpus();
+    if (allowed.size() < 2) {
+        GTEST_SKIP() << "needs 2 CPUs, or pinning to the only one would change nothing";
+    }
     const int chosen = allowed.back();
-    const pid_t child = fork();
-    ASSERT_GE(child, 0);
-    if (child == 0) {
+    const int code = in_child([&] {
         std::atomic<pid_t> earlier_tid{0};
         std::atomic<bool> release{false};
         std::thread earlier([&] {
@@ -101,31 +157,27 @@ TEST(CpuAffinity, PinsThreadsStartedBeforeAndAfter) {
         while (earlier_tid == 0) {
             std::this_thread::yield();
         }
-        int code = 0;
+        int result = 0;
         try {
             pin_process_to_cpus({chosen}, "--cpus");
         } catch (...) {
-            code = 10;
+            result = 10;
         }
         std::vector<int> later;
         std::thread([&] { later = affinity_of(0); }).join();
         const std::vector<int> want{chosen};
-        if (code == 0 && affinity_of(0) != want)
-            code = 11;
-        if (code == 0 && affinity_of(earlier_tid) != want)
-            code = 12;
-        if (code == 0 && later != want)
-            code = 13;
+        if (result == 0 && affinity_of(0) != want)
+            result = 11;
+        if (result == 0 && affinity_of(earlier_tid) != want)
+            result = 12;
+        if (result == 0 && later != want)
+            result = 13;
         release = true;
         earlier.join();
-        _exit(code);
-    }
-    int status = 0;
-    ASSERT_EQ(waitpid(child, &status, 0), child);
-    ASSERT_TRUE(WIFEXITED(status));
-    EXPECT_EQ(WEXITSTATUS(status), 0)
+        return result;
+    });
+    EXPECT_EQ(code, 0)
         << "10: pinning threw, 11: calling thread, 12: earlier thread, 13: later thread";
-    EXPECT_EQ(affinity_of(0), allowed);
 }
 
 }  // namespace

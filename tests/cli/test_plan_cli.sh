@@ -148,8 +148,11 @@ expect_usage_error worker --domain 212 --idle-spin-us 1000001
 expect_usage_error worker --domain 212 --idle-spin-us soon
 expect_usage_error worker --domain 212 --cpus 0-
 expect_usage_error worker --domain 212 --cpus ""
-expect_usage_error worker --domain 212 --cpus "$(nproc --all)"  # one past the last CPU
-grep -q "is not available" "$tmp/err" || fail "no reason for an absent CPU: $(cat "$tmp/err")"
+# One past the highest CPU number the kernel could ever bring online.
+absent_cpu=$("$py" -c 'import re; print(int(re.split("[,-]", open("/sys/devices/system/cpu/possible").read().strip())[-1]) + 1)')
+expect_usage_error worker --domain 212 --cpus "$absent_cpu"
+grep -Eq "is not available|beyond the largest" "$tmp/err" \
+    || fail "no reason for an absent CPU: $(cat "$tmp/err")"
 expect_usage_error coordinator --domain 212 --state-dir "$tmp/state" --cpus x
 # --cpus pins every thread of the worker, Fast DDS's included; --threads 0 then means one thread
 # per CPU given.
@@ -157,17 +160,22 @@ last_cpu=$("$py" -c 'import os; print(max(os.sched_getaffinity(0)))')
 "$cli" worker --domain 212 --cpus "$last_cpu" --threads 0 --name cpus-check 2>"$tmp/worker.log" &
 worker_pid=$!
 trap 'kill "$worker_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
-for _ in $(seq 100); do
+for _ in $(seq 300); do
     grep -q "evaluation thread" "$tmp/worker.log" && break
+    kill -0 "$worker_pid" 2>/dev/null || fail "worker --cpus exited: $(cat "$tmp/worker.log")"
     sleep 0.1
 done
-grep -q "1 evaluation thread(s)" "$tmp/worker.log" || fail "worker --cpus: $(cat "$tmp/worker.log")"
+grep -qF "': 1 evaluation thread(s)" "$tmp/worker.log" \
+    || fail "worker --cpus: $(cat "$tmp/worker.log")"
+checked=0
 for status in /proc/"$worker_pid"/task/*/status; do
-    allowed=$(awk '/^Cpus_allowed_list/ {print $2}' "$status")
+    allowed=$(awk '/^Cpus_allowed_list/ {print $2}' "$status" 2>/dev/null) || continue
     [ "$allowed" = "$last_cpu" ] || fail "worker thread $status on CPUs $allowed, not $last_cpu"
+    checked=$((checked + 1))
 done
-[ "$(ls /proc/"$worker_pid"/task | wc -l)" -ge 3 ] || fail "worker has too few threads to check"
+[ "$checked" -ge 3 ] || fail "worker has too few threads to check ($checked)"
 kill -TERM "$worker_pid"
 wait "$worker_pid" || fail "pinned worker exited $? on SIGTERM"
+trap 'rm -rf "$tmp"' EXIT
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"

@@ -88,7 +88,8 @@ TEST(DdsEndpoints, QosClassesHaveConsistentHistories) {
     const auto work = writer_qos(QosClass::kWorkStream);
     EXPECT_EQ(work.reliable_writer_qos().times.nackSupressionDuration.seconds, 0);
     EXPECT_EQ(work.reliable_writer_qos().times.nackSupressionDuration.nanosec,
-              kHeartbeatPeriodNanoseconds);
+              kWorkStreamNackSuppressionNanoseconds);
+    EXPECT_LT(kWorkStreamNackSuppressionNanoseconds, kHeartbeatPeriodNanoseconds);
     const auto state = writer_qos(QosClass::kLatestState);
     EXPECT_EQ(state.reliable_writer_qos().times.nackSupressionDuration.seconds, 0);
     EXPECT_EQ(state.reliable_writer_qos().times.nackSupressionDuration.nanosec, 0u);

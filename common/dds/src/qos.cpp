@@ -51,12 +51,13 @@ DataWriterQos writer_qos(QosClass qos_class) {
     qos.reliable_writer_qos().times.heartbeatPeriod =
         eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNanoseconds);
     if (qos_class == QosClass::kWorkStream) {
-        // Fast DDS's default suppression of 0 ends at once, and re-arming the ended timer on the
-        // next write wakes the writer's event thread: one more context switch per batch, in every
-        // process, at every iteration. One heartbeat period lets one timer cover many writes; a
-        // NACK for a batch in its first 50 ms waits for the next heartbeat (only after a loss).
+        // With Fast DDS's default of 0 the suppression timer ends at once, and re-arming it at
+        // the next write wakes the writer's event thread: one more context switch per batch, in
+        // every process, at every iteration. A running timer is not re-armed, so with a longer
+        // window one timer covers many writes. A NACK within the window is dropped; the reader
+        // repeats it after the next heartbeat (only after a loss).
         qos.reliable_writer_qos().times.nackSupressionDuration =
-            eprosima::fastrtps::Duration_t(0, kHeartbeatPeriodNanoseconds);
+            eprosima::fastrtps::Duration_t(0, kWorkStreamNackSuppressionNanoseconds);
     }
     return qos;
 }

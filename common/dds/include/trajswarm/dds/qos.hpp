@@ -30,6 +30,11 @@ constexpr std::int32_t kWorkStreamDepth = 512;
 // Reliable writers announce every 50 ms (Fast DDS default: 3 s) so that losses and
 // acknowledgements are handled quickly.
 constexpr std::uint32_t kHeartbeatPeriodNanoseconds = 50'000'000;
+// Work-stream writers ignore NACKs for up to this long after a send (Fast DDS default 0): one
+// suppression timer then covers many batch writes instead of waking the event thread at each.
+// Shorter than the heartbeat period, so that the two timers never expire together (a heartbeat
+// due while every change is still suppressed would not be sent, delaying the first to 100 ms).
+constexpr std::uint32_t kWorkStreamNackSuppressionNanoseconds = 25'000'000;
 
 eprosima::fastdds::dds::DataWriterQos writer_qos(QosClass qos_class);
 eprosima::fastdds::dds::DataReaderQos reader_qos(QosClass qos_class);
