@@ -9,8 +9,11 @@ batch of exactly P candidates) and the same seed in five set-ups:
   in-process with 1 and 2 threads, and over DDS (coordinator + 1 or 2 single-thread workers,
   each worker on a CPU of its own with `--cpus` and the coordinator on the last CPU, as
   docs/deploy.md recommends; and 2 workers again with no `--cpus`, where the kernel places them).
-The set-ups are interleaved within each repetition so that machine noise hits them alike; every
-figure is the median over the repetitions.
+The set-ups are interleaved within each repetition, each DDS set-up right after the in-process
+one with as many executors, so that machine noise hits them alike; every figure is the median
+over the repetitions. Ratios are given two ways: the ratio of the medians, and the median of the
+per-repetition ratios (each DDS run against the in-process run of the same repetition, seconds
+apart), which a slow phase of the machine spanning a few runs moves less.
 
 Per run it reads result.json: evaluations, iterations, wall_seconds (in-process: the runner's
 wall time; DDS: the coordinator's, from accepting the request to the last tell) and
@@ -124,7 +127,7 @@ def main():
     populations = [int(p) for p in args.populations.split(",")]
     if args.repeats < 1 or args.evaluations < 2 * max(populations):
         sys.exit("bench_distributed: need --repeats >= 1 and --evaluations >= 2 x population")
-    setups = [("in-process", 1), ("in-process", 2), ("dds", 1), ("dds", 2), ("dds-unpinned", 2)]
+    setups = [("in-process", 1), ("dds", 1), ("in-process", 2), ("dds", 2), ("dds-unpinned", 2)]
     samples = {}  # (setup, executors, population, budget) -> list of figures
     budgets = (args.evaluations, args.evaluations // 2)
 
@@ -164,6 +167,13 @@ def main():
     def median(key, setup, executors, population, budget):
         return statistics.median(s[key] for s in samples[(setup, executors, population, budget)])
 
+    def paired_ratio(setup, executors, population, budget):
+        """Median over the repetitions of this set-up's throughput / the in-process one's."""
+        runs = samples[(setup, executors, population, budget)]
+        references = samples[("in-process", executors, population, budget)]
+        return statistics.median(r["throughput"] / q["throughput"]
+                                 for r, q in zip(runs, references))
+
     full, half = budgets
     lines = [f"Scenario `{SCENARIO}`, {ALGORITHM} (swarm_size = population, one batch per "
              f"iteration), seed {SEED}, {full} evaluations, medians of {args.repeats} "
@@ -171,8 +181,9 @@ def main():
              f"each on its own CPU and the coordinator on the last one (`--cpus`) unless "
              f"unpinned.", "",
              "| population | set-up | evaluations/s | vs in-process, same executors "
-             "| idle ms/iteration | steady idle ms/iteration | final cost |",
-             "|---|---|---|---|---|---|---|"]
+             "| median of per-repetition ratios | idle ms/iteration | steady idle ms/iteration "
+             "| final cost |",
+             "|---|---|---|---|---|---|---|---|"]
     for population in populations:
         for kind, executors in setups:
             key = (kind, executors, population)
@@ -192,7 +203,9 @@ def main():
                      else f"DDS, {executors} worker{'s' if executors > 1 else ''}"
                      + (", unpinned" if kind == "dds-unpinned" else ""))
             ratio = "1 (reference)" if kind == "in-process" else f"{throughput / reference:.3f}"
-            lines.append(f"| {population} | {label} | {throughput:.0f} | {ratio} | "
+            paired = ("" if kind == "in-process"
+                      else f"{paired_ratio(kind, executors, population, full):.3f}")
+            lines.append(f"| {population} | {label} | {throughput:.0f} | {ratio} | {paired} | "
                          f"{1e3 * idle:.3f} | {1e3 * steady:.3f} | {cost} |")
     for population in populations:
         two_threads = median("throughput", "in-process", 2, population, full)
@@ -201,7 +214,9 @@ def main():
             two_workers = median("throughput", kind, 2, population, full)
             lines.append(f"Population {population}: 2 workers ({how}) reach "
                          f"{100 * two_workers / two_threads:.1f}% of the 2-thread in-process "
-                         f"throughput (target >= 90%).")
+                         f"throughput (median of per-repetition ratios: "
+                         f"{100 * paired_ratio(kind, 2, population, full):.1f}%; "
+                         f"target >= 90%).")
     text = "\n".join(lines) + "\n"
     if args.out:
         pathlib.Path(args.out).write_text(text)
