@@ -217,6 +217,14 @@ def main():
                          f"throughput (median of per-repetition ratios: "
                          f"{100 * paired_ratio(kind, 2, population, full):.1f}%; "
                          f"target >= 90%).")
+    # The machine's own noise in this run: the same 1-thread in-process plan, repetition by
+    # repetition (its spread bounds how far any ratio above can be trusted).
+    lines.append("")
+    for population in populations:
+        reference = [s["throughput"] for s in samples[("in-process", 1, population, full)]]
+        lines.append(f"Machine noise, population {population}: in-process 1 thread from "
+                     f"{min(reference):.0f} to {max(reference):.0f} evaluations/s over the "
+                     f"repetitions ({100 * (max(reference) / min(reference) - 1):.0f}% spread).")
     text = "\n".join(lines) + "\n"
     if args.out:
         pathlib.Path(args.out).write_text(text)
