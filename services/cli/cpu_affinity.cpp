@@ -26,6 +26,17 @@ bool parse_cpu_number(const std::string& text, int& cpu) {
     return true;
 }
 
+cpu_set_t calling_thread_affinity() {
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    if (sched_getaffinity(0, sizeof set, &set) != 0) {
+        const int error = errno;
+        throw Error(std::string("cannot read this process's CPU affinity: ") +
+                    std::strerror(error));
+    }
+    return set;
+}
+
 UsageError not_a_cpu_list(const std::string& text, const std::string& option) {
     return UsageError(option + ": '" + text + "' is not a CPU list (examples: 0, 0,2, 0-3)");
 }
@@ -83,13 +94,7 @@ std::string format_cpu_list(const std::vector<int>& cpus) {
 }
 
 std::vector<int> allowed_cpus() {
-    cpu_set_t set;
-    CPU_ZERO(&set);
-    if (sched_getaffinity(0, sizeof set, &set) != 0) {
-        const int error = errno;
-        throw Error(std::string("cannot read this process's CPU affinity: ") +
-                    std::strerror(error));
-    }
+    const cpu_set_t set = calling_thread_affinity();
     std::vector<int> cpus;
     for (int cpu = 0; cpu < CPU_SETSIZE; ++cpu) {
         if (CPU_ISSET(cpu, &set)) {
@@ -103,13 +108,7 @@ void pin_process_to_cpus(const std::vector<int>& cpus, const std::string& option
     if (cpus.empty()) {
         throw UsageError(option + ": no CPU given");
     }
-    cpu_set_t before;
-    CPU_ZERO(&before);
-    if (sched_getaffinity(0, sizeof before, &before) != 0) {
-        const int error = errno;
-        throw Error(std::string("cannot read this process's CPU affinity: ") +
-                    std::strerror(error));
-    }
+    const cpu_set_t before = calling_thread_affinity();
     cpu_set_t set;
     CPU_ZERO(&set);
     for (int cpu : cpus) {

@@ -16,6 +16,7 @@
 #include "checkpoint.hpp"
 #include "trajswarm/byte_stream.hpp"
 #include "trajswarm/dds/dds_error.hpp"
+#include "trajswarm/dds/doorbell.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
 #include "trajswarm/error.hpp"
@@ -30,8 +31,12 @@ using Clock = std::chrono::steady_clock;
 using idl_state = trajswarm_idl::PlanState;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// How long the loop waits for an evaluation before looking at the other topics.
+// How long the loop waits for an evaluation before looking at the other topics, while a request
+// runs: dispatch also runs on this clock (batch deadlines, workers given room by a heartbeat).
 constexpr std::chrono::milliseconds kPollPeriod{2};
+// With no request running it waits for any sample instead (every reader rings the doorbell),
+// or for the tick's checks, due every kTickSeconds: 20 wake-ups a second instead of 500.
+constexpr std::chrono::milliseconds kIdlePollPeriod{50};
 // Expiry, wall-time and status checks run at most this often (s).
 constexpr double kTickSeconds = 0.05;
 // How often an unresponsive worker gets a duplicate batch to prove it hears the coordinator.
@@ -111,10 +116,10 @@ struct Coordinator::Impl {
           problem_writer(participant),
           progress_writer(participant),
           best_writer(participant),
-          request_reader(participant),
-          cancel_reader(participant),
-          evaluation_reader(participant),
-          worker_reader(participant),
+          request_reader(participant, [this] { doorbell.ring(); }),
+          cancel_reader(participant, [this] { doorbell.ring(); }),
+          evaluation_reader(participant, [this] { doorbell.ring(); }),
+          worker_reader(participant, [this] { doorbell.ring(); }),
           epoch(Clock::now()) {}
 
     double now() const { return std::chrono::duration<double>(Clock::now() - epoch).count(); }
@@ -872,7 +877,9 @@ struct Coordinator::Impl {
                      store.directory(), running.size());
         double last_tick = -kInfinity;
         while (!stop.load()) {
-            if (auto evaluation = evaluation_reader.take(kPollPeriod)) {
+            if (running.empty()) {
+                doorbell.wait(kIdlePollPeriod);  // nothing runs: sleep until a sample or a tick
+            } else if (auto evaluation = evaluation_reader.take(kPollPeriod)) {
                 on_evaluation(*evaluation);
             }
             for (const auto& evaluation : evaluation_reader.take_all()) {
@@ -909,6 +916,7 @@ struct Coordinator::Impl {
         batch_writers;
     dds::Writer<trajswarm_idl::Progress> progress_writer;
     dds::Writer<trajswarm_idl::BestTrajectory> best_writer;
+    dds::Doorbell doorbell;  // rung by every reader below; declared first, destroyed last
     dds::Reader<trajswarm_idl::PlanRequest> request_reader;
     dds::Reader<trajswarm_idl::CancelRequest> cancel_reader;
     dds::Reader<trajswarm_idl::EvaluationBatch> evaluation_reader;

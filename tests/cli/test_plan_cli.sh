@@ -177,5 +177,24 @@ done
 kill -TERM "$worker_pid"
 wait "$worker_pid" || fail "pinned worker exited $? on SIGTERM"
 trap 'rm -rf "$tmp"' EXIT
+# An idle coordinator sleeps until a sample arrives or its 50 ms tick is due: about 40 wake-ups
+# of its main thread in 2 s (polling every 2 ms, as while a request runs, would be 1,000).
+"$cli" coordinator --domain 212 --state-dir "$tmp/state" 2>"$tmp/coordinator.log" &
+coordinator_pid=$!
+trap 'kill "$coordinator_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+for _ in $(seq 300); do
+    grep -q "coordinator serving" "$tmp/coordinator.log" && break
+    kill -0 "$coordinator_pid" 2>/dev/null || fail "coordinator exited: $(cat "$tmp/coordinator.log")"
+    sleep 0.1
+done
+grep -q "coordinator serving" "$tmp/coordinator.log" || fail "coordinator did not start"
+main_status=/proc/$coordinator_pid/task/$coordinator_pid/status
+before=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status")
+sleep 2
+after=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status")
+[ $((after - before)) -lt 200 ] || fail "idle coordinator woke $((after - before)) times in 2 s"
+kill -TERM "$coordinator_pid"
+wait "$coordinator_pid" || fail "idle coordinator exited $? on SIGTERM"
+trap 'rm -rf "$tmp"' EXIT
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"
