@@ -31,12 +31,11 @@ using Clock = std::chrono::steady_clock;
 using idl_state = trajswarm_idl::PlanState;
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
-// How long the loop waits for an evaluation before looking at the other topics, while a request
-// runs: dispatch also runs on this clock (batch deadlines, workers given room by a heartbeat).
+// How long the loop waits for an evaluation before looking at the other topics while a request
+// is active (running or waiting for workers): dispatch also runs on this clock (batch
+// deadlines, workers given room by a heartbeat). With none active it waits for a sample on any
+// topic or for the next tick instead.
 constexpr std::chrono::milliseconds kPollPeriod{2};
-// With no request running it waits for any sample instead (every reader rings the doorbell),
-// or for the tick's checks, due every kTickSeconds: 20 wake-ups a second instead of 500.
-constexpr std::chrono::milliseconds kIdlePollPeriod{50};
 // Expiry, wall-time and status checks run at most this often (s).
 constexpr double kTickSeconds = 0.05;
 // How often an unresponsive worker gets a duplicate batch to prove it hears the coordinator.
@@ -878,7 +877,12 @@ struct Coordinator::Impl {
         double last_tick = -kInfinity;
         while (!stop.load()) {
             if (running.empty()) {
-                doorbell.wait(kIdlePollPeriod);  // nothing runs: sleep until a sample or a tick
+                // Nothing is active: sleep until a sample arrives (every reader rings the
+                // doorbell) or the next tick is due, about 20 wake-ups a second instead of 500.
+                const double until_tick =
+                    std::clamp(last_tick + kTickSeconds - now(), 0.0, kTickSeconds);
+                doorbell.wait(
+                    std::chrono::milliseconds(static_cast<long>(std::ceil(until_tick * 1000.0))));
             } else if (auto evaluation = evaluation_reader.take(kPollPeriod)) {
                 on_evaluation(*evaluation);
             }

@@ -159,7 +159,7 @@ expect_usage_error coordinator --domain 212 --state-dir "$tmp/state" --cpus x
 last_cpu=$("$py" -c 'import os; print(max(os.sched_getaffinity(0)))')
 "$cli" worker --domain 212 --cpus "$last_cpu" --threads 0 --name cpus-check 2>"$tmp/worker.log" &
 worker_pid=$!
-trap 'kill "$worker_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+trap 'kill "$worker_pid" 2>/dev/null && wait "$worker_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
 for _ in $(seq 300); do
     grep -q "evaluation thread" "$tmp/worker.log" && break
     kill -0 "$worker_pid" 2>/dev/null || fail "worker --cpus exited: $(cat "$tmp/worker.log")"
@@ -181,7 +181,7 @@ trap 'rm -rf "$tmp"' EXIT
 # of its main thread in 2 s (polling every 2 ms, as while a request runs, would be 1,000).
 "$cli" coordinator --domain 212 --state-dir "$tmp/state" 2>"$tmp/coordinator.log" &
 coordinator_pid=$!
-trap 'kill "$coordinator_pid" 2>/dev/null || true; rm -rf "$tmp"' EXIT
+trap 'kill "$coordinator_pid" 2>/dev/null && wait "$coordinator_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
 for _ in $(seq 300); do
     grep -q "coordinator serving" "$tmp/coordinator.log" && break
     kill -0 "$coordinator_pid" 2>/dev/null || fail "coordinator exited: $(cat "$tmp/coordinator.log")"
@@ -189,9 +189,9 @@ for _ in $(seq 300); do
 done
 grep -q "coordinator serving" "$tmp/coordinator.log" || fail "coordinator did not start"
 main_status=/proc/$coordinator_pid/task/$coordinator_pid/status
-before=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status")
+before=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status") || fail "coordinator gone"
 sleep 2
-after=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status")
+after=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status") || fail "coordinator gone"
 [ $((after - before)) -lt 200 ] || fail "idle coordinator woke $((after - before)) times in 2 s"
 kill -TERM "$coordinator_pid"
 wait "$coordinator_pid" || fail "idle coordinator exited $? on SIGTERM"

@@ -24,6 +24,12 @@ endforeach()
 add_test(NAME dds_round_trip COMMAND test_dds_round_trip)
 add_test(NAME dds_profile_guard COMMAND test_dds_profile_guard)
 add_test(NAME dds_endpoints COMMAND test_dds_endpoints)
+# The coordinator's doorbell: header-only, no DDS traffic.
+add_executable(test_doorbell test_doorbell.cpp)
+target_link_libraries(test_doorbell PRIVATE trajswarm_dds GTest::gtest_main Threads::Threads)
+add_test(NAME dds_doorbell COMMAND test_doorbell)
+set_tests_properties(dds_doorbell PROPERTIES TIMEOUT 60)
+
 add_test(NAME dds_loopback_only
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/loopback_only.sh $<TARGET_FILE:dds_peer>
     ${CMAKE_CURRENT_SOURCE_DIR}/profiles)
