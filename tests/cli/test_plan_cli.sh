@@ -154,47 +154,49 @@ expect_usage_error worker --domain 212 --cpus "$absent_cpu"
 grep -Eq "is not available|beyond the largest" "$tmp/err" \
     || fail "no reason for an absent CPU: $(cat "$tmp/err")"
 expect_usage_error coordinator --domain 212 --state-dir "$tmp/state" --cpus x
+# Runs "$@" in the background, logging to $tmp/service.log, and waits up to 30 s for PATTERN
+# in that log; sets service_pid. The EXIT trap stops it; stop_service stops it and checks exit 0.
+start_service() {
+    local pattern="$1"
+    shift
+    "$cli" "$@" 2>"$tmp/service.log" &
+    service_pid=$!
+    trap 'kill "$service_pid" 2>/dev/null && wait "$service_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+    for _ in $(seq 300); do
+        grep -q "$pattern" "$tmp/service.log" && return 0
+        kill -0 "$service_pid" 2>/dev/null || fail "'$*' exited: $(cat "$tmp/service.log")"
+        sleep 0.1
+    done
+    fail "'$*' did not log '$pattern' within 30 s: $(cat "$tmp/service.log")"
+}
+stop_service() {
+    kill -TERM "$service_pid"
+    wait "$service_pid" || fail "'$1' exited $? on SIGTERM"
+    trap 'rm -rf "$tmp"' EXIT
+}
 # --cpus pins every thread of the worker, Fast DDS's included; --threads 0 then means one thread
 # per CPU given.
 last_cpu=$("$py" -c 'import os; print(max(os.sched_getaffinity(0)))')
-"$cli" worker --domain 212 --cpus "$last_cpu" --threads 0 --name cpus-check 2>"$tmp/worker.log" &
-worker_pid=$!
-trap 'kill "$worker_pid" 2>/dev/null && wait "$worker_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
-for _ in $(seq 300); do
-    grep -q "evaluation thread" "$tmp/worker.log" && break
-    kill -0 "$worker_pid" 2>/dev/null || fail "worker --cpus exited: $(cat "$tmp/worker.log")"
-    sleep 0.1
-done
-grep -qF "': 1 evaluation thread(s)" "$tmp/worker.log" \
-    || fail "worker --cpus: $(cat "$tmp/worker.log")"
+start_service "evaluation thread" worker --domain 212 --cpus "$last_cpu" --threads 0 \
+    --name cpus-check
+grep -qF "': 1 evaluation thread(s)" "$tmp/service.log" \
+    || fail "worker --cpus: $(cat "$tmp/service.log")"
 checked=0
-for status in /proc/"$worker_pid"/task/*/status; do
+for status in /proc/"$service_pid"/task/*/status; do
     allowed=$(awk '/^Cpus_allowed_list/ {print $2}' "$status" 2>/dev/null) || continue
     [ "$allowed" = "$last_cpu" ] || fail "worker thread $status on CPUs $allowed, not $last_cpu"
     checked=$((checked + 1))
 done
 [ "$checked" -ge 3 ] || fail "worker has too few threads to check ($checked)"
-kill -TERM "$worker_pid"
-wait "$worker_pid" || fail "pinned worker exited $? on SIGTERM"
-trap 'rm -rf "$tmp"' EXIT
+stop_service "pinned worker"
 # An idle coordinator sleeps until a sample arrives or its 50 ms tick is due: about 40 wake-ups
 # of its main thread in 2 s (polling every 2 ms, as while a request runs, would be 1,000).
-"$cli" coordinator --domain 212 --state-dir "$tmp/state" 2>"$tmp/coordinator.log" &
-coordinator_pid=$!
-trap 'kill "$coordinator_pid" 2>/dev/null && wait "$coordinator_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
-for _ in $(seq 300); do
-    grep -q "coordinator serving" "$tmp/coordinator.log" && break
-    kill -0 "$coordinator_pid" 2>/dev/null || fail "coordinator exited: $(cat "$tmp/coordinator.log")"
-    sleep 0.1
-done
-grep -q "coordinator serving" "$tmp/coordinator.log" || fail "coordinator did not start"
-main_status=/proc/$coordinator_pid/task/$coordinator_pid/status
+start_service "coordinator serving" coordinator --domain 212 --state-dir "$tmp/state"
+main_status=/proc/$service_pid/task/$service_pid/status
 before=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status") || fail "coordinator gone"
 sleep 2
 after=$(awk '/^voluntary_ctxt_switches/ {print $2}' "$main_status") || fail "coordinator gone"
 [ $((after - before)) -lt 200 ] || fail "idle coordinator woke $((after - before)) times in 2 s"
-kill -TERM "$coordinator_pid"
-wait "$coordinator_pid" || fail "idle coordinator exited $? on SIGTERM"
-trap 'rm -rf "$tmp"' EXIT
+stop_service "idle coordinator"
 [ ! -e "$tmp/bad/result.json" ] || fail "a failed run wrote result.json"
 echo "plan CLI: all checks passed"
