@@ -33,6 +33,9 @@ std::unique_ptr<fcl::CollisionGeometryd> make_geometry(const Obstacle& obstacle)
             return std::make_unique<fcl::Boxd>(2.0 * obstacle.half_extents);
         case ObstacleShape::Cylinder:
             return std::make_unique<fcl::Cylinderd>(obstacle.radius, obstacle.length);
+        case ObstacleShape::Plane:
+            // The half-space z <= 0 of the obstacle frame.
+            return std::make_unique<fcl::Halfspaced>(Eigen::Vector3d::UnitZ(), 0.0);
     }
     throw Error("obstacle '" + obstacle.name + "': unknown shape");
 }
@@ -55,6 +58,13 @@ fcl::Transform3d translation_only(const Eigen::Vector3d& centre) {
 double signed_distance_fcl(const fcl::CollisionGeometryd& obstacle,
                            const fcl::Transform3d& obstacle_pose, const fcl::Sphered& sphere,
                            const fcl::Transform3d& sphere_pose) {
+    if (obstacle.getNodeType() == fcl::GEOM_HALFSPACE) {
+        // FCL 0.7 has no sphere/half-space distance primitive (its GJK cannot handle an unbounded
+        // shape); the signed distance to a half-space is one dot product, exact by construction.
+        const Eigen::Vector3d normal = obstacle_pose.linear().col(2);
+        return normal.dot(sphere_pose.translation() - obstacle_pose.translation()) -
+               sphere.radius;
+    }
     fcl::DistanceRequestd request;
     request.enable_signed_distance = true;
     request.gjk_solver_type = fcl::GST_INDEP;
@@ -90,7 +100,8 @@ bool fcl_in_collision(const Obstacle& obstacle, const Eigen::Vector3d& sphere_ce
 }
 
 FclClearance fcl_min_clearance(const std::vector<WorldSphere>& spheres,
-                               const std::vector<Obstacle>& obstacles) {
+                               const std::vector<Obstacle>& obstacles,
+                               const std::vector<unsigned char>* active_pairs) {
     for (std::size_t i = 0; i < spheres.size(); ++i) {
         validate_sphere(spheres[i].first, spheres[i].second, "sphere " + std::to_string(i));
     }
@@ -108,6 +119,8 @@ FclClearance fcl_min_clearance(const std::vector<WorldSphere>& spheres,
         const fcl::Sphered sphere(spheres[i].second);
         const fcl::Transform3d sphere_pose = translation_only(spheres[i].first);
         for (std::size_t j = 0; j < obstacles.size(); ++j) {
+            if (active_pairs != nullptr && !(*active_pairs)[i * obstacles.size() + j])
+                continue;
             const double distance =
                 signed_distance_fcl(*geometries[j], poses[j], sphere, sphere_pose);
             if (distance < best.clearance) {

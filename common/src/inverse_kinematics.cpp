@@ -1,5 +1,6 @@
 #include "trajswarm/inverse_kinematics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -379,6 +380,27 @@ bool InverseKinematics::solve_nearest(const Transform& flange, const double* ref
     if (outside_limits && best < std::numeric_limits<double>::infinity())
         *outside_limits = false;
     return best < std::numeric_limits<double>::infinity();
+}
+
+IkStatus InverseKinematics::solve_continuous(const Transform& flange, const double* previous,
+                                             IkBranch branch, double* q_out) const {
+    std::array<IkSolution, 8> raw;
+    const int valid = solve_raw(flange, raw, 1 << branch.bits);
+    if (!(valid & (1 << branch.bits)))
+        return IkStatus::kUnreachable;
+    const auto& limits = model_->limits();
+    IkStatus status = IkStatus::kOk;
+    for (int j = 0; j < 6; ++j) {
+        const double angle = raw[branch.bits].joints[j];
+        const double v = angle + kTwoPi * std::nearbyint((previous[j] - angle) * (1.0 / kTwoPi));
+        if (v > limits[j].upper + kLimitSlack || v < limits[j].lower - kLimitSlack) {
+            status = IkStatus::kOutsideLimits;
+            q_out[j] = v;
+        } else {
+            q_out[j] = std::min(std::max(v, limits[j].lower), limits[j].upper);
+        }
+    }
+    return status;
 }
 
 IkBranch InverseKinematics::branch_of(const double* q) const {

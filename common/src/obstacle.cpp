@@ -44,6 +44,9 @@ ObstacleQuery prepare_query(const Obstacle& obstacle) {
         case ObstacleShape::Cylinder:
             query.half_size = Eigen::Vector3d(obstacle.radius, 0.5 * obstacle.length, 0.0);
             break;
+        case ObstacleShape::Plane:
+            query.half_size = Eigen::Vector3d::Zero();
+            break;
     }
     return query;
 }
@@ -58,6 +61,8 @@ const char* to_string(ObstacleShape shape) {
             return "box";
         case ObstacleShape::Cylinder:
             return "cylinder";
+        case ObstacleShape::Plane:
+            return "plane";
     }
     return "unknown shape";
 }
@@ -76,8 +81,10 @@ void validate_obstacle(const Obstacle& obstacle) {
             require_positive(obstacle, "radius", obstacle.radius);
             require_positive(obstacle, "length", obstacle.length);
             break;
+        case ObstacleShape::Plane:
+            break;  // the normal is the rotation's z axis, checked below
         default:
-            fail(obstacle, "shape", "is not sphere, box or cylinder");
+            fail(obstacle, "shape", "is not sphere, box, cylinder or plane");
     }
     if (!obstacle.pose.translation.allFinite()) {
         fail(obstacle, "pose.translation", "must be finite");
@@ -96,6 +103,27 @@ void validate_obstacle(const Obstacle& obstacle) {
     if (std::abs(rotation.determinant() - 1.0) > kRotationTolerance) {
         fail(obstacle, "pose.rotation", "is a reflection, not a rotation (det R = -1)");
     }
+}
+
+Transform plane_frame(const Eigen::Vector3d& normal, const Eigen::Vector3d& point) {
+    const double length = normal.norm();
+    if (!normal.allFinite() || !(length > 1e-12)) {
+        throw Error("plane normal must be finite and non-zero");
+    }
+    if (!point.allFinite()) {
+        throw Error("plane point must be finite");
+    }
+    const Eigen::Vector3d z = normal / length;
+    // Any unit vector not parallel to z gives the rest of a right-handed frame.
+    const Eigen::Vector3d helper =
+        std::abs(z.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY();
+    const Eigen::Vector3d x = helper.cross(z).normalized();
+    Transform frame;
+    frame.rotation.col(0) = x;
+    frame.rotation.col(1) = z.cross(x);
+    frame.rotation.col(2) = z;
+    frame.translation = point;
+    return frame;
 }
 
 ObstacleQuery make_obstacle_query(const Obstacle& obstacle) {

@@ -152,6 +152,8 @@ PathModel::PathModel(PathSpec spec) : spec_(std::move(spec)) {
     }
     imposed_parameters_.push_back(1.0);
 
+    build_orientation_spline();
+
     const int n_interior = n_control_points_ - 2;
     const int dim = 3 * n_free + n_interior;
     lower_bounds_.resize(dim);
@@ -248,26 +250,67 @@ void PathModel::build(const Eigen::VectorXd& x, NurbsCurve& curve) const {
     build(x.data(), curve);
 }
 
+void PathModel::build_orientation_spline() {
+    const std::size_t n = spec_.imposed.size();
+    orientation_keys_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        orientation_keys_[i] = spec_.imposed[i].orientation.coeffs();
+        if (i > 0 && orientation_keys_[i].dot(orientation_keys_[i - 1]) < 0.0)
+            orientation_keys_[i] = -orientation_keys_[i];  // the shorter way round
+    }
+    // Natural cubic spline: h_{i-1} M_{i-1} + 2 (h_{i-1} + h_i) M_i + h_i M_{i+1} = r_i for the
+    // interior keys, M_0 = M_{n-1} = 0; tridiagonal, solved by the Thomas algorithm.
+    orientation_curvatures_.assign(n, Eigen::Vector4d::Zero());
+    if (n < 3)
+        return;
+    const std::vector<double>& u = imposed_parameters_;
+    std::vector<double> diagonal(n, 0.0), upper(n, 0.0);
+    std::vector<Eigen::Vector4d> rhs(n, Eigen::Vector4d::Zero());
+    for (std::size_t i = 1; i + 1 < n; ++i) {
+        const double h0 = u[i] - u[i - 1], h1 = u[i + 1] - u[i];
+        diagonal[i] = 2.0 * (h0 + h1);
+        upper[i] = h1;
+        rhs[i] = 6.0 * ((orientation_keys_[i + 1] - orientation_keys_[i]) / h1 -
+                        (orientation_keys_[i] - orientation_keys_[i - 1]) / h0);
+        if (i > 1) {
+            const double lower = h0;  // coefficient of M_{i-1}
+            const double factor = lower / diagonal[i - 1];
+            diagonal[i] -= factor * upper[i - 1];
+            rhs[i] -= factor * rhs[i - 1];
+        }
+    }
+    for (std::size_t i = n - 2; i >= 1; --i) {
+        orientation_curvatures_[i] =
+            (rhs[i] - upper[i] * orientation_curvatures_[i + 1]) / diagonal[i];
+    }
+}
+
 Eigen::Quaterniond PathModel::orientation_at(double u) const {
     u = std::clamp(u, imposed_parameters_.front(), imposed_parameters_.back());
     const auto after =
         std::upper_bound(imposed_parameters_.begin() + 1, imposed_parameters_.end() - 1, u);
     const std::size_t s = static_cast<std::size_t>(after - imposed_parameters_.begin()) - 1;
-    const double t =
-        (u - imposed_parameters_[s]) / (imposed_parameters_[s + 1] - imposed_parameters_[s]);
-
-    const Eigen::Vector4d q0 = spec_.imposed[s].orientation.coeffs();
-    Eigen::Vector4d q1 = spec_.imposed[s + 1].orientation.coeffs();
-    if (q0.dot(q1) < 0.0)
-        q1 = -q1;  // shortest arc
-    // Angle between the quaternions on S^3, accurate near 0 unlike acos(dot).
-    const double theta = 2.0 * std::atan2((q0 - q1).norm(), (q0 + q1).norm());
+    const double h = imposed_parameters_[s + 1] - imposed_parameters_[s];
+    const double t = (u - imposed_parameters_[s]) / h;
+    const Eigen::Vector4d& q0 = orientation_keys_[s];
+    const Eigen::Vector4d& q1 = orientation_keys_[s + 1];
     Eigen::Vector4d q;
-    if (theta < 1e-8) {
-        q = (1.0 - t) * q0 + t * q1;  // slerp == lerp to O(theta^3)
+    if (orientation_keys_.size() == 2) {
+        // Start to goal only: constant angular speed (SLERP).
+        const double theta = 2.0 * std::atan2((q0 - q1).norm(), (q0 + q1).norm());
+        if (theta < 1e-8) {
+            q = (1.0 - t) * q0 + t * q1;  // slerp == lerp to O(theta^3)
+        } else {
+            const double sin_theta = std::sin(theta);
+            q = (std::sin((1.0 - t) * theta) / sin_theta) * q0 +
+                (std::sin(t * theta) / sin_theta) * q1;
+        }
     } else {
-        const double sin_theta = std::sin(theta);
-        q = (std::sin((1.0 - t) * theta) / sin_theta) * q0 + (std::sin(t * theta) / sin_theta) * q1;
+        const double a = 1.0 - t, b = t;
+        q = a * q0 + b * q1 +
+            ((a * a * a - a) * orientation_curvatures_[s] +
+             (b * b * b - b) * orientation_curvatures_[s + 1]) *
+                (h * h / 6.0);
     }
     q.normalize();
     return Eigen::Quaterniond(q[3], q[0], q[1], q[2]);  // coeffs() order is (x, y, z, w)

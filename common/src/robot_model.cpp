@@ -294,6 +294,36 @@ void RobotModel::load_acceleration_limits(const std::string& yaml_path) {
     }
 }
 
+void RobotModel::attach_tool(const Transform& tcp_from_flange,
+                             const std::vector<std::pair<Eigen::Vector3d, double>>& spheres,
+                             const std::string& tool_name) {
+    const Eigen::Matrix3d& r = tcp_from_flange.rotation;
+    if (!r.allFinite() || !tcp_from_flange.translation.allFinite() ||
+        (r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9 ||
+        std::abs(r.determinant() - 1.0) > 1e-9) {
+        throw Error("tool '" + tool_name + "': the TCP transform must be finite and a rotation");
+    }
+    const int last = dof();
+    const Eigen::Matrix3d& alignment = axis_alignments_[last - 1];
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const auto& [centre, radius] = spheres[i];
+        if (!centre.allFinite() || !std::isfinite(radius) || !(radius > 0)) {
+            throw Error("tool '" + tool_name + "': sphere " + std::to_string(i) +
+                        " needs a finite centre and a positive, finite radius");
+        }
+        // Flange frame -> aligned frame of the last joint -> that link's URDF frame.
+        const Eigen::Vector3d aligned = aligned_tip_ * centre;
+        CollisionSphere sphere;
+        sphere.link_index = last;
+        sphere.link_name = tool_name;
+        sphere.centre = alignment * aligned;
+        sphere.radius = radius;
+        collision_spheres_.push_back(sphere);
+        aligned_sphere_centres_.push_back(aligned);
+    }
+    aligned_tip_ = aligned_tip_ * tcp_from_flange;
+}
+
 bool RobotModel::within_limits(const double* q, double tolerance) const {
     for (int i = 0; i < dof(); ++i) {
         if (!(q[i] >= limits_[i].lower - tolerance && q[i] <= limits_[i].upper + tolerance)) {

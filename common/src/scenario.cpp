@@ -273,6 +273,44 @@ PoseEntry parse_pose(const Reader& reader, const YAML::Node& node, const std::st
     return entry;
 }
 
+// tool: {name, tcp: {position, orientation}, spheres: [{position, radius}, ...]}
+ToolSpec parse_tool(const Reader& reader, const YAML::Node& node) {
+    reader.expect_map(node, "tool");
+    reader.check_keys(node, "tool", {"name", "tcp", "spheres"});
+    ToolSpec tool;
+    if (const YAML::Node name = node["name"])
+        tool.name = reader.name(name, "tool.name");
+    const YAML::Node tcp = reader.required(node, "tool", "tcp");
+    reader.expect_map(tcp, "tool.tcp");
+    reader.check_keys(tcp, "tool.tcp", {"position", "orientation"});
+    tool.tcp_from_flange.translation =
+        reader.vector3(reader.required(tcp, "tool.tcp", "position"), "tool.tcp.position",
+                       "x, y, z in metres, in the flange frame");
+    if (const YAML::Node orientation = tcp["orientation"]) {
+        tool.tcp_from_flange.rotation =
+            reader.quaternion(orientation, "tool.tcp.orientation").toRotationMatrix();
+    }
+    const YAML::Node spheres = reader.required(node, "tool", "spheres");
+    if (!spheres.IsSequence() || spheres.size() == 0) {
+        reader.fail("tool.spheres",
+                    "expected a list of at least one collision sphere (the tool's volume is "
+                    "checked against the obstacles; a thin tool needs a small sphere at its tip)",
+                    spheres);
+    }
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+        const std::string field = index_path("tool.spheres", i);
+        reader.expect_map(spheres[i], field);
+        reader.check_keys(spheres[i], field, {"position", "radius"});
+        const Eigen::Vector3d centre =
+            reader.vector3(reader.required(spheres[i], field, "position"),
+                           join_path(field, "position"), "x, y, z in metres, in the flange frame");
+        const double radius = reader.positive(reader.required(spheres[i], field, "radius"),
+                                              join_path(field, "radius"));
+        tool.spheres.emplace_back(centre, radius);
+    }
+    return tool;
+}
+
 RobotModel build_robot(const Reader& reader, const ScenarioSources& sources,
                        const std::string& base_link, const std::string& tip_link) {
     if (sources.urdf_xml.empty())
@@ -312,27 +350,55 @@ Obstacle parse_obstacle(const Reader& reader, const YAML::Node& node, const std:
     if (shape == "sphere") {
         obstacle.shape = ObstacleShape::Sphere;
         reader.check_keys(node, field + " (a sphere)",
-                          {"name", "shape", "position", "orientation", "radius"});
+                          {"name", "shape", "position", "orientation", "radius",
+                           "allowed_contacts"});
     } else if (shape == "box") {
         obstacle.shape = ObstacleShape::Box;
         reader.check_keys(node, field + " (a box)",
-                          {"name", "shape", "position", "orientation", "size"});
+                          {"name", "shape", "position", "orientation", "size",
+                           "allowed_contacts"});
     } else if (shape == "cylinder") {
         obstacle.shape = ObstacleShape::Cylinder;
         reader.check_keys(node, field + " (a cylinder)",
-                          {"name", "shape", "position", "orientation", "radius", "length"});
+                          {"name", "shape", "position", "orientation", "radius", "length",
+                           "allowed_contacts"});
+    } else if (shape == "plane") {
+        obstacle.shape = ObstacleShape::Plane;
+        reader.check_keys(node, field + " (a plane)",
+                          {"name", "shape", "position", "normal", "allowed_contacts"});
     } else {
         reader.fail(join_path(field, "shape"),
-                    "unknown obstacle shape '" + shape + "' (known: sphere, box, cylinder)",
+                    "unknown obstacle shape '" + shape + "' (known: sphere, box, cylinder, plane)",
                     shape_node);
     }
     obstacle.pose.translation = reader.vector3(reader.required(node, field, "position"),
                                                join_path(field, "position"), "x, y, z in metres");
-    if (const YAML::Node orientation = node["orientation"]) {
+    if (const YAML::Node allowed = node["allowed_contacts"]) {
+        const std::string allowed_field = join_path(field, "allowed_contacts");
+        if (!allowed.IsSequence())
+            reader.fail(allowed_field, "expected a list of link names", allowed);
+        for (std::size_t i = 0; i < allowed.size(); ++i) {
+            obstacle.allowed_links.push_back(
+                reader.name(allowed[i], index_path(allowed_field, i)));
+        }
+    }
+    if (obstacle.shape == ObstacleShape::Plane) {
+        const std::string normal_field = join_path(field, "normal");
+        const YAML::Node normal_node = reader.required(node, field, "normal");
+        const Eigen::Vector3d normal =
+            reader.vector3(normal_node, normal_field, "the outward normal, any length");
+        if (!(normal.norm() > 1e-12)) {
+            reader.fail(normal_field,
+                        "a zero normal defines no plane (give the direction out of the solid, "
+                        "e.g. [0, 0, 1] for a floor)",
+                        normal_node);
+        }
+        obstacle.pose = plane_frame(normal, obstacle.pose.translation);
+    } else if (const YAML::Node orientation = node["orientation"]) {
         obstacle.pose.rotation =
             reader.quaternion(orientation, join_path(field, "orientation")).toRotationMatrix();
     }
-    if (obstacle.shape != ObstacleShape::Box) {
+    if (obstacle.shape == ObstacleShape::Sphere || obstacle.shape == ObstacleShape::Cylinder) {
         obstacle.radius =
             reader.positive(reader.required(node, field, "radius"), join_path(field, "radius"));
     }
@@ -361,22 +427,39 @@ Obstacle parse_obstacle(const Reader& reader, const YAML::Node& node, const std:
     return obstacle;
 }
 
-// The first robot sphere that intersects an obstacle at configuration q, if any.
+// Fails on the first robot sphere that intersects an obstacle at configuration q (allowed
+// contacts excepted); adds a warning, by name and number, for every pair inside the clearance
+// margin (the optimiser cannot move an imposed pose away, so that penalty is there to stay).
 void check_clear(const Reader& reader, const RobotModel& robot,
                  const std::vector<Obstacle>& obstacles, const double* q,
-                 const std::string& configuration) {
+                 const std::string& configuration, double margin,
+                 std::vector<std::string>& warnings) {
     KinematicsData data(robot);
     forward_kinematics(robot, q, data);
     const auto& spheres = robot.collision_spheres();
     for (const Obstacle& obstacle : obstacles) {
+        const auto& allowed = obstacle.allowed_links;
         for (std::size_t s = 0; s < spheres.size(); ++s) {
+            if (std::find(allowed.begin(), allowed.end(), spheres[s].link_name) != allowed.end())
+                continue;
             const Eigen::Vector3d centre =
                 collision_sphere_centre(robot, data, static_cast<int>(s));
             const double distance = signed_distance(obstacle, centre, spheres[s].radius);
             if (distance < 0.0) {
                 reader.fail_plain("obstacle '" + obstacle.name + "' intersects the robot's link '" +
                                   spheres[s].link_name + "' at the " + configuration +
-                                  " (penetration " + format_number(-distance) + " m)");
+                                  " (penetration " + format_number(-distance) + " m)" +
+                                  (obstacle.shape == ObstacleShape::Plane
+                                       ? "; if the link stands on it, list the link in the "
+                                         "obstacle's allowed_contacts"
+                                       : ""));
+            }
+            if (distance < margin) {
+                warnings.push_back("the " + configuration + " has link '" + spheres[s].link_name +
+                                   "' " + format_number(distance) + " m from obstacle '" +
+                                   obstacle.name + "', inside the clearance margin of " +
+                                   format_number(margin) +
+                                   " m: its penalty cannot be optimised away");
             }
         }
     }
@@ -456,8 +539,8 @@ Scenario build_scenario(const ScenarioSources& sources) {
     if (!root.IsMap())
         reader.fail_plain("the document must be a mapping of the top-level keys");
     reader.check_keys(root, "",
-                      {"name", "description", "robot", "start", "goal", "vias", "path", "weights",
-                       "penalties", "obstacles"});
+                      {"name", "description", "robot", "tool", "start", "goal", "vias", "path",
+                       "weights", "penalties", "obstacles"});
 
     Scenario scenario;
     scenario.sources = sources;
@@ -483,6 +566,16 @@ Scenario build_scenario(const ScenarioSources& sources) {
     if (robot.dof() != 6) {
         reader.fail("robot.urdf", "the chain has " + std::to_string(robot.dof()) +
                                       " joints; the planner needs 6");
+    }
+    if (const YAML::Node tool = root["tool"]) {
+        scenario.tool = parse_tool(reader, tool);
+        scenario.has_tool = true;
+        try {
+            scenario.robot.attach_tool(scenario.tool.tcp_from_flange, scenario.tool.spheres,
+                                       scenario.tool.name);
+        } catch (const Error& e) {
+            reader.fail("tool", e.what(), tool);
+        }
     }
     std::unique_ptr<InverseKinematics> ik;
     try {
@@ -547,9 +640,12 @@ Scenario build_scenario(const ScenarioSources& sources) {
 
     // Vias and goal.
     std::vector<PoseEntry> entries{start_entry};
-    const YAML::Node vias = reader.required(root, "", "vias");
-    if (!vias.IsSequence() || vias.size() == 0)
-        reader.fail("vias", "expected a list of at least one via pose", vias);
+    // No vias (absent, `vias: []` or `vias:`): a direct move from start to goal.
+    YAML::Node vias = root["vias"];
+    if (!vias || vias.IsNull())
+        vias = YAML::Node(YAML::NodeType::Sequence);
+    if (!vias.IsSequence())
+        reader.fail("vias", "expected a list of via poses (or [] for a direct move)", vias);
     std::set<std::string> via_names;
     for (std::size_t i = 0; i < vias.size(); ++i) {
         const std::string field = index_path("vias", i);
@@ -679,6 +775,24 @@ Scenario build_scenario(const ScenarioSources& sources) {
                                 "duplicate obstacle name '" + obstacle.name + "'",
                                 obstacles[i]["name"]);
                 }
+                for (std::size_t k = 0; k < obstacle.allowed_links.size(); ++k) {
+                    const std::string& link = obstacle.allowed_links[k];
+                    std::vector<std::string> links = robot.link_names();
+                    for (const CollisionSphere& sphere : robot.collision_spheres()) {
+                        if (std::find(links.begin(), links.end(), sphere.link_name) == links.end())
+                            links.push_back(sphere.link_name);
+                    }
+                    const bool known = std::find(links.begin(), links.end(), link) != links.end();
+                    if (!known) {
+                        std::string list;
+                        for (const std::string& l : links)
+                            list += (list.empty() ? "" : ", ") + l;
+                        reader.fail(index_path(join_path(field, "allowed_contacts"), k),
+                                    "'" + link + "' is not a link of the robot (links: " + list +
+                                        ")",
+                                    obstacles[i]["allowed_contacts"]);
+                    }
+                }
                 scenario.obstacles.push_back(std::move(obstacle));
             }
         }
@@ -686,8 +800,9 @@ Scenario build_scenario(const ScenarioSources& sources) {
 
     // The imposed poses on the start branch: on one branch the arm's shape at a pose is unique (2pi
     // equivalents move no link), so an unreachable or colliding imposed pose dooms every path.
+    const double margin = scenario.penalties.clearance_margin;
     check_clear(reader, robot, scenario.obstacles, scenario.start_joints.data(),
-                "start configuration");
+                "start configuration", margin, scenario.warnings);
     for (std::size_t i = 1; i < scenario.imposed.size(); ++i) {
         const ImposedPose& imposed = scenario.imposed[i];
         const std::string what =
@@ -700,7 +815,8 @@ Scenario build_scenario(const ScenarioSources& sources) {
         }
         check_clear(reader, robot, scenario.obstacles, q.data(),
                     (imposed.name == "goal" ? std::string("goal") : "via '" + imposed.name + "'") +
-                        " configuration");
+                        " configuration",
+                    margin, scenario.warnings);
     }
     return scenario;
 }

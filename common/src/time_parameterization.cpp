@@ -33,8 +33,8 @@ void TimeParameterizationWorkspace::resize(int n_joints, int n_samples) {
     controllable_hi_.setZero(n_samples);
     // Per segment: one upper and one lower bound per joint at each of (at most) two samples, plus
     // the bounds that keep x_{k+1} inside [0, hi_{k+1}].
-    upper_.resize(2 * n_joints + 1);
-    lower_.resize(2 * n_joints + 1);
+    upper_.resize(3 * n_joints + 1);
+    lower_.resize(3 * n_joints + 1);
 }
 
 // Collects the constraints on (x_k, u_k) of segment k. Every acceleration bound adds one upper
@@ -78,7 +78,15 @@ void TimeParameterizationWorkspace::build_segment_constraints(int k, const doubl
         if (v2 < x_bound * a2) {
             x_bound = v2 / a2;
         }
-        add_acceleration_bound(a, d2q_ds2_(j, k), amax[j]);
+        if (acceleration_check_ == AccelerationCheck::kAtSegmentMidpoint) {
+            const double slope = (positions_(j, k + 1) - positions_(j, k)) / ds_;
+            const double curvature = 0.5 * (d2q_ds2_(j, k) + d2q_ds2_(j, k + 1));
+            add_acceleration_bound(slope + ds_ * curvature, curvature, amax[j]);
+            if (k == 0)
+                add_acceleration_bound(a, d2q_ds2_(j, k), amax[j]);
+        } else {
+            add_acceleration_bound(a, d2q_ds2_(j, k), amax[j]);
+        }
         if (last) {
             // Left limit at the last sample, where x = 0.
             add_acceleration_bound(dq_ds_(j, k + 1), 0.0, amax[j]);
@@ -261,6 +269,32 @@ double time_parameterize_checked(const Eigen::Ref<const Eigen::MatrixXd>& q,
     return time_parameterize(q, vmax.data(), amax.data(), ws, check);
 }
 
+namespace {
+
+// Quintic Hermite in sigma in [0, 1] on segment k matching value, slope and curvature at both
+// ends; outputs the value and the first two derivatives in s.
+void hermite(const Eigen::MatrixXd& positions, const Eigen::MatrixXd& dq_ds,
+             const Eigen::MatrixXd& d2q_ds2, double ds, int j, int k, double sigma, double& value,
+             double& first, double& second) {
+    const double ds2 = ds * ds;
+    const double p0 = positions(j, k);
+    const double dp = positions(j, k + 1) - p0;
+    const double m0 = dq_ds(j, k) * ds;
+    const double m1 = dq_ds(j, k + 1) * ds;
+    const double c0 = d2q_ds2(j, k) * ds2;
+    const double c1 = d2q_ds2(j, k + 1) * ds2;
+    const double a3 = 10.0 * dp - 6.0 * m0 - 4.0 * m1 - 1.5 * c0 + 0.5 * c1;
+    const double a4 = -15.0 * dp + 8.0 * m0 + 7.0 * m1 + 1.5 * c0 - c1;
+    const double a5 = 6.0 * dp - 3.0 * m0 - 3.0 * m1 - 0.5 * c0 + 0.5 * c1;
+    const double s = sigma;
+    // Written as sample value + correction so that sigma = 0 reproduces the samples exactly.
+    value = p0 + s * (m0 + s * (0.5 * c0 + s * (a3 + s * (a4 + s * a5))));
+    first = dq_ds(j, k) + s * (c0 + s * (3.0 * a3 + s * (4.0 * a4 + s * 5.0 * a5))) / ds;
+    second = d2q_ds2(j, k) + s * (6.0 * a3 + s * (12.0 * a4 + s * 20.0 * a5)) / ds2;
+}
+
+}  // namespace
+
 void TimeParameterizationWorkspace::sample_at(double t, double* q, double* qd, double* qdd) const {
     const int N = n_samples_;
     t = std::clamp(t, 0.0, duration_);
@@ -273,25 +307,9 @@ void TimeParameterizationWorkspace::sample_at(double t, double* q, double* qd, d
     const double sdot_k = std::sqrt(x_[k]);
     const double sdot = std::max(0.0, sdot_k + u * tau);
     const double sigma = std::clamp((sdot_k * tau + 0.5 * u * tau * tau) / ds_, 0.0, 1.0);
-    const double ds2 = ds_ * ds_;
     for (int j = 0; j < n_joints_; ++j) {
-        // Quintic Hermite in sigma in [0, 1] matching value, slope and curvature at both ends.
-        const double p0 = positions_(j, k);
-        const double dp = positions_(j, k + 1) - p0;
-        const double m0 = dq_ds_(j, k) * ds_;
-        const double m1 = dq_ds_(j, k + 1) * ds_;
-        const double c0 = d2q_ds2_(j, k) * ds2;
-        const double c1 = d2q_ds2_(j, k + 1) * ds2;
-        const double a3 = 10.0 * dp - 6.0 * m0 - 4.0 * m1 - 1.5 * c0 + 0.5 * c1;
-        const double a4 = -15.0 * dp + 8.0 * m0 + 7.0 * m1 + 1.5 * c0 - c1;
-        const double a5 = 6.0 * dp - 3.0 * m0 - 3.0 * m1 - 0.5 * c0 + 0.5 * c1;
-        const double s = sigma;
-        // Written as sample value + correction so that sigma = 0 reproduces the samples exactly.
-        const double value = p0 + s * (m0 + s * (0.5 * c0 + s * (a3 + s * (a4 + s * a5))));
-        const double dq_ds =
-            dq_ds_(j, k) + s * (c0 + s * (3.0 * a3 + s * (4.0 * a4 + s * 5.0 * a5))) / ds_;
-        const double d2q_ds2 =
-            d2q_ds2_(j, k) + s * (6.0 * a3 + s * (12.0 * a4 + s * 20.0 * a5)) / ds2;
+        double value, dq_ds, d2q_ds2;
+        hermite(positions_, dq_ds_, d2q_ds2_, ds_, j, k, sigma, value, dq_ds, d2q_ds2);
         if (q != nullptr) {
             q[j] = value;
         }

@@ -1,5 +1,6 @@
 #include "trajswarm/trajectory_cost.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -15,6 +16,13 @@ CostModel::CostModel(const Scenario& scenario)
     }
     for (const Obstacle& obstacle : scenario_.obstacles) {
         obstacles_.push_back(make_obstacle_query(obstacle));
+    }
+    for (const CollisionSphere& sphere : scenario_.robot.collision_spheres()) {
+        for (const Obstacle& obstacle : scenario_.obstacles) {
+            const auto& allowed = obstacle.allowed_links;
+            active_pairs_.push_back(
+                std::find(allowed.begin(), allowed.end(), sphere.link_name) == allowed.end());
+        }
     }
     for (const JointLimits& l : scenario_.robot.limits()) {
         velocity_limits_.push_back(l.velocity);
@@ -46,11 +54,17 @@ double sample_clearance(const CostModel& model, const KinematicsData& kinematics
     const auto& sphere_centres = robot.aligned_sphere_centres();
     const double margin = model.scenario().penalties.clearance_margin;
     const auto& obstacles = model.obstacle_queries();
+    const unsigned char* active = model.active_pairs().data();
     double clearance = std::numeric_limits<double>::infinity();
     for (std::size_t s = 0; s < spheres.size(); ++s) {
         const Eigen::Vector3d centre = kinematics.frames[spheres[s].link_index] * sphere_centres[s];
         centres[s] = centre;
         for (std::size_t o = 0; o < obstacles.size(); ++o) {
+            if (!active[s * obstacles.size() + o]) {
+                // An allowed contact: never a penalty, never the clearance, always certified.
+                distances[s * obstacles.size() + o] = std::numeric_limits<double>::infinity();
+                continue;
+            }
             const double d = signed_distance(obstacles[o], centre, spheres[s].radius);
             distances[s * obstacles.size() + o] = d;
             clearance = std::min(clearance, d);
@@ -62,6 +76,26 @@ double sample_clearance(const CostModel& model, const KinematicsData& kinematics
         }
     }
     return clearance;
+}
+
+// Whether some joint, within its limits at three consecutive samples a, b, c, has its extremum
+// beyond a limit between a and c, on the parabola through the three (the joint path's local
+// shape to second order): a path that grazes a limit between samples is caught by the cost
+// instead of only by the export's dense samples.
+bool passes_limit_between(const RobotModel& robot, const double* a, const double* b,
+                          const double* c) {
+    const auto& limits = robot.limits();
+    for (int j = 0; j < 6; ++j) {
+        const double d1 = c[j] - a[j];
+        const double d2 = c[j] - 2.0 * b[j] + a[j];
+        // Extremum at offset -d1 / (2 d2) samples from b; inside [a, c] iff |d1| < 2 |d2|.
+        if (std::abs(d1) < 2.0 * std::abs(d2)) {
+            const double extremum = b[j] - d1 * d1 / (8.0 * d2);
+            if (extremum > limits[j].upper || extremum < limits[j].lower)
+                return true;
+        }
+    }
+    return false;
 }
 
 // Between two samples a sphere moves about the chord between its centres (length L); its signed
@@ -129,18 +163,24 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             Transform target;
             target.rotation = q.toRotationMatrix();
             target.translation = p;
-            bool outside_limits = false;
-            ok =
-                model.ik_.solve_nearest(target, previous, qk, &sc.branch, nullptr, &outside_limits);
+            // Continuity by construction: each joint continues from the previous sample and is
+            // never re-wrapped by 2*pi to get back inside its range.
+            const IkStatus status = model.ik_.solve_continuous(target, previous, sc.branch, qk);
+            ok = status == IkStatus::kOk;
             if (!ok) {
                 // Hold the previous configuration so the rest of the path stays comparable.
                 for (int j = 0; j < 6; ++j)
                     qk[j] = previous[j];
-                if (outside_limits) {
+                if (status == IkStatus::kOutsideLimits) {
                     ++out.joint_limit_samples;
                 } else {
                     ++out.unreachable_samples;
                 }
+            }
+            if (ok && k >= 2 && ws.reachable[static_cast<std::size_t>(k - 1)] &&
+                passes_limit_between(robot, ws.joints.col(k - 2).data(), previous, qk)) {
+                // Within limits at the samples, but the joint peaks outside between them.
+                ++out.joint_limit_samples;
             }
             for (int j = 0; j < 6; ++j)
                 out.joint_distance += std::abs(qk[j] - previous[j]);
@@ -171,8 +211,9 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             ++out.colliding_samples;
     }
 
-    out.execution_time = time_parameterize(ws.joints, model.velocity_limits_.data(),
-                                           model.acceleration_limits_.data(), ws.timing);
+    out.execution_time =
+        time_parameterize(ws.joints, model.velocity_limits_.data(),
+                          model.acceleration_limits_.data(), ws.timing, kCostAccelerationCheck);
     out.penalty = pen.unreachable * out.unreachable_samples +
                   pen.joint_limit * out.joint_limit_samples +
                   pen.collision * (out.colliding_samples + out.uncertified_segments);

@@ -33,8 +33,8 @@ void validate_options(const ExportOptions& o) {
 
 enum class SampleStatus : unsigned char { ok, unreachable, joint_limit };
 
-// Step 1: IK along the curve at `samples` parameters uniform in [0, 1], on the start branch,
-// nearest the previous sample (a failed sample holds the previous configuration).
+// Step 2: IK along the curve at `samples` parameters uniform in [0, 1], on the start branch,
+// continuing the previous sample (a failed sample holds the previous configuration).
 Eigen::MatrixXd sample_joints(const CostModel& model, const NurbsCurve& curve, int samples,
                               std::vector<SampleStatus>& status) {
     const Scenario& scenario = model.scenario();
@@ -48,12 +48,12 @@ Eigen::MatrixXd sample_joints(const CostModel& model, const NurbsCurve& curve, i
         target.translation = curve.point(u);
         const double* previous = joints.col(k - 1).data();
         double* q = joints.col(k).data();
-        bool outside_limits = false;
-        if (!model.ik().solve_nearest(target, previous, q, &scenario.branch, nullptr,
-                                      &outside_limits)) {
+        const IkStatus st = model.ik().solve_continuous(target, previous, scenario.branch, q);
+        if (st != IkStatus::kOk) {
             std::copy(previous, previous + 6, q);
-            status[static_cast<std::size_t>(k)] =
-                outside_limits ? SampleStatus::joint_limit : SampleStatus::unreachable;
+            status[static_cast<std::size_t>(k)] = st == IkStatus::kOutsideLimits
+                                                      ? SampleStatus::joint_limit
+                                                      : SampleStatus::unreachable;
         }
     }
     return joints;
@@ -78,8 +78,9 @@ void certify(const CostModel& model, ExportedTrajectory& out) {
             spheres[s] = {collision_sphere_centre(robot, kinematics, static_cast<int>(s)),
                           robot.collision_spheres()[s].radius};
         }
-        const FclClearance c = fcl_min_clearance(spheres, scenario.obstacles);
-        if (c.clearance < check.certified_min_clearance) {
+        const FclClearance c =
+            fcl_min_clearance(spheres, scenario.obstacles, &model.active_pairs());
+        if (c.sphere_index != FclClearance::kNone && c.clearance < check.certified_min_clearance) {
             check.certified_min_clearance = c.clearance;
             check.clearance_sample = k;
             check.clearance_link = robot.collision_spheres()[c.sphere_index].link_name;
@@ -122,16 +123,15 @@ void sample_rows(const RobotModel& robot, const TimeParameterizationWorkspace& t
 ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<double>& x,
                                      const ExportOptions& options) {
     validate_options(options);
-    {
-        CostWorkspace check_workspace(model);
-        evaluate_checked(model, x, check_workspace);  // validates x (length, finite, bounds)
-    }
+    // Step 1: the cost (validates x).
+    CostWorkspace cost_workspace(model);
+    const CostBreakdown cost = evaluate_checked(model, x, cost_workspace);
     NurbsCurve curve = model.path().make_curve();
     model.path().build(x.data(), curve);
     ExportedTrajectory out(std::move(curve));
+    out.cost = cost;
 
-    // Steps 1-2: the certificate samples are every timing_refinement-th timing sample, so the
-    // certified configurations are exactly those the timing goes through.
+    // Steps 2-3: the certificate samples are every timing_refinement-th dense sample.
     const int certificate_samples = options.density_factor * (model.samples() - 1) + 1;
     const int timing_samples = options.timing_refinement * (certificate_samples - 1) + 1;
     std::vector<SampleStatus> status;
@@ -152,7 +152,7 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
     out.dense.all_reachable = out.timing_failed_samples == 0;
     certify(model, out);
 
-    // Step 3.
+    // Step 4.
     const RobotModel& robot = model.robot();
     Eigen::VectorXd vmax(6), amax(6);
     for (int j = 0; j < 6; ++j) {
@@ -166,16 +166,26 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
         throw Error("export: the dense path cannot be timed (infinite duration)");
     }
 
-    // Step 4: grow lambda until every row is within the limits.
+    // Step 5: grow lambda until every row is within the limits.
     out.rate_hz = options.rate_hz;
     KinematicsData kinematics(robot);
+    const double base_duration = out.dense_duration;
+    if (base_duration > 0.0 && cost.execution_time > 0.0 &&
+        base_duration / cost.execution_time > kTimeRatioWarning) {
+        char buffer[200];
+        std::snprintf(buffer, sizeof buffer,
+                      "the dense path's minimum time %.3f s is %.2f x the cost's %.3f s: the path "
+                      "has features between the cost's samples (more path.samples helps)",
+                      base_duration, base_duration / cost.execution_time, cost.execution_time);
+        out.warnings.push_back(buffer);
+    }
     double lambda_min = 1.0;
     for (int round = 1;; ++round) {
-        const double periods = lambda_min * out.dense_duration * options.rate_hz;
+        const double periods = lambda_min * base_duration * options.rate_hz;
         // A whole number of periods, at least lambda_min * T.
         const int n_intervals = static_cast<int>(std::ceil(periods));
         const double lambda =
-            n_intervals > 0 ? n_intervals / (out.dense_duration * options.rate_hz) : 1.0;
+            n_intervals > 0 ? n_intervals / (base_duration * options.rate_hz) : 1.0;
         sample_rows(robot, timing, lambda, n_intervals, options.rate_hz, kinematics, out.rows);
         double velocity_ratio = 0.0, acceleration_ratio = 0.0;
         for (const TrajectoryRow& row : out.rows) {
@@ -202,6 +212,18 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
     out.rows_within_joint_limits = true;
     for (const TrajectoryRow& row : out.rows) {
         out.rows_within_joint_limits &= robot.within_limits(row.q.data());
+    }
+
+    // Step 7.
+    out.verdict = check_trajectory(model, out.rows, options.rate_hz, out.dense.all_reachable);
+    if (out.time_scale > kTimeScaleWarning) {
+        char buffer[200];
+        std::snprintf(buffer, sizeof buffer,
+                      "time scale %.3f: the rows had to be slowed by %.0f%% to respect the "
+                      "limits between the dense samples (the path has sharp features; more "
+                      "path.samples or a smoother path helps)",
+                      out.time_scale, 100.0 * (out.time_scale - 1.0));
+        out.warnings.push_back(buffer);
     }
     return out;
 }

@@ -9,6 +9,9 @@ namespace trajswarm::cli {
 
 // Exit code for malformed input on the command line (wrong count, NaN, non-numeric).
 constexpr int kUsageExitCode = 2;
+// `plan` finished and wrote its files, but the exported trajectory is not feasible
+// (result.json: "feasible": false and "infeasible_reasons").
+constexpr int kInfeasibleExitCode = 3;
 
 // Thrown for bad command-line input; main() prints the message and exits with kUsageExitCode.
 class UsageError : public std::runtime_error {

@@ -156,9 +156,10 @@ class ProgressReporter {
     double last_report_ = 0.0;
 };
 
-// The three files and the one-line JSON summary on stdout: the same for both modes.
-void write_outputs(const Scenario& scenario, const CostModel& model, const PlanRequest& request,
-                   const PlanResult& result, const std::string& request_id) {
+// The three files and the one-line JSON summary on stdout: the same for both modes. Returns the
+// exit status: 0 when the exported trajectory is feasible, kInfeasibleExitCode otherwise.
+int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRequest& request,
+                  const PlanResult& result, const std::string& request_id) {
     const ExportedTrajectory trajectory = export_trajectory(model, result.x);
     spdlog::info(
         "plan: dense re-check on {} samples: min clearance {:.6g} m, {}; {} rows at {} Hz "
@@ -167,12 +168,28 @@ void write_outputs(const Scenario& scenario, const CostModel& model, const PlanR
         trajectory.dense.all_reachable ? "all reachable" : "NOT all reachable",
         trajectory.rows.size(), trajectory.rate_hz, trajectory.duration, trajectory.time_scale);
     write_result_files(request.out, scenario, request.scenario_file, result, trajectory);
+    for (const std::string& warning : scenario.warnings)
+        spdlog::warn("plan: {}", warning);
+    for (const std::string& warning : trajectory.warnings)
+        spdlog::warn("plan: {}", warning);
+    const TrajectoryVerdict& verdict = trajectory.verdict;
+    if (verdict.feasible) {
+        spdlog::info("plan: feasible: {} rows within every limit, every imposed pose met, "
+                     "clearance {:.4g} m at rows and between them; time {:.4f} s = {:.4f} x the "
+                     "cost's",
+                     trajectory.rows.size(), verdict.min_swept_clearance, trajectory.duration,
+                     trajectory.time_ratio());
+    } else {
+        spdlog::error("plan: NOT feasible: {}", verdict.reasons.front());
+        for (std::size_t i = 1; i < verdict.reasons.size(); ++i)
+            spdlog::error("plan: also: {}", verdict.reasons[i]);
+    }
 
     nlohmann::ordered_json summary;
     summary["scenario"] = scenario.name;
     summary["algorithm"] = result.algorithm;
     summary["seed"] = result.seed;
-    summary["feasible"] = result.cost.feasible;
+    summary["feasible"] = verdict.feasible;
     summary["cost"] = result.cost.total;
     const double certified = trajectory.dense.certified_min_clearance;
     summary["certified_min_clearance_m"] =
@@ -184,6 +201,7 @@ void write_outputs(const Scenario& scenario, const CostModel& model, const PlanR
         summary["request_id"] = request_id;
     }
     std::cout << summary.dump() << "\n";
+    return verdict.feasible ? 0 : kInfeasibleExitCode;
 }
 
 int run_in_process(const PlanRequest& request) {
@@ -202,12 +220,11 @@ int run_in_process(const PlanRequest& request) {
     const PlanResult result =
         plan(model, o, [&reporter](const RunProgress& p) { reporter.report(p); });
     reporter.finish();
-    spdlog::info("plan: {} after {} evaluations in {:.2f} s: cost {:.6g}, {}",
+    spdlog::info("plan: {} after {} evaluations in {:.2f} s: cost {:.6g}; exporting",
                  to_string(result.stop_reason), result.evaluations, result.wall_seconds,
-                 result.cost.total, result.cost.feasible ? "feasible" : "NOT feasible");
+                 result.cost.total);
 
-    write_outputs(scenario, model, request, result, "");
-    return 0;
+    return write_outputs(scenario, model, request, result, "");
 }
 
 // Submits the request to a coordinator over DDS, follows it, and writes the same outputs as the
@@ -270,16 +287,15 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
         return 1;
     }
     spdlog::info(
-        "plan: {} after {} evaluations in {:.2f} s on {} worker thread(s): cost {:.6g}, {}",
+        "plan: {} after {} evaluations in {:.2f} s on {} worker thread(s): cost {:.6g}; exporting",
         to_string(result.stop_reason), result.evaluations, result.wall_seconds, result.threads,
-        result.cost.total, result.cost.feasible ? "feasible" : "NOT feasible");
+        result.cost.total);
     if (result.x.empty()) {
         spdlog::error("plan: request '{}' ended before any candidate was evaluated",
                       data.request_id);
         return 1;
     }
-    write_outputs(scenario, model, request, result, data.request_id);
-    return 0;
+    return write_outputs(scenario, model, request, result, data.request_id);
 }
 
 int run_plan(const PlanArguments& arguments) {

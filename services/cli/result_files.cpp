@@ -100,8 +100,42 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
     j["wall_seconds"] = r.wall_seconds;
     j["evaluation_seconds"] = r.evaluation_seconds;
 
-    // The optimisation's view (the scenario's cost at its samples)...
-    j["feasible"] = r.cost.feasible;
+    // The verdict on the exported rows: the one meaning of "feasible" (docs/cost.md).
+    const TrajectoryVerdict& v = t.verdict;
+    j["feasible"] = v.feasible;
+    j["infeasible_reasons"] = v.reasons;
+    nlohmann::ordered_json warnings = nlohmann::ordered_json::array();
+    for (const std::string& w : scenario.warnings)
+        warnings.push_back(w);
+    for (const std::string& w : t.warnings)
+        warnings.push_back(w);
+    j["warnings"] = warnings;
+    nlohmann::ordered_json imposed = nlohmann::ordered_json::array();
+    for (const ImposedPoseMatch& m : v.imposed) {
+        imposed.push_back({{"name", m.name},
+                           {"time_s", m.time},
+                           {"position_error_m", m.position_error},
+                           {"orientation_error_rad", m.orientation_error}});
+    }
+    j["verdict"] = {{"feasible", v.feasible},
+                    {"rows_outside_position_limits", v.rows_outside_position_limits},
+                    {"max_position_limit_excess_rad", v.max_position_limit_excess},
+                    {"max_velocity_ratio", v.max_velocity_ratio},
+                    {"max_acceleration_ratio", v.max_acceleration_ratio},
+                    {"max_step_ratio", v.max_step_ratio},
+                    {"path_reachable", v.path_reachable},
+                    {"imposed_poses", imposed},
+                    {"min_row_clearance_m", number(v.min_row_clearance)},
+                    {"min_swept_clearance_m", number(v.min_swept_clearance)},
+                    {"clearance_row", v.clearance_row},
+                    {"clearance_link", v.clearance_link},
+                    {"clearance_obstacle", v.clearance_obstacle},
+                    {"colliding_rows", v.colliding_rows},
+                    {"bisected_segments", v.bisected_segments},
+                    {"uncertified_segments", v.uncertified_segments}};
+
+    // The optimisation's view (the scenario's cost at its samples; its own "feasible" is the
+    // samples' and ranks candidates, nothing more)...
     j["cost"] = breakdown_to_json(r.cost, scenario.weights);
     j["samples"] = scenario.samples;
     j["execution_time_s"] = number(r.cost.execution_time);
@@ -114,7 +148,8 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
     j["certified_min_clearance_m"] = number(d.certified_min_clearance);
     j["certified_samples"] = d.samples;
     j["all_dense_samples_reachable"] = d.all_reachable;
-    j["collision_free"] = !(d.certified_min_clearance <= 0.0);
+    j["collision_free"] = v.colliding_rows == 0 && v.uncertified_segments == 0 &&
+                          !(d.certified_min_clearance <= 0.0);
     j["certification"] = {{"method", "fcl_min_clearance"},
                           {"samples", d.samples},
                           {"clearance_sample", d.clearance_sample},
@@ -132,6 +167,8 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
                        {"dense_duration_s", t.dense_duration},
                        {"time_scale", t.time_scale},
                        {"exported_duration_s", t.duration},
+                       {"cost_execution_time_s", number(r.cost.execution_time)},
+                       {"time_ratio", number(t.time_ratio())},
                        {"scaling_rounds", t.scaling_rounds},
                        {"max_velocity_ratio", t.max_velocity_ratio},
                        {"max_acceleration_ratio", t.max_acceleration_ratio},

@@ -175,6 +175,13 @@ Obstacle random_obstacle(ObstacleShape shape, std::mt19937_64& rng) {
             return make_box(Eigen::Vector3d(size(rng), size(rng), size(rng)), pose);
         case ObstacleShape::Cylinder:
             return make_cylinder(size(rng), 2.0 * size(rng), pose);
+        case ObstacleShape::Plane: {
+            Obstacle plane;
+            plane.name = "plane";
+            plane.shape = ObstacleShape::Plane;
+            plane.pose = pose;
+            return plane;
+        }
     }
     return Obstacle{};
 }

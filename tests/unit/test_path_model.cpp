@@ -237,41 +237,74 @@ TEST(PathModel, DerivativesAreContinuousAtVias) {
 
 // ---- Orientation -------------------------------------------------------------------------------
 
-TEST(PathModel, OrientationIsUnitShortestArcSlerpThroughImposedOrientations) {
+// Body angular velocity of orientation_at by central differences in u.
+Vector3d angular_rate(const PathModel& model, double u, double h) {
+    const Quaterniond before = model.orientation_at(u - h);
+    const Quaterniond after = model.orientation_at(u + h);
+    const Eigen::AngleAxisd step(before.conjugate() * after);
+    return step.axis() * step.angle() / (2 * h);
+}
+
+TEST(PathModel, DirectMoveOrientationIsConstantRateSlerp) {
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     for (int trial = 0; trial < 100; ++trial) {
-        const int n_vias = static_cast<int>(rng() % 4);
+        const PathModel model(random_spec(0, 3, 1, rng));
+        const Eigen::Matrix3d r0 = model.spec().imposed[0].orientation.toRotationMatrix();
+        const Eigen::Matrix3d r1 = model.spec().imposed[1].orientation.toRotationMatrix();
+        const double total = trajswarm::rotation_angle_between(r0, r1);
+        for (int sample = 0; sample < 200; ++sample) {
+            const double t = unit(rng);
+            const Quaterniond q = model.orientation_at(t);
+            EXPECT_NEAR(q.norm(), 1.0, 1e-12);
+            const Eigen::Matrix3d r = q.toRotationMatrix();
+            EXPECT_NEAR(trajswarm::rotation_angle_between(r0, r), t * total, 1e-9);
+            EXPECT_NEAR(trajswarm::rotation_angle_between(r, r1), (1 - t) * total, 1e-9);
+        }
+    }
+}
+
+// Through vias the orientation is exact at every imposed pose and smooth across it: the angular
+// velocity (and its rate) on both sides of a via agree, where a SLERP per segment has a corner
+// (the regression: the tool nearly stopped at every via, 0.09 against 1.4 m/s).
+TEST(PathModel, OrientationThroughViasIsExactAndSmooth) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    double worst_rate_jump = 0, worst_acceleration_jump = 0, typical_rate = 0;
+    int vias_checked = 0;
+    for (int trial = 0; trial < 100; ++trial) {
+        const int n_vias = 1 + static_cast<int>(rng() % 4);
         const PathModel model(random_spec(n_vias, 3, 1, rng));
         const std::vector<double>& u = model.imposed_parameters();
         for (std::size_t i = 0; i < u.size(); ++i) {
             const Quaterniond expected = model.spec().imposed[i].orientation;
-            EXPECT_NEAR(expected.norm(), 1.0, 1e-15);
             EXPECT_LE(quaternion_distance_up_to_sign(model.orientation_at(u[i]), expected), 1e-12);
         }
-        for (int sample = 0; sample < 200; ++sample) {
-            const double s = unit(rng);
-            const Quaterniond q = model.orientation_at(s);
-            EXPECT_NEAR(q.norm(), 1.0, 1e-12);
-            // Constant angular rate along the geodesic between the two imposed rotations.
-            std::size_t seg = 0;
-            while (seg + 2 < u.size() && s >= u[seg + 1])
-                ++seg;
-            const double t = (s - u[seg]) / (u[seg + 1] - u[seg]);
-            const Eigen::Matrix3d r0 = model.spec().imposed[seg].orientation.toRotationMatrix();
-            const Eigen::Matrix3d r1 = model.spec().imposed[seg + 1].orientation.toRotationMatrix();
-            const Eigen::Matrix3d r = q.toRotationMatrix();
-            const double total = trajswarm::rotation_angle_between(r0, r1);
-            EXPECT_NEAR(trajswarm::rotation_angle_between(r0, r), t * total, 1e-9);
-            EXPECT_NEAR(trajswarm::rotation_angle_between(r, r1), (1 - t) * total, 1e-9);
+        for (int sample = 0; sample < 200; ++sample)
+            EXPECT_NEAR(model.orientation_at(unit(rng)).norm(), 1.0, 1e-12);
+        const double h = 1e-5;
+        for (std::size_t i = 1; i + 1 < u.size(); ++i) {
+            // One-sided rates just before and just after the via.
+            const Vector3d left = angular_rate(model, u[i] - 2 * h, h);
+            const Vector3d right = angular_rate(model, u[i] + 2 * h, h);
+            const Vector3d left_acc = (angular_rate(model, u[i] - 2 * h, h) -
+                                       angular_rate(model, u[i] - 6 * h, h)) / (4 * h);
+            const Vector3d right_acc = (angular_rate(model, u[i] + 6 * h, h) -
+                                        angular_rate(model, u[i] + 2 * h, h)) / (4 * h);
+            const double scale = std::max(1.0, left.norm());
+            worst_rate_jump = std::max(worst_rate_jump, (left - right).norm() / scale);
+            worst_acceleration_jump =
+                std::max(worst_acceleration_jump,
+                         (left_acc - right_acc).norm() / std::max(1.0, left_acc.norm()));
+            typical_rate = std::max(typical_rate, left.norm());
+            ++vias_checked;
         }
-        EXPECT_LE(quaternion_distance_up_to_sign(model.orientation_at(-1.0),
-                                                 model.spec().imposed.front().orientation),
-                  1e-12);
-        EXPECT_LE(quaternion_distance_up_to_sign(model.orientation_at(2.0),
-                                                 model.spec().imposed.back().orientation),
-                  1e-12);
     }
+    EXPECT_GT(vias_checked, 150);
+    EXPECT_GT(typical_rate, 1.0);  // the test orientations really turn
+    // Differences over 4h = 4e-5 of the parameter: continuous up to that step.
+    EXPECT_LT(worst_rate_jump, 1e-2);  // a SLERP corner is of order 1
+    EXPECT_LT(worst_acceleration_jump, 5e-2);
 }
 
 TEST(PathModel, OrientationIgnoresQuaternionSign) {

@@ -462,7 +462,7 @@ TEST(ScenarioErrors, WrongVectorLengthIsNamed) {
 TEST(ScenarioErrors, UnknownShapeIsNamed) {
     expect_error(edited("one_obstacle", "shape: cylinder", "shape: cone"),
                  {"obstacles[0].shape: unknown obstacle shape 'cone' (known: sphere, box, "
-                  "cylinder)"});
+                  "cylinder, plane)"});
 }
 
 TEST(ScenarioErrors, UnknownBranchIsNamed) {
@@ -559,8 +559,8 @@ TEST(ScenarioErrors, OtherValueChecksNameTheirField) {
         {"free",
          "vias:\n  - name: transfer\n    position: [1.2, 0.0, 0.7]\n    orientation: [0.0, 1.0, "
          "0.0, 0.0]\n",
-         "vias: []\n",
-         {"vias: expected a list of at least one via pose"}},
+         "vias: {transfer: 1}\n",
+         {"vias: expected a list of via poses (or [] for a direct move)"}},
         {"free", "  - name: transfer\n", "  - name: goal\n", {"vias[0].name: 'goal' is reserved"}},
         {"free", "obstacles: []", "obstacles: {pillar: 1}", {"obstacles: expected a list"}},
         {"free",

@@ -52,8 +52,11 @@ struct FclClearance {
 };
 
 // Minimum clearance of a set of world spheres against a list of obstacles, every pair checked by
-// FCL (no broad phase, so no pair can be missed). Validates all inputs first; throws Error.
+// FCL (no broad phase, so no pair can be missed). With active_pairs (sphere-major, spheres x
+// obstacles), pairs marked 0 (allowed contacts) are skipped. Validates all inputs first; throws
+// Error. Planes: FCL has no sphere/half-space distance, so theirs is the exact closed form.
 FclClearance fcl_min_clearance(const std::vector<WorldSphere>& spheres,
-                               const std::vector<Obstacle>& obstacles);
+                               const std::vector<Obstacle>& obstacles,
+                               const std::vector<unsigned char>* active_pairs = nullptr);
 
 }  // namespace trajswarm

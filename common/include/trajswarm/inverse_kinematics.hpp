@@ -31,6 +31,13 @@ struct IkBranch {
     static IkBranch from_string(const std::string& label);
 };
 
+// Outcome of following a path with solve_continuous.
+enum class IkStatus {
+    kOk,             // a solution on the branch, every joint within its limits
+    kOutsideLimits,  // a solution on the branch exists, but continuing it leaves a joint's range
+    kUnreachable,    // no solution on the branch
+};
+
 struct IkSolution {
     std::array<double, 6> joints{};
     IkBranch branch;
@@ -69,6 +76,13 @@ class InverseKinematics {
     bool solve_nearest(const Transform& flange, const double* reference, double* q_out,
                        const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr,
                        bool* outside_limits = nullptr) const;
+
+    // Path following: the solution on `branch` that continues `previous`. Each joint is the 2*pi
+    // equivalent nearest its previous value, |q_j - previous_j| <= pi, and is never re-wrapped to
+    // get back inside its range: a path whose joint must pass a limit is kOutsideLimits, not a
+    // full turn of the axis between two samples. q_out is written for kOk and kOutsideLimits.
+    IkStatus solve_continuous(const Transform& flange, const double* previous, IkBranch branch,
+                              double* q_out) const;
 
     // The branch label of joint vector q (the branch whose solution reproduces q).
     IkBranch branch_of(const double* q) const;

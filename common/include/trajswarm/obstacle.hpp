@@ -1,5 +1,6 @@
 #pragma once
-// Scenario obstacles (spheres, boxes, cylinders with a world pose) and the exact signed distance
+// Scenario obstacles (spheres, boxes, cylinders with a world pose, and planes: half-spaces such as
+// a floor, a wall or a table top) and the exact signed distance
 // between a robot collision sphere and an obstacle, used per sample in the cost's hot loop.
 //
 // Sign convention. For a convex obstacle O and a sphere with centre c and radius r,
@@ -11,9 +12,12 @@
 //   * minus the penetration depth (the shortest translation of the sphere that separates the
 //     two) when they intersect (< 0); 0 means touching.
 // FCL's sphere-box/-cylinder/-sphere penetration depths follow the same definition.
+// A plane is the half-space below its surface: sdf(c) = n . (c - p0), n the unit outward normal
+// and p0 a point of the surface, so a sphere above a floor has distance height - radius.
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <vector>
 
 #include <Eigen/Core>
 
@@ -21,7 +25,7 @@
 
 namespace trajswarm {
 
-enum class ObstacleShape { Sphere, Box, Cylinder };
+enum class ObstacleShape { Sphere, Box, Cylinder, Plane };
 
 struct Obstacle {
     std::string name;
@@ -30,9 +34,18 @@ struct Obstacle {
     double radius = 0;  // sphere, cylinder
     Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // box, along the local axes
     double length = 0;  // cylinder: full length along the local z axis, centred
+    // Plane: the frame's z axis is the outward normal and its origin a point of the surface; the
+    // solid is the half-space z <= 0 of the frame.
+    // Links allowed to touch this obstacle (the base standing on the floor): their collision
+    // spheres are not checked against it. Names are links of the robot chain, or "tool".
+    std::vector<std::string> allowed_links;
 };
 
-// "sphere", "box", "cylinder".
+// The frame of a plane obstacle: z along the unit normal (which must be finite and non-zero;
+// throws Error otherwise), origin at `point`.
+Transform plane_frame(const Eigen::Vector3d& normal, const Eigen::Vector3d& point);
+
+// "sphere", "box", "cylinder", "plane".
 const char* to_string(ObstacleShape shape);
 
 // Throws trajswarm::Error naming the obstacle and the field when a dimension used by the shape is
@@ -80,6 +93,8 @@ inline double point_signed_distance_local(ObstacleShape shape, const Eigen::Vect
             const double inside = std::min(std::max(radial_gap, axial_gap), 0.0);
             return outside + inside;
         }
+        case ObstacleShape::Plane:
+            return point_local.z();
     }
     return 0.0;  // unreachable: every enumerator is handled above
 }
@@ -91,6 +106,10 @@ inline double signed_distance(const ObstacleQuery& obstacle, const Eigen::Vector
     if (obstacle.shape == ObstacleShape::Sphere) {
         // Rotation-invariant: skip the product and its rounding.
         return offset.norm() - obstacle.half_size.x() - sphere_radius;
+    }
+    if (obstacle.shape == ObstacleShape::Plane) {
+        // Only the normal (the last row of local_from_world) matters.
+        return obstacle.local_from_world.row(2).dot(offset) - sphere_radius;
     }
     return point_signed_distance_local(obstacle.shape, obstacle.half_size,
                                        obstacle.local_from_world * offset) -

@@ -73,11 +73,16 @@ class PathModel {
     // Checked entry point: throws Error on a wrong length, non-finite or non-positive-weight x.
     void build(const Eigen::VectorXd& x, NurbsCurve& curve) const;
 
-    // Tool orientation at curve parameter u (clamped to [0, 1]): shortest-arc SLERP between
-    // consecutive imposed orientations over their parameter interval. Unit norm; no allocation.
+    // Tool orientation at curve parameter u (clamped to [0, 1]). With only start and goal: the
+    // shortest-arc SLERP. With vias: a natural cubic spline through the imposed quaternions (signs
+    // aligned, knots at the imposed parameters) in R^4, normalised: exact at every imposed pose,
+    // C2 in u, so the tool's angular velocity is continuous through the vias (a SLERP per segment
+    // has a corner there and the timing must nearly stop the tool). Unit norm; no allocation.
     Eigen::Quaterniond orientation_at(double u) const;
 
   private:
+    void build_orientation_spline();
+
     // Coefficients of one via equation sum_i N_i(u_v) w_i (P_i - V) = 0, precomputed because the
     // basis values depend on the knots only.
     struct ViaConstraint {
@@ -94,6 +99,9 @@ class PathModel {
     std::vector<int> dependent_indices_;
     std::vector<double> imposed_parameters_;
     std::vector<ViaConstraint> vias_;
+    // Orientation spline: sign-aligned imposed quaternions (x, y, z, w) and the spline's second
+    // derivatives at the imposed parameters (zero at both ends: a natural spline).
+    std::vector<Eigen::Vector4d> orientation_keys_, orientation_curvatures_;
     Eigen::VectorXd lower_bounds_;
     Eigen::VectorXd upper_bounds_;
     Eigen::VectorXd initial_guess_;

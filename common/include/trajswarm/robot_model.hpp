@@ -2,6 +2,7 @@
 // The immutable description of a serial revolute arm, loaded from URDF. One RobotModel serves many
 // threads; everything that changes per evaluation lives in KinematicsData (kinematics.hpp).
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -65,6 +66,16 @@ class RobotModel {
     }
 
     bool within_limits(const double* q, double tolerance = 0.0) const;
+
+    // Mounts a tool on the flange: afterwards the model's tip frame (KinematicsData::flange, the
+    // Jacobian's reference point, what the IK solves for) is the tool centre point,
+    // flange * tcp_from_flange, and the tool's spheres (centres in the flange frame) are collision
+    // spheres of the last link named `tool_name`. Call before building an InverseKinematics.
+    // Throws Error on a non-finite or non-rotation transform, or a sphere that is not finite with
+    // a positive radius.
+    void attach_tool(const Transform& tcp_from_flange,
+                     const std::vector<std::pair<Eigen::Vector3d, double>>& spheres_in_flange,
+                     const std::string& tool_name = "tool");
 
   private:
     std::string name_, base_link_, tip_link_;

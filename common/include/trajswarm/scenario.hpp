@@ -5,6 +5,7 @@
 // the other's disk. See docs/cost.md and deploy/scenarios/*.yaml.
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "trajswarm/inverse_kinematics.hpp"
@@ -46,6 +47,14 @@ struct ImposedPose {
     Pose pose;
 };
 
+// A tool mounted on the flange: the tool centre point (TCP) and the tool's collision volume. With
+// a tool, every pose in the scenario (start, vias, goal, the path) is the TCP's.
+struct ToolSpec {
+    std::string name = "tool";
+    Transform tcp_from_flange;  // the TCP frame in the flange frame
+    std::vector<std::pair<Eigen::Vector3d, double>> spheres;  // centre in the flange frame, radius
+};
+
 struct Scenario {
     std::string name;
     std::string description;
@@ -61,6 +70,11 @@ struct Scenario {
     CostWeights weights;
     PenaltySettings penalties;
     std::vector<Obstacle> obstacles;
+    bool has_tool = false;
+    ToolSpec tool;  // mounted on `robot` already when has_tool
+    // Things that are legal but probably not what the user wants (an imposed pose inside an
+    // obstacle's clearance margin...), one sentence each, naming the pose and the numbers.
+    std::vector<std::string> warnings;
 };
 
 // Bounds enforced by build_scenario (see docs/scenarios.md): path.samples in [kMinScenarioSamples,

@@ -52,7 +52,13 @@ namespace trajswarm {
 // at coarse N (about 2-3 % at N = 64 on smooth random paths, 0.3 % at N = 512, same limit as
 // N grows), inter-sample excess is several times smaller, the backward pass costs about twice as
 // much.
-enum class AccelerationCheck { kAtSegmentStart, kAtBothSegmentEnds };
+// kAtSegmentMidpoint imposes them where the segment's acceleration is best known, at its
+// midpoint: q'_m = (q_{k+1} - q_k) / ds (the chord slope, second-order accurate there),
+// q''_m = (q''_k + q''_{k+1}) / 2, x_m = x_k + ds u_k, so |q'_m u_k + q''_m x_m| <= amax_j (plus
+// the segment-start bound on the first segment and the left limit at the last sample). Its
+// error is second order in ds where the other two are first order (one low, one high), which is
+// what lets a coarse timing agree with a fine one (trajectory_export.hpp).
+enum class AccelerationCheck { kAtSegmentStart, kAtBothSegmentEnds, kAtSegmentMidpoint };
 
 // sdot^2 used where no joint constrains the path speed; sqrt = 1e100 keeps every product finite.
 constexpr double kUnboundedPathSpeedSquared = 1e200;

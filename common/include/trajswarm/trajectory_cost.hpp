@@ -17,6 +17,10 @@
 
 namespace trajswarm {
 
+// Where the cost's timing imposes the acceleration limits (see time_parameterization.hpp): at
+// segment midpoints, the second-order scheme whose time agrees with a fine timing of the same path.
+constexpr AccelerationCheck kCostAccelerationCheck = AccelerationCheck::kAtSegmentMidpoint;
+
 struct CostBreakdown {
     double total = 0;  // weighted sum of the criteria plus penalties
     // The five criteria, unweighted, in their units.
@@ -55,6 +59,9 @@ class CostModel {
     int dimension() const { return path_.dimension(); }
     int samples() const { return scenario_.samples; }
     const std::vector<ObstacleQuery>& obstacle_queries() const { return obstacles_; }
+    // 1 for every (robot sphere, obstacle) pair that is checked, 0 where the obstacle allows the
+    // sphere's link to touch it; sphere-major (spheres x obstacles).
+    const std::vector<unsigned char>& active_pairs() const { return active_pairs_; }
 
   private:
     friend class CostWorkspace;
@@ -63,6 +70,7 @@ class CostModel {
     PathModel path_;
     InverseKinematics ik_;
     std::vector<ObstacleQuery> obstacles_;
+    std::vector<unsigned char> active_pairs_;
     std::vector<double> velocity_limits_, acceleration_limits_;
 };
 

@@ -1,32 +1,35 @@
 #pragma once
-// The executable form of a planned path: the best decision vector re-sampled densely, certified
-// against the obstacles with FCL, timed, and sampled at a fixed rate into rows that respect every
-// joint velocity and acceleration limit. Not a hot path: allocates freely.
+// The executable form of a planned path: the best decision vector re-sampled densely, certified,
+// timed, sampled at a fixed rate into rows that respect every joint limit, and judged from those
+// rows alone by check_trajectory (trajectory_check.hpp). Not a hot path: allocates freely.
 //
 // Steps:
-//  1. Dense samples: timing_refinement * density_factor * (samples - 1) + 1 points uniform in the
-//     curve parameter; IK on the scenario's start branch, nearest the previous sample, exactly as
-//     the cost does (an unreachable sample holds the previous configuration and is counted).
-//     Every timing_refinement-th of them is a certificate sample: density_factor * (samples - 1)
-//     + 1 points, so the optimisation's own samples are among them and the certified
-//     configurations are exactly ones the timing passes through.
-//  2. Certification: at every certificate sample, FCL's minimum signed distance between the
-//     robot's collision spheres and the obstacles (fcl_min_clearance), independent of the cost's
-//     own closed-form distances; also the minimum manipulability.
-//  3. Timing: minimum-time parameterisation of all dense samples with
-//     AccelerationCheck::kAtBothSegmentEnds. Why finer than the certificate: between samples the
-//     quintic Hermite interpolant behind sample_at makes the acceleration oscillate by an amount
-//     of first order in the sample spacing, amplified where the curve's parameter speed varies
-//     fast (the time scale of step 4 on one optimised path: 1.36 with the timing on 631 samples,
-//     1.18 on 1261, 1.15 on 2521, 1.07 on 5041; 1.005 is typical). The timing costs little.
-//  4. Rows every 1 / rate_hz seconds from the timed path (sample_at of the timing workspace).
-//     What excess remains is removed by slowing the motion uniformly, q(t) -> q(t / lambda) with
-//     lambda >= 1 (velocities / lambda, accelerations / lambda^2). lambda is computed from the
-//     rows themselves (largest ratio to the limits, times 1 + safety_margin), and rounded up so
-//     that the duration is a whole number of row periods: the last row is the end of the path.
-//     Changing lambda moves the rows along the path, so this repeats until every row is within
-//     every limit (lambda only grows; it is bounded by the profile's supremum ratio).
-//  5. Each row's tool pose is the forward kinematics of that row's joints (self-consistent file).
+//  1. The cost of x (its execution time is what the optimiser minimised).
+//  2. Dense samples: timing_refinement * density_factor * (samples - 1) + 1 points uniform in the
+//     curve parameter; IK on the scenario's start branch continuing the previous sample exactly
+//     as the cost does (solve_continuous: a joint is never re-wrapped by 2*pi; an unreachable or
+//     out-of-limits sample holds the previous configuration and is counted). Every
+//     timing_refinement-th of them is a certificate sample: density_factor * (samples - 1) + 1
+//     points, so the optimisation's own samples are among them.
+//  3. Certification: at every certificate sample, FCL's minimum signed distance between the
+//     robot's collision spheres and the obstacles (fcl_min_clearance, allowed contacts skipped),
+//     independent of the cost's own closed-form distances; also the minimum manipulability. A
+//     report: the verdict (step 7) is taken on the rows.
+//  4. Timing: minimum-time parameterisation of all dense samples with
+//     AccelerationCheck::kAtBothSegmentEnds. The cost times its N samples with the second-order
+//     midpoint scheme (kCostAccelerationCheck), whose time agrees with this fine timing to about
+//     1% on smooth paths: the exported duration is the optimised one (result.json reports the
+//     ratio; a warning above kTimeRatioWarning).
+//  5. Rows every 1 / rate_hz seconds from the timed path (sample_at of the timing workspace).
+//     What excess remains between dense samples is removed by slowing the motion uniformly,
+//     q(t) -> q(t / lambda) with lambda >= 1 (velocities / lambda, accelerations / lambda^2).
+//     lambda is computed from the rows themselves (largest ratio to the limits, times
+//     1 + safety_margin), and rounded up so that the duration is a whole number of row periods:
+//     the last row is the end of the path. Changing lambda moves the rows along the path, so this
+//     repeats until every row is within every limit (lambda only grows).
+//  6. Each row's tool pose (the TCP's, with a tool) is the forward kinematics of that row's joints.
+//  7. The verdict (check_trajectory) and the warnings (time scale above kTimeScaleWarning, dense
+//     time above kTimeRatioWarning times the cost's).
 #include <array>
 #include <cstddef>
 #include <limits>
@@ -39,13 +42,19 @@
 #include <Eigen/Geometry>
 
 #include "trajswarm/nurbs.hpp"
+#include "trajswarm/trajectory_check.hpp"
 #include "trajswarm/trajectory_cost.hpp"
 
 namespace trajswarm {
 
+// Above these the export warns: the rows had to be slowed this much to respect the limits between
+// dense samples, or the dense path takes this much longer than the cost's timing said.
+constexpr double kTimeScaleWarning = 1.1;
+constexpr double kTimeRatioWarning = 1.1;
+
 struct ExportOptions {
     int density_factor = 10;      // certificate samples per optimisation sample interval
-    int timing_refinement = 8;    // timing samples per certificate sample interval
+    int timing_refinement = 8;    // dense path samples per certificate sample interval
     double rate_hz = 250.0;       // row rate
     double safety_margin = 1e-6;  // relative slack added when lambda has to grow
 };
@@ -76,11 +85,12 @@ struct ExportedTrajectory {
     explicit ExportedTrajectory(NurbsCurve best_curve) : curve(std::move(best_curve)) {}
 
     NurbsCurve curve;  // the path of the exported decision vector
+    CostBreakdown cost;  // the cost of x, whose execution time is the time law of the rows
     DenseCheck dense;
     Eigen::MatrixXd dense_joints;   // 6 x dense.samples, the certificate samples
-    int timing_samples = 0;         // (dense.samples - 1) * timing_refinement + 1
-    int timing_failed_samples = 0;  // unreachable or out-of-limits timing samples
-    double dense_duration = 0.0;    // minimum time of the timing samples (s)
+    int timing_samples = 0;         // dense path samples: (dense.samples - 1) * refinement + 1
+    int timing_failed_samples = 0;  // unreachable or out-of-limits dense path samples
+    double dense_duration = 0.0;    // minimum time of the dense path samples (s)
     double time_scale = 1.0;        // lambda >= 1
     double duration = 0.0;          // of the rows: lambda * dense_duration (s)
     double rate_hz = 0.0;
@@ -90,9 +100,15 @@ struct ExportedTrajectory {
     double max_velocity_ratio = 0.0;
     double max_acceleration_ratio = 0.0;
     bool rows_within_joint_limits = false;  // every row's q within the position limits
+    TrajectoryVerdict verdict;              // check_trajectory on the rows
+    std::vector<std::string> warnings;      // e.g. a time scale above kTimeScaleWarning
+    // duration / cost.execution_time (1 when the cost's time is exactly the exported one).
+    double time_ratio() const {
+        return cost.execution_time > 0 ? duration / cost.execution_time : 1.0;
+    }
 };
 
-// Runs steps 1-5 for decision vector x (checked: Error on a wrong length, non-finite or
+// Runs steps 1-7 for decision vector x (checked: Error on a wrong length, non-finite or
 // out-of-bounds value, or bad options).
 ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<double>& x,
                                      const ExportOptions& options = {});

@@ -1,0 +1,34 @@
+# trajswarm scenario (test suite, docs/scenarios.md): Four vias on a zigzag, tool down.
+name: vias_4
+description: "Four vias on a zigzag, tool down."
+robot:
+  urdf: ../../robots/kr15/kr15.urdf
+  limits: ../../robots/kr15/kr15_limits.yaml
+start:
+  position: [0.85, -0.75, 0.4]
+  orientation: [0, 1, 0, 0]
+  branch: front-up-noflip
+vias:
+  - name: a
+    position: [1.1, -0.45, 0.8]
+    orientation: [0, 1, 0, 0]
+  - name: b
+    position: [1.3, -0.15, 0.5]
+    orientation: [0, 1, 0, 0]
+  - name: c
+    position: [1.3, 0.15, 0.8]
+    orientation: [0, 1, 0, 0]
+  - name: d
+    position: [1.1, 0.45, 0.5]
+    orientation: [0, 1, 0, 0]
+goal:
+  position: [0.85, 0.75, 0.4]
+  orientation: [0, 1, 0, 0]
+  branch: front-up-noflip
+path:
+  degree: 3
+  free_control_points: 13
+  samples: 64
+  workspace: {min: [0.2, -1.2, 0.05], max: [1.6, 1.2, 1.5]}
+  weight_range: [0.5, 2.0]
+obstacles: []
