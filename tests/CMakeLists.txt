@@ -41,6 +41,22 @@ if(TRAJSWARM_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+# Issue 14's suite: every scenario (shipped and deploy/scenarios/suite/) with GA, PSO and SA,
+# seeds 1-3, each result checked by tests/support/check_trajectory.py (its own FK, limits and
+# distances); fails unless every feasible result is confirmed, 95% are feasible, and the exported
+# time is the cost's (median ratio <= 1.03, max <= 1.10). About 400 s of CPU on 2 processes.
+add_test(NAME suite_trajectory_truth
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/run_suite.py $<TARGET_FILE:trajswarm>
+    ${TRAJSWARM_DEPLOY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_runs --jobs 2
+    --table ${CMAKE_CURRENT_BINARY_DIR}/suite_runs/table.md)
+set_tests_properties(suite_trajectory_truth PROPERTIES TIMEOUT 1500 PROCESSORS 2)
+
+# The independent checker itself must catch what it claims to (a damaged trajectory.csv).
+add_test(NAME test_check_trajectory
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/support/test_check_trajectory.sh $<TARGET_FILE:trajswarm>
+    ${TRAJSWARM_DEPLOY_DIR})
+set_tests_properties(test_check_trajectory PROPERTIES TIMEOUT 300)
+
 # The reduced demo starts DDS processes (domain 231) and plans nine requests.
 if(TEST cli_test_demo)
   set_tests_properties(cli_test_demo PROPERTIES LABELS dds TIMEOUT 600)
