@@ -56,10 +56,15 @@ for scenario in "${scenarios[@]}"; do
         dir="$out/$scenario/$algorithm"
         mkdir -p "$out/$scenario"
         echo "== $scenario / $algorithm (seed $seed, $budget evaluations) =="
+        # Exit status 3: planned and written, but the best trajectory is not feasible.
+        plan_status=0
         "$cli" plan --scenario "$root/deploy/scenarios/$scenario.yaml" --algorithm "$algorithm" \
             --seed "$seed" --max-evaluations "$budget" --domain "$domain" --out "$dir" \
-            --timeout 600 >"$dir.summary.json"
+            --timeout 600 >"$dir.summary.json" || plan_status=$?
+        [ "$plan_status" = 0 ] || [ "$plan_status" = 3 ] || exit "$plan_status"
         cat "$dir.summary.json"
+        [ "$plan_status" = 0 ] ||
+            echo "demo: $scenario / $algorithm: NOT feasible (reasons in $dir/result.json)"
         "$cli" plot --result "$dir" >/dev/null
     done
     "$cli" plot --comparison "$out/$scenario" >/dev/null

@@ -65,7 +65,7 @@ if "$cli" plan --help >/dev/null 2>&1; then
     for a in ga pso sa; do
         "$cli" plan --in-process --scenario "$scenario" --algorithm "$a" --seed 1 \
             --max-evaluations 400 --threads 1 --out "$tmp/two_obstacles/$a" \
-            >/dev/null 2>"$tmp/err" || fail "plan $a: $(cat "$tmp/err")"
+            >/dev/null 2>"$tmp/err" || [ $? -eq 3 ] || fail "plan $a: $(cat "$tmp/err")"
     done
 else
     source_kind=synthetic
