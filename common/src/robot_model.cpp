@@ -9,6 +9,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 #include <yaml-cpp/yaml.h>
+#include <Eigen/Eigenvalues>
 
 #include "trajswarm/error.hpp"
 
@@ -22,8 +23,13 @@ class CollectingOutputHandler : public console_bridge::OutputHandler {
     void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
         if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN)
             messages += (messages.empty() ? "" : "; ") + text;
+        if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+            errors += (errors.empty() ? "" : "; ") + text;
     }
     std::string messages;
+    // urdfdom logs some errors yet returns a model without the element (e.g. an <inertial> whose
+    // mass is "nan" is dropped): those must not pass silently.
+    std::string errors;
 };
 
 std::mutex& console_bridge_mutex() {
@@ -31,7 +37,8 @@ std::mutex& console_bridge_mutex() {
     return mutex;
 }
 
-urdf::ModelInterfaceSharedPtr parse_with_messages(const std::string& xml, std::string& messages) {
+urdf::ModelInterfaceSharedPtr parse_with_messages(const std::string& xml, std::string& messages,
+                                                  std::string& errors) {
     std::lock_guard<std::mutex> lock(console_bridge_mutex());
     CollectingOutputHandler handler;
     console_bridge::useOutputHandler(&handler);
@@ -43,6 +50,7 @@ urdf::ModelInterfaceSharedPtr parse_with_messages(const std::string& xml, std::s
     }
     console_bridge::restorePreviousOutputHandler();
     messages = handler.messages;
+    errors = handler.errors;
     return model;
 }
 
@@ -77,6 +85,75 @@ Eigen::Matrix3d alignment_for_axis(const Eigen::Vector3d& axis) {
     return a;
 }
 
+// Mass, first moment and inertia about the aligned joint frame's origin: what adds up when fixed
+// links (and their inertials) merge into one moved link.
+struct MassAccumulator {
+    double mass = 0;
+    Eigen::Vector3d first_moment = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia_about_origin = Eigen::Matrix3d::Zero();
+
+    void add(double m, const Eigen::Vector3d& com, const Eigen::Matrix3d& inertia_about_com) {
+        mass += m;
+        first_moment += m * com;
+        inertia_about_origin +=
+            inertia_about_com +
+            m * (com.squaredNorm() * Eigen::Matrix3d::Identity() - com * com.transpose());
+    }
+    LinkInertia about_centre_of_mass() const {
+        LinkInertia link;
+        link.mass = mass;
+        if (mass > 0) {
+            const Eigen::Vector3d c = first_moment / mass;
+            link.centre_of_mass = c;
+            link.inertia =
+                inertia_about_origin -
+                mass * (c.squaredNorm() * Eigen::Matrix3d::Identity() - c * c.transpose());
+        } else {
+            link.inertia = inertia_about_origin;
+        }
+        return link;
+    }
+};
+
+// The inertial of a URDF link, checked, with its inertia expressed in the link frame.
+void read_inertial(const urdf::Link& link, double& mass, Eigen::Vector3d& com,
+                   Eigen::Matrix3d& inertia) {
+    const urdf::Inertial& in = *link.inertial;
+    const std::string what = "<inertial> of link '" + link.name + "'";
+    if (!std::isfinite(in.mass))
+        throw Error("URDF: " + what + " has a non-finite mass");
+    if (in.mass < 0) {
+        throw Error("URDF: " + what + " has a negative mass (" + std::to_string(in.mass) +
+                    " kg); a mass must be >= 0");
+    }
+    const double values[] = {in.ixx, in.ixy, in.ixz, in.iyy, in.iyz, in.izz};
+    for (double v : values) {
+        if (!std::isfinite(v))
+            throw Error("URDF: " + what + " has a non-finite inertia (NaN or inf in ixx..izz)");
+    }
+    const Transform origin = to_transform(in.origin, what);
+    Eigen::Matrix3d local;
+    local << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    const bool all_zero = local.cwiseAbs().maxCoeff() == 0.0;
+    if (!(in.mass == 0 && all_zero)) {
+        const Eigen::Vector3d eig =
+            Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(local).eigenvalues();
+        if (!(eig.minCoeff() > 1e-12 * std::max(1.0, eig.maxCoeff()))) {
+            throw Error("URDF: " + what +
+                        " has an inertia that is not positive definite (eigenvalues " +
+                        std::to_string(eig(0)) + ", " + std::to_string(eig(1)) + ", " +
+                        std::to_string(eig(2)) + " kg m^2); a body with mass needs ixx, iyy, izz " +
+                        "> 0 and a positive definite matrix");
+        }
+        if (!(in.mass > 0)) {
+            throw Error("URDF: " + what + " has an inertia but zero mass");
+        }
+    }
+    mass = in.mass;
+    com = origin.translation;
+    inertia = origin.rotation * local * origin.rotation.transpose();
+}
+
 }  // namespace
 
 RobotModel RobotModel::from_urdf_file(const std::string& path, const std::string& base_link,
@@ -98,11 +175,14 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
     if (xml.find_first_not_of(" \t\r\n") == std::string::npos)
         throw Error("URDF: the document is empty");
     std::string messages;
-    urdf::ModelInterfaceSharedPtr urdf_model = parse_with_messages(xml, messages);
+    std::string errors;
+    urdf::ModelInterfaceSharedPtr urdf_model = parse_with_messages(xml, messages, errors);
     if (!urdf_model) {
         throw Error("URDF: malformed document" +
                     (messages.empty() ? std::string() : ": " + messages));
     }
+    if (!errors.empty())
+        throw Error("URDF: malformed element: " + errors);
     auto base = urdf_model->getLink(base_link);
     if (!base)
         throw Error("URDF: base link '" + base_link + "' not found");
@@ -211,6 +291,9 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
         limits.velocity = lim.velocity;
         // Placeholder until load_acceleration_limits/set_acceleration_limits: see docs.
         limits.acceleration = 2.0 * lim.velocity;
+        if (!std::isfinite(lim.effort) || lim.effort < 0)
+            throw Error("URDF: " + what + " has a negative or non-finite effort limit");
+        limits.torque = lim.effort;
         model.limits_.push_back(limits);
         model.link_names_.push_back(child->name);
         chain_links.push_back({child, model.dof()});
@@ -221,6 +304,30 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
     model.aligned_tip_.rotation = previous_alignment.transpose() * pending.rotation;
     model.aligned_tip_.translation = previous_alignment.transpose() * pending.translation;
     model.link_names_.push_back(tip_link);
+
+    // Inertials of every link on the chain, merged into their moved link's aligned frame.
+    std::vector<MassAccumulator> accumulators(model.dof());
+    for (std::size_t i = 0; i < chain_links.size(); ++i) {
+        const auto& [urdf_link, model_link] = chain_links[i];
+        if (!urdf_link->inertial)
+            continue;
+        double mass = 0;
+        Eigen::Vector3d com;
+        Eigen::Matrix3d inertia;
+        read_inertial(*urdf_link, mass, com, inertia);
+        if (model_link == 0) {
+            model.base_mass_ += mass;
+            continue;
+        }
+        const Eigen::Matrix3d to_aligned =
+            model.axis_alignments_[model_link - 1].transpose() * link_offsets[i].rotation;
+        const Eigen::Vector3d com_aligned =
+            model.axis_alignments_[model_link - 1].transpose() * (link_offsets[i] * com);
+        accumulators[model_link - 1].add(mass, com_aligned,
+                                         to_aligned * inertia * to_aligned.transpose());
+    }
+    for (const MassAccumulator& a : accumulators)
+        model.link_inertias_.push_back(a.about_centre_of_mass());
 
     // Collision spheres of every link on the chain, expressed in their model link's aligned frame.
     for (std::size_t i = 0; i < chain_links.size(); ++i) {
@@ -268,6 +375,36 @@ void RobotModel::set_acceleration_limits(const std::vector<double>& acceleration
         limits_[i].acceleration = accelerations[i];
 }
 
+void RobotModel::set_torque_limits(const std::vector<double>& torques) {
+    if (static_cast<int>(torques.size()) != dof()) {
+        throw Error("torque limits: expected " + std::to_string(dof()) + " values, got " +
+                    std::to_string(torques.size()));
+    }
+    for (int i = 0; i < dof(); ++i) {
+        if (!std::isfinite(torques[i]) || !(torques[i] > 0)) {
+            throw Error("torque limits: value " + std::to_string(i + 1) + " for joint '" +
+                        joint_names_[i] + "' must be positive and finite (N m)");
+        }
+    }
+    for (int i = 0; i < dof(); ++i)
+        limits_[i].torque = torques[i];
+}
+
+bool RobotModel::has_torque_limits() const {
+    for (const JointLimits& l : limits_) {
+        if (!(l.torque > 0))
+            return false;
+    }
+    return true;
+}
+
+double RobotModel::moving_mass() const {
+    double total = 0;
+    for (const LinkInertia& l : link_inertias_)
+        total += l.mass;
+    return total;
+}
+
 void RobotModel::load_acceleration_limits(const std::string& yaml_path) {
     YAML::Node root;
     try {
@@ -280,15 +417,23 @@ void RobotModel::load_acceleration_limits(const std::string& yaml_path) {
         throw Error("acceleration limits file '" + yaml_path +
                     "': missing sequence 'acceleration_limits'");
     }
-    std::vector<double> values;
+    auto numbers = [&](const YAML::Node& list, const char* key) {
+        std::vector<double> values;
+        try {
+            for (const auto& v : list)
+                values.push_back(v.as<double>());
+        } catch (const std::exception& e) {
+            throw Error(std::string(key) + " in file '" + yaml_path + "': non-numeric value");
+        }
+        return values;
+    };
     try {
-        for (const auto& v : node)
-            values.push_back(v.as<double>());
-    } catch (const std::exception& e) {
-        throw Error("acceleration limits file '" + yaml_path + "': non-numeric value");
-    }
-    try {
-        set_acceleration_limits(values);
+        set_acceleration_limits(numbers(node, "acceleration_limits"));
+        if (YAML::Node torques = root["torque_limits"]) {
+            if (!torques.IsSequence())
+                throw Error("'torque_limits' must be a list of N m values");
+            set_torque_limits(numbers(torques, "torque_limits"));
+        }
     } catch (const Error& e) {
         throw Error(std::string(e.what()) + " (file '" + yaml_path + "')");
     }

@@ -15,6 +15,16 @@ struct JointLimits {
     double upper = 0;         // rad
     double velocity = 0;      // rad/s, > 0
     double acceleration = 0;  // rad/s^2, > 0; not in URDF: see set_acceleration_limits
+    // N m, > 0; 0 = unknown. URDF's <limit effort> when positive, else set_torque_limits.
+    double torque = 0;
+};
+
+// Mass properties of one moved link (with the fixed links merged into it), in the aligned frame
+// of its joint (see RobotModel): centre of mass, and inertia about the centre of mass.
+struct LinkInertia {
+    double mass = 0;  // kg, >= 0
+    Eigen::Vector3d centre_of_mass = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // kg m^2, symmetric
 };
 
 // A collision sphere fixed to a link. link_index 0 is the base link, i (1..dof) the link moved by
@@ -29,7 +39,8 @@ struct CollisionSphere {
 class RobotModel {
   public:
     // Loads the serial chain from base_link to tip_link. Throws Error naming the problem for
-    // malformed XML, missing links, a branching or non-revolute chain, missing limits, NaN values.
+    // malformed XML, missing links, a branching or non-revolute chain, missing limits, NaN values,
+    // a negative mass or an inertia that is not symmetric positive definite.
     static RobotModel from_urdf_string(const std::string& urdf_xml,
                                        const std::string& base_link = "base_link",
                                        const std::string& tip_link = "tool0");
@@ -37,9 +48,14 @@ class RobotModel {
                                      const std::string& base_link = "base_link",
                                      const std::string& tip_link = "tool0");
 
-    // Reads `acceleration_limits: [a1, ..., an]` (rad/s^2) from a YAML file and applies them.
+    // Reads `acceleration_limits: [a1, ..., an]` (rad/s^2) from a YAML file and applies them, and
+    // `torque_limits: [t1, ..., tn]` (N m) when the file has them.
     void load_acceleration_limits(const std::string& yaml_path);
     void set_acceleration_limits(const std::vector<double>& accelerations);
+    // Per-joint torque limits (N m, positive, finite), e.g. `torque_limits:` of the limits file.
+    void set_torque_limits(const std::vector<double>& torques);
+    // True when every joint has a torque limit.
+    bool has_torque_limits() const;
 
     int dof() const { return static_cast<int>(joint_names_.size()); }
     const std::string& name() const { return name_; }
@@ -64,6 +80,13 @@ class RobotModel {
         return aligned_sphere_centres_;
     }
 
+    // link_inertias()[i] belongs to the link moved by joint i + 1 (base inertia never matters for
+    // a fixed base). URDF links without <inertial> count as massless.
+    const std::vector<LinkInertia>& link_inertias() const { return link_inertias_; }
+    // Sum of the moved links' masses (kg); the base's mass is base_mass().
+    double moving_mass() const;
+    double base_mass() const { return base_mass_; }
+
     bool within_limits(const double* q, double tolerance = 0.0) const;
 
   private:
@@ -76,6 +99,8 @@ class RobotModel {
     std::vector<Transform> aligned_origins_;
     std::vector<Eigen::Matrix3d> axis_alignments_;
     Transform aligned_tip_;
+    std::vector<LinkInertia> link_inertias_;
+    double base_mass_ = 0;
 };
 
 }  // namespace trajswarm

@@ -9,34 +9,45 @@
   Acceleration limits are not part of URDF: see kr15_limits.yaml beside this file.
   Collision: spheres sized from a public sphere model of the KR15 (radii in metres), placed along
   each link; sizes, not exact geometry.
+  Inertials: DERIVED, not measured: each link is its collision spheres filled with one density so
+  that the whole arm weighs an assumed 235 kg (derive_inertials.py beside this file prints them;
+  see docs/robot.md). Replace them with the manufacturer's or identified values when known.
 -->
 <robot name="kuka_kr15">
   <link name="base_link">
     <collision><origin xyz="0 0 0.2" rpy="0 0 0"/><geometry><sphere radius="0.372"/></geometry></collision>
+    <inertial><origin xyz="0.0000 0.0000 0.2000" rpy="0 0 0"/><mass value="74.782"/><inertia ixx="4.1395" ixy="0.0000" ixz="0.0000" iyy="4.1395" iyz="0.0000" izz="4.1395"/></inertial>
   </link>
   <link name="link_1">
     <collision><origin xyz="0 0 0.42" rpy="0 0 0"/><geometry><sphere radius="0.284"/></geometry></collision>
     <collision><origin xyz="0.3 0 0.675" rpy="0 0 0"/><geometry><sphere radius="0.297"/></geometry></collision>
+    <inertial><origin xyz="0.1601 0.0000 0.5560" rpy="0 0 0"/><mass value="71.333"/><inertia ixx="3.5707" ixy="0.0000" ixz="-1.3581" iyy="5.1685" iyz="0.0000" izz="4.0141"/></inertial>
   </link>
   <link name="link_2">
     <collision><origin xyz="0.2 0 0" rpy="0 0 0"/><geometry><sphere radius="0.211"/></geometry></collision>
     <collision><origin xyz="0.48 0 0" rpy="0 0 0"/><geometry><sphere radius="0.190"/></geometry></collision>
+    <inertial><origin xyz="0.3182 0.0000 0.0000" rpy="0 0 0"/><mass value="23.610"/><inertia ixx="0.3869" ixy="0.0000" ixz="0.0000" iyy="0.8384" iyz="0.0000" izz="0.8384"/></inertial>
   </link>
   <link name="link_3">
     <collision><origin xyz="0.1 0 0" rpy="0 0 0"/><geometry><sphere radius="0.329"/></geometry></collision>
+    <inertial><origin xyz="0.1000 0.0000 0.0000" rpy="0 0 0"/><mass value="51.732"/><inertia ixx="2.2398" ixy="0.0000" ixz="0.0000" iyy="2.2398" iyz="0.0000" izz="2.2398"/></inertial>
   </link>
   <link name="link_4">
     <collision><origin xyz="0 0 0.25" rpy="0 0 0"/><geometry><sphere radius="0.157"/></geometry></collision>
     <collision><origin xyz="0 0 0.45" rpy="0 0 0"/><geometry><sphere radius="0.154"/></geometry></collision>
+    <inertial><origin xyz="0.0000 0.0000 0.3471" rpy="0 0 0"/><mass value="10.927"/><inertia ixx="0.2149" ixy="0.0000" ixz="0.0000" iyy="0.2149" iyz="0.0000" izz="0.1058"/></inertial>
   </link>
   <link name="link_5">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.089"/></geometry></collision>
+    <inertial><origin xyz="0.0000 0.0000 0.0000" rpy="0 0 0"/><mass value="1.024"/><inertia ixx="0.0032" ixy="0.0000" ixz="0.0000" iyy="0.0032" iyz="0.0000" izz="0.0032"/></inertial>
   </link>
   <link name="link_6">
     <collision><origin xyz="0 0 -0.07" rpy="0 0 0"/><geometry><sphere radius="0.095"/></geometry></collision>
+    <inertial><origin xyz="0.0000 0.0000 -0.0700" rpy="0 0 0"/><mass value="1.245"/><inertia ixx="0.0045" ixy="0.0000" ixz="0.0000" iyy="0.0045" iyz="0.0000" izz="0.0045"/></inertial>
   </link>
   <link name="tool0">
     <collision><origin xyz="0 0 0" rpy="0 0 0"/><geometry><sphere radius="0.062"/></geometry></collision>
+    <inertial><origin xyz="0.0000 0.0000 0.0000" rpy="0 0 0"/><mass value="0.346"/><inertia ixx="0.0005" ixy="0.0000" ixz="0.0000" iyy="0.0005" iyz="0.0000" izz="0.0005"/></inertial>
   </link>
 
   <joint name="joint_1" type="revolute">
