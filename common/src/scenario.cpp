@@ -286,6 +286,8 @@ RobotModel build_robot(const Reader& reader, const ScenarioSources& sources,
     if (!sources.acceleration_limits.empty()) {
         try {
             robot.set_acceleration_limits(sources.acceleration_limits);
+            if (!sources.torque_limits.empty())
+                robot.set_torque_limits(sources.torque_limits);
         } catch (const Error& e) {
             reader.fail("robot.limits", e.what());
         }
@@ -440,6 +442,14 @@ ScenarioSources read_scenario_sources(const std::string& path) {
         for (std::size_t i = 0; i < values.size(); ++i) {
             sources.acceleration_limits.push_back(
                 reader.positive(values[i], field + ": " + index_path("acceleration_limits", i)));
+        }
+        if (const YAML::Node torques = limits_root["torque_limits"]) {
+            if (!torques.IsSequence())
+                reader.fail(field, "'torque_limits' must be a list (N m)", torques);
+            for (std::size_t i = 0; i < torques.size(); ++i) {
+                sources.torque_limits.push_back(
+                    reader.positive(torques[i], field + ": " + index_path("torque_limits", i)));
+            }
         }
     }
     return sources;

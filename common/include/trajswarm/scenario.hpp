@@ -39,6 +39,8 @@ struct ScenarioSources {
     std::string yaml;                         // the scenario document
     std::string urdf_xml;                     // the robot description's content
     std::vector<double> acceleration_limits;  // empty: the model's placeholder (2 x velocity)
+    // N m; empty: the URDF's efforts (0 = none). Not carried over DDS (workers need no torques).
+    std::vector<double> torque_limits = {};
 };
 
 struct ImposedPose {
