@@ -14,6 +14,7 @@
 #include "plan_command.hpp"
 #include "plot_command.hpp"
 #include "robot_command.hpp"
+#include "track_command.hpp"
 #include "trajswarm/error.hpp"
 #include "watch_command.hpp"
 #include "worker_command.hpp"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     trajswarm::cli::add_coordinator_command(app, action);
     trajswarm::cli::add_watch_command(app, action);
     trajswarm::cli::add_cancel_command(app, action);
+    trajswarm::cli::add_track_command(app, action);
 
     try {
         app.parse(argc, argv);

@@ -29,6 +29,7 @@ struct PlotOptions {
     std::string comparison_dir;
     std::string scenario;
     std::string out_dir;
+    std::string tracking_dir;  // `--tracking DIR`: deploy/tools/plot_tracking.py
 };
 
 std::string tools_dir() {
@@ -57,7 +58,26 @@ void check_comparison_dir(const std::string& dir) {
                      "' holds no result directory (expected DIR/<algorithm>/result.json)");
 }
 
+// The tracking plots of `trajswarm track --result DIR` (tracking_errors.png, tracking_torques.png).
+int run_tracking_plot(const PlotOptions& o) {
+    if (!o.result_dir.empty() || !o.comparison_dir.empty() || !o.scenario.empty())
+        throw UsageError("plot: --tracking DIR takes no --result, --comparison or --scenario");
+    std::error_code ec;
+    if (!fs::is_regular_file(fs::path(o.tracking_dir) / "tracking.json", ec))
+        throw UsageError("--tracking: '" + o.tracking_dir +
+                         "' holds no tracking.json (run `trajswarm track --result DIR` first)");
+    std::vector<std::string> arguments{tools_dir() + "/plot_tracking.py", o.tracking_dir};
+    if (!o.out_dir.empty())
+        arguments.insert(arguments.end(), {"--out", o.out_dir});
+    const int status = run_program(kPython, arguments);
+    if (status == 0 || status == kUsageExitCode)
+        return status;
+    throw std::runtime_error(arguments[0] + " failed with exit status " + std::to_string(status));
+}
+
 int run_plot(const PlotOptions& o) {
+    if (!o.tracking_dir.empty())
+        return run_tracking_plot(o);
     const bool comparison = !o.comparison_dir.empty();
     if (comparison == !o.result_dir.empty())
         throw UsageError("plot: give exactly one of --result DIR and --comparison DIR");
@@ -125,6 +145,8 @@ void add_plot_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--scenario", options->scenario,
                     "scenario YAML (default: the scenario path recorded in result.json)");
     sub->add_option("--out", options->out_dir, "folder for the plots (default: the input folder)");
+    sub->add_option("--tracking", options->tracking_dir,
+                    "result directory holding tracking.csv/json of `trajswarm track`");
     sub->callback([options, &action] { action = [options] { return run_plot(*options); }; });
 }
 
