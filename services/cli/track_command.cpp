@@ -15,6 +15,7 @@
 #include "trajswarm/computed_torque.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/scenario.hpp"
+#include "trajswarm/trajectory_torques.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -233,6 +234,14 @@ int run_track(TrackArguments a) {
     out["criterion"] = a.criterion;
     out["baseline"] = run_json(baseline, baseline_run.metrics, baseline_cost);
     out["tuning"] = tuning;
+    // What the planned trajectory itself asks of the motors (true model, no tracking error).
+    const TrajectoryTorques planned = trajectory_torques(simulation.plant(), desired.rows());
+    out["planned_torques"] = {{"peak_abs_nm", planned.peak_abs},
+                              {"peak_ratio", planned.peak_ratio},
+                              {"max_ratio", planned.max_ratio},
+                              {"max_ratio_joint", planned.max_ratio_joint + 1},
+                              {"max_ratio_time_s", planned.max_ratio_time},
+                              {"within_limits", planned.within_limits}};
     out["trajectory_file"] = trajectory_file;
     out["scenario_file"] = scenario_file;
     out["simulation"] = {{"integrator", "rk4"},

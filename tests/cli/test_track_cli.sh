@@ -36,6 +36,8 @@ assert j["simulation"]["payload_error_percent"] > 0 and j["simulation"]["noise_q
 assert j["criterion_value"] < j["baseline"]["criterion_value"], (j["criterion_value"],
                                                                 j["baseline"]["criterion_value"])
 assert j["tuning_cost"] <= j["tuning"]["baseline_cost"]
+p = j["planned_torques"]
+assert len(p["peak_ratio"]) == 6 and 0 < p["max_ratio"] == max(p["peak_ratio"]), p
 rows = list(csv.reader(open(f"{d}/tracking.csv")))
 header = rows[0]
 assert header[:2] == ["t", "q1"] and "q_d6" in header and "e3" in header and header[-1] == "tau6"

@@ -18,6 +18,7 @@
 #include "test_support.hpp"
 #include "trajswarm/dynamics.hpp"
 #include "trajswarm/error.hpp"
+#include "trajswarm/scenario.hpp"
 
 using namespace trajswarm;
 using trajswarm::test::load_kr15;
@@ -370,4 +371,42 @@ TEST(Dynamics, TorqueLimitsChecked) {
     robot.set_torque_limits({1, 2, 3, 4, 5, 6});
     EXPECT_DOUBLE_EQ(robot.limits()[5].torque, 6.0);
     EXPECT_DOUBLE_EQ(DynamicsModel(robot).torque_limits()[2], 3.0);
+}
+
+TEST(Dynamics, ShippedTorqueLimitsFollowTheirRule) {
+    // kr15_limits.yaml: the largest |tau| over 200,000 random poses within the joint limits, at
+    // rest, every joint at +-its acceleration limit, rated 15 kg payload 0.1 m past the flange;
+    // times 1.1, rounded up to 10 N m.
+    const RobotModel robot = load_kr15();
+    Payload payload;
+    payload.mass = 15;
+    payload.centre_of_mass = Eigen::Vector3d(0, 0, 0.1);
+    payload.inertia = Eigen::Vector3d(0.06, 0.06, 0.06).asDiagonal();
+    const DynamicsModel model(robot, payload);
+    DynamicsData data(model);
+    std::mt19937_64 rng(1);
+    std::uniform_real_distribution<double> sign(-1, 1);
+    const std::array<double, 6> rest{};
+    double peak[6] = {};
+    for (int n = 0; n < 200000; ++n) {
+        const std::array<double, 6> q = test::random_in_limits(robot, rng);
+        std::array<double, 6> qdd{};
+        for (int j = 0; j < 6; ++j)
+            qdd[j] = (sign(rng) > 0 ? 1 : -1) * robot.limits()[j].acceleration;
+        inverse_dynamics(model, q.data(), rest.data(), qdd.data(), data);
+        for (int j = 0; j < 6; ++j)
+            peak[j] = std::max(peak[j], std::abs(data.tau(j)));
+    }
+    for (int j = 0; j < 6; ++j) {
+        const double limit = robot.limits()[j].torque;
+        EXPECT_GE(limit, 1.1 * peak[j]) << "joint " << j + 1;
+        EXPECT_LE(limit, 1.1 * peak[j] + 10.0) << "joint " << j + 1;
+    }
+}
+
+TEST(Dynamics, ScenarioCarriesTheTorqueLimits) {
+    const Scenario scenario = load_scenario(test::deploy_path("scenarios/free.yaml"));
+    ASSERT_TRUE(scenario.robot.has_torque_limits());
+    EXPECT_DOUBLE_EQ(scenario.robot.limits()[1].torque, 1630.0);
+    EXPECT_DOUBLE_EQ(scenario.robot.limits()[5].torque, 10.0);
 }
