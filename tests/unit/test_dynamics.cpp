@@ -11,6 +11,7 @@
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
+#include <filesystem>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -409,4 +410,32 @@ TEST(Dynamics, ScenarioCarriesTheTorqueLimits) {
     ASSERT_TRUE(scenario.robot.has_torque_limits());
     EXPECT_DOUBLE_EQ(scenario.robot.limits()[1].torque, 1630.0);
     EXPECT_DOUBLE_EQ(scenario.robot.limits()[5].torque, 10.0);
+}
+
+TEST(Dynamics, ScenarioRefusesBadTorqueLimits) {
+    // free.yaml with its limits file replaced by one whose torque_limits hold a negative value.
+    const std::string folder = ::testing::TempDir() + "trajswarm_torque_limits/";
+    std::filesystem::create_directories(folder);
+    std::ifstream in(test::deploy_path("scenarios/free.yaml"));
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string yaml = text.str();
+    const std::string urdf = "../robots/kr15/kr15.urdf", limits = "../robots/kr15/kr15_limits.yaml";
+    yaml.replace(yaml.find(urdf), urdf.size(), test::deploy_path("robots/kr15/kr15.urdf"));
+    yaml.replace(yaml.find(limits), limits.size(), folder + "limits.yaml");
+    std::ofstream(folder + "free.yaml") << yaml;
+    std::ofstream(folder + "limits.yaml") << "acceleration_limits: [5.5, 5.5, 5.5, 14, 14, 27]\n"
+                                          << "torque_limits: [970, 1630, -570, 110, 120, 10]\n";
+    try {
+        load_scenario(folder + "free.yaml");
+        FAIL() << "a negative torque limit was accepted";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("torque_limits"), std::string::npos) << e.what();
+    }
+    std::ofstream(folder + "limits.yaml")
+        << "acceleration_limits: [5.5, 5.5, 5.5, 14, 14, 27]\ntorque_limits: [1, 2, 3]\n";
+    EXPECT_THROW(load_scenario(folder + "free.yaml"), Error);
+    std::ofstream(folder + "limits.yaml")
+        << "acceleration_limits: [5.5, 5.5, 5.5, 14, 14, 27]\ntorque_limits: [1, 2, 3, 4, 5, 6]\n";
+    EXPECT_DOUBLE_EQ(load_scenario(folder + "free.yaml").robot.limits()[3].torque, 4.0);
 }

@@ -23,8 +23,9 @@
 
 namespace trajswarm {
 
-// Rows (t, q, qd, qdd) as a function of time: quintic Hermite between rows; before the first row
-// its q; after the last the last q, with zero velocity and acceleration (the arm held there).
+// Rows (t, q, qd, qdd) as a function of time: quintic Hermite between rows (the rows' values at
+// their times, the first row's before it); after the last row its q with zero velocity and
+// acceleration (the arm held there).
 class DesiredTrajectory {
   public:
     // Throws Error for fewer than 2 rows, non-finite values, or times not strictly increasing.
