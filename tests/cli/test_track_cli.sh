@@ -14,9 +14,11 @@ fail() { echo "FAIL: $*" >&2; exit 1; }
 
 for scenario in free one_obstacle two_obstacles; do
     dir="$tmp/$scenario"
+    # Exit 3 (written, not feasible) is a result too: tracking needs only its trajectory.
+    status=0
     "$cli" plan --in-process --scenario "$deploy/scenarios/$scenario.yaml" --algorithm pso \
-        --seed 1 --max-evaluations 3000 --threads 1 --out "$dir" > /dev/null 2>&1 ||
-        fail "plan $scenario"
+        --seed 1 --max-evaluations 3000 --threads 1 --out "$dir" > /dev/null 2>&1 || status=$?
+    [ "$status" -eq 0 ] || [ "$status" -eq 3 ] || fail "plan $scenario exited $status"
     "$cli" track --result "$dir" --tune ga --population 8 --generations 4 --threads 2 \
         2> "$tmp/track.log" || { cat "$tmp/track.log" >&2; fail "track --tune ga on $scenario"; }
     [ -f "$dir/tracking.csv" ] && [ -f "$dir/tracking.json" ] || fail "$scenario: files missing"
