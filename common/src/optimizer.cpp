@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "trajswarm/cma_es.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/genetic_algorithm.hpp"
 #include "trajswarm/particle_swarm.hpp"
@@ -386,7 +387,16 @@ std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& b
 }
 
 std::vector<std::string> available_algorithms() {
-    return {"ga", "pso", "sa"};
+    return {"ga", "pso", "sa", "cmaes"};
+}
+
+std::string available_algorithm_list() {
+    std::string names;
+    for (const std::string& name : available_algorithms()) {
+        names += names.empty() ? "" : ", ";
+        names += name;
+    }
+    return names;
 }
 
 const std::vector<ParameterSpec>& parameter_specs(const std::string& algorithm) {
@@ -399,7 +409,11 @@ const std::vector<ParameterSpec>& parameter_specs(const std::string& algorithm) 
     if (algorithm == "sa") {
         return SimulatedAnnealing::parameter_specs();
     }
-    throw Error("unknown optimization algorithm '" + algorithm + "' (known: ga, pso, sa)");
+    if (algorithm == "cmaes") {
+        return CmaEs::parameter_specs();
+    }
+    throw Error("unknown optimization algorithm '" + algorithm +
+                "' (known: " + available_algorithm_list() + ")");
 }
 
 AlgorithmParameters default_parameters(const std::string& algorithm) {
@@ -422,7 +436,11 @@ std::unique_ptr<Optimizer> make_optimizer(const std::string& algorithm, const Bo
     if (algorithm == "sa") {
         return std::make_unique<SimulatedAnnealing>(bounds, seed, overrides);
     }
-    throw Error("unknown optimization algorithm '" + algorithm + "' (known: ga, pso, sa)");
+    if (algorithm == "cmaes") {
+        return std::make_unique<CmaEs>(bounds, seed, overrides);
+    }
+    throw Error("unknown optimization algorithm '" + algorithm +
+                "' (known: " + available_algorithm_list() + ")");
 }
 
 void validate_budget(const Budget& budget) {

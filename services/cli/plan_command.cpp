@@ -299,7 +299,10 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
                   "evaluate the candidates on local threads (default: submit the request to a "
                   "coordinator over DDS)");
     sub->add_option("--scenario", a->scenario, "scenario YAML file")->required();
-    sub->add_option("--algorithm", a->algorithm, "ga, pso or sa")->required();
+    sub->add_option("--algorithm", a->algorithm,
+                    "optimisation engine: " + available_algorithm_list() +
+                        " (parameters: --param, docs/algorithms.md)")
+        ->required();
     sub->add_option("--seed", a->seed, "random seed (non-negative integer)")->required();
     sub->add_option("--threads", a->threads,
                     "evaluation threads (default: one per CPU this process may run on)");

@@ -1,6 +1,6 @@
 #pragma once
-// Ask/tell interface shared by the metaheuristics (GA, PSO, SA), their factory and parameters, and
-// the evaluation budget that decides when a run stops.
+// Ask/tell interface shared by the metaheuristics (GA, PSO, SA, CMA-ES), their factory and
+// parameters, and the evaluation budget that decides when a run stops.
 //
 // Modelled on pagmo2's habits: every algorithm sits behind one interface, parallelism stays out of
 // the algorithms (they never see a thread or a transport, the caller evaluates the candidates
@@ -20,7 +20,7 @@
 //  - serialize() captures everything (parameters, RNG state, population, pending batch and the
 //    costs already told for it); Optimizer::restore() rebuilds an engine that continues
 //    bit-identically.
-//  - The three engines never finish on their own: ask() is only empty if the engine is finished,
+//  - The four engines never finish on their own: ask() is only empty if the engine is finished,
 //    which none of them currently is. Stopping is the Budget's job (check_stop below).
 #include <cstddef>
 #include <cstdint>
@@ -93,8 +93,9 @@ class Optimizer {
     void ask(std::vector<Candidate>& batch);
     void tell(const std::vector<std::uint64_t>& ids, const std::vector<double>& costs);
 
-    // Makes x one member of the initial population (GA: member 0, PSO: particle 0) or the SA start
-    // point. Only before the first ask(); x must have the bounds' dimension and lie within them.
+    // Makes x one member of the initial population (GA: member 0, PSO: particle 0, CMA-ES: the
+    // first mean and candidate 0) or the SA start point. Only before the first ask(); x must have
+    // the bounds' dimension and lie within them.
     void set_initial_guess(const std::vector<double>& x);
 
     const BestPoint& best() const { return best_; }
@@ -106,7 +107,7 @@ class Optimizer {
     }
     const std::vector<IterationRecord>& history() const { return history_; }
 
-    const std::string& name() const { return algorithm_; }  // "ga", "pso" or "sa"
+    const std::string& name() const { return algorithm_; }  // "ga", "pso", "sa" or "cmaes"
     const Bounds& bounds() const { return bounds_; }
     std::size_t dimension() const { return bounds_.dimension(); }
     std::uint64_t seed() const { return seed_; }
@@ -168,8 +169,10 @@ class Optimizer {
     std::vector<std::vector<double>> proposal_;
 };
 
-// "ga", "pso", "sa".
+// "ga", "pso", "sa", "cmaes".
 std::vector<std::string> available_algorithms();
+// The same as one comma-separated string ("ga, pso, sa, cmaes"), for help texts and errors.
+std::string available_algorithm_list();
 // Names, defaults, ranges and descriptions of an algorithm's parameters (Error if unknown).
 const std::vector<ParameterSpec>& parameter_specs(const std::string& algorithm);
 AlgorithmParameters default_parameters(const std::string& algorithm);

@@ -40,7 +40,7 @@ inline Budget default_plan_budget() {
 }
 
 struct PlanOptions {
-    std::string algorithm = "ga";  // "ga", "pso" or "sa"
+    std::string algorithm = "ga";  // one of available_algorithms()
     std::uint64_t seed = 1;
     AlgorithmParameters parameters;  // overrides of planner_defaults(algorithm)
     Budget budget = default_plan_budget();
