@@ -52,7 +52,10 @@ const char* batch_size_parameter(const std::string& algorithm) {
         return "swarm_size";
     if (algorithm == "sa")
         return "neighbours";
-    throw Error("unknown optimization algorithm '" + algorithm + "' (known: ga, pso, sa)");
+    if (algorithm == "cmaes")
+        return "lambda";  // of the first run; IPOP restarts grow it
+    throw Error("unknown optimization algorithm '" + algorithm + "' (known: " +
+                available_algorithm_list() + ")");
 }
 
 Budget request_budget(const PlanRequestData& request, const RequestLimits& limits) {
