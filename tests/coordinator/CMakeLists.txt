@@ -1,6 +1,6 @@
 # Coordinator tests. The unit tests need no DDS; the dds-labelled ones start the real `trajswarm`
 # binary (coordinator, workers, plan/watch/cancel clients) as processes, each test case on its
-# own DDS domain (220-239).
+# own DDS domain (218-231).
 find_package(GTest REQUIRED)
 
 foreach(test_name test_plan_session test_request_validation test_worker_registry)
@@ -30,6 +30,7 @@ add_dependencies(test_coordinator_dds trajswarm silent_worker)
 # One ctest test per case, each on its own domain (see the test file).
 foreach(case EndToEnd.OneTwoAndThreeWorkersGiveTheInProcessResult
     EndToEnd.WatchStartedMidRunGetsTheCurrentBestThenTheResult
+    EndToEnd.CmaEsWithARestartGivesTheInProcessResult
     Faults.WorkerKilledAtTwoMomentsChangesNothing
     Faults.CoordinatorKilledAndRestartedResumesFromItsCheckpoint
     Faults.SilentWorkerOnlyDelaysTheRequestOnce

@@ -9,10 +9,13 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
 #include <regex>
+#include <set>
+#include <string>
 #include <thread>
 
 #include "coordinator/plan_request.hpp"
@@ -195,6 +198,36 @@ TEST_F(EndToEnd, OneTwoAndThreeWorkersGiveTheInProcessResult) {
             read_json(path("reference") + "/result.json")["wall_seconds"].get<double>(), in_process,
             match[1].str().c_str());
     }
+}
+
+// CMA-ES over DDS on two workers gives the in-process files. lambda 8 and tol_fun 1 make it
+// restart within the budget (batches of 8, then 16: checked in the history), so a change of the
+// batch size goes through the coordinator too.
+TEST_F(EndToEnd, CmaEsWithARestartGivesTheInProcessResult) {
+    constexpr int kDomain = 218;
+    PlanArguments plan = plan_arguments("cmaes", 7, 3000);
+    plan.parameters = {"lambda=8", "tol_fun=1"};
+    reference(plan, "reference");
+    std::set<long> batch_sizes;
+    {
+        std::ifstream history(path("reference") + "/history.csv");
+        std::string line;
+        std::getline(history, line);  // header: iteration,evaluations,...
+        long previous = 0;
+        while (std::getline(history, line)) {
+            const long evaluations = std::stol(line.substr(line.find(',') + 1));
+            batch_sizes.insert(evaluations - previous);
+            previous = evaluations;
+        }
+    }
+    EXPECT_EQ(batch_sizes, (std::set<long>{8, 16}));
+    Process& coordinator = start_coordinator(kDomain);
+    start_workers(kDomain, coordinator, 2, 1);
+    plan.out = path("dds_cmaes");
+    plan.request_id = "cmaes-1";
+    Process& client = start("dds_cmaes_plan", distributed_plan_command(kDomain, plan));
+    ASSERT_EQ(finish(client), std::optional<int>(0)) << tail(client.err());
+    expect_same_files("reference", "dds_cmaes");
 }
 
 // Mid-run, the only worker dies: the request waits (and says so) with no way to improve, so the

@@ -87,7 +87,7 @@ void expect_same_run(const PlanSession& a, const PlanSession& b) {
 }
 
 TEST(PlanSession, MatchesTheBareEngineOnABatchRunner) {
-    for (const std::string algorithm : {"ga", "pso", "sa"}) {
+    for (const std::string algorithm : {"ga", "pso", "sa", "cmaes"}) {
         // 30 iterations' worth: no budget clipping, both stop on max_evaluations.
         PlanSessionSpec s = spec(algorithm, 0);
         s.budget.max_iterations = 30;
@@ -157,7 +157,7 @@ TEST(PlanSession, FirstFeasibleIsCountedInCandidateIdOrder) {
 }
 
 TEST(PlanSession, ResultsInAnyOrderPartsAndDuplicatesGiveTheSameRun) {
-    for (const std::string algorithm : {"ga", "pso", "sa"}) {
+    for (const std::string algorithm : {"ga", "pso", "sa", "cmaes"}) {
         PlanSession reference(spec(algorithm, 1500));
         run_in_order(reference);
 
@@ -189,7 +189,7 @@ TEST(PlanSession, ResultsInAnyOrderPartsAndDuplicatesGiveTheSameRun) {
 }
 
 TEST(PlanSession, RestoredSnapshotContinuesBitIdentically) {
-    for (const std::string algorithm : {"ga", "pso", "sa"}) {
+    for (const std::string algorithm : {"ga", "pso", "sa", "cmaes"}) {
         PlanSessionSpec s = spec(algorithm, 1600);
         s.initial_guess.assign(kDimension, -1.0);
         PlanSession reference(s);
