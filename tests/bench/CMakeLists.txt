@@ -1,5 +1,5 @@
 find_package(benchmark REQUIRED)
-# pagmo2 only for the optimiser comparison (issue 4); nothing else links it.
+# pagmo2 only for the optimiser comparisons (issues 4 and 16); nothing else links it.
 find_package(pagmo REQUIRED)
 # Every tests/bench/bench_*.cpp is a benchmark program (not a ctest test: benchmarks report figures).
 file(GLOB TRAJSWARM_BENCHMARKS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
@@ -10,3 +10,4 @@ foreach(bench_source ${TRAJSWARM_BENCHMARKS})
     fcl ${OROCOS_KDL_LIBRARY} ${KDL_PARSER_LIBRARY} urdfdom::urdfdom_model)
 endforeach()
 target_link_libraries(bench_pagmo_comparison PRIVATE Pagmo::pagmo)
+target_link_libraries(bench_anchors PRIVATE Pagmo::pagmo)
