@@ -61,7 +61,7 @@ struct BestPoint {
 
 // One completed iteration. mean_cost averages the finite costs of the algorithm's current
 // population (GA: population after replacement, PSO: current particle costs, SA: the neighbours
-// just evaluated); +inf when none is finite.
+// just evaluated, CMA-ES: the generation just evaluated); +inf when none is finite.
 struct IterationRecord {
     std::uint64_t iteration = 0;
     std::uint64_t evaluations = 0;
