@@ -276,7 +276,7 @@ PoseEntry parse_pose(const Reader& reader, const YAML::Node& node, const std::st
 // tool: {name, tcp: {position, orientation}, spheres: [{position, radius}, ...]}
 ToolSpec parse_tool(const Reader& reader, const YAML::Node& node) {
     reader.expect_map(node, "tool");
-    reader.check_keys(node, "tool", {"name", "tcp", "spheres"});
+    reader.check_keys(node, "tool", {"name", "tcp", "spheres", "payload"});
     ToolSpec tool;
     if (const YAML::Node name = node["name"])
         tool.name = reader.name(name, "tool.name");
@@ -307,6 +307,27 @@ ToolSpec parse_tool(const Reader& reader, const YAML::Node& node) {
         const double radius = reader.positive(reader.required(spheres[i], field, "radius"),
                                               join_path(field, "radius"));
         tool.spheres.emplace_back(centre, radius);
+    }
+    if (const YAML::Node payload = node["payload"]) {
+        reader.expect_map(payload, "tool.payload");
+        reader.check_keys(payload, "tool.payload", {"mass", "centre_of_mass", "inertia"});
+        tool.payload.mass = reader.non_negative(reader.required(payload, "tool.payload", "mass"),
+                                                "tool.payload.mass");
+        if (const YAML::Node com = payload["centre_of_mass"]) {
+            tool.payload.centre_of_mass = reader.vector3(com, "tool.payload.centre_of_mass",
+                                                         "x, y, z in metres, in the flange frame");
+        }
+        if (const YAML::Node inertia = payload["inertia"]) {
+            // [ixx, iyy, izz, ixy, ixz, iyz] about the centre of mass, kg m^2.
+            const std::vector<double> i =
+                reader.numbers(inertia, "tool.payload.inertia", 6, "ixx, iyy, izz, ixy, ixz, iyz");
+            tool.payload.inertia << i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2];
+        }
+        try {
+            validate_payload(tool.payload);
+        } catch (const Error& e) {
+            reader.fail("tool.payload", e.what(), payload);
+        }
     }
     return tool;
 }
@@ -468,6 +489,18 @@ void check_clear(const Reader& reader, const RobotModel& robot,
 }
 
 }  // namespace
+
+Payload tip_payload(const Scenario& scenario) {
+    if (!scenario.has_tool)
+        return Payload{};
+    // Flange -> TCP: the model's tip frame is the TCP once the tool is mounted.
+    const Transform tcp_from_flange_inverse = scenario.tool.tcp_from_flange.inverse();
+    Payload p = scenario.tool.payload;
+    p.centre_of_mass = tcp_from_flange_inverse * scenario.tool.payload.centre_of_mass;
+    const Eigen::Matrix3d& r = tcp_from_flange_inverse.rotation;
+    p.inertia = r * scenario.tool.payload.inertia * r.transpose();
+    return p;
+}
 
 ScenarioSources read_scenario_sources(const std::string& path) {
     const Reader reader(path);

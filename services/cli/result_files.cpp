@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "trajswarm/trajectory_torques.hpp"
 #include "cost_json.hpp"
 
 namespace trajswarm::cli {
@@ -173,6 +174,19 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
                        {"max_velocity_ratio", t.max_velocity_ratio},
                        {"max_acceleration_ratio", t.max_acceleration_ratio},
                        {"within_joint_limits", t.rows_within_joint_limits}};
+    if (scenario.robot.has_torque_limits()) {
+        // The dynamics of the rows (trajectory_torques.hpp): peaks against the torque limits.
+        const DynamicsModel dynamics(scenario.robot, tip_payload(scenario));
+        const TrajectoryTorques torques = trajectory_torques(dynamics, t.rows);
+        j["torques"] = {{"file", kTorqueFile},
+                        {"payload_kg", tip_payload(scenario).mass},
+                        {"peak_nm", torques.peak_abs},
+                        {"peak_ratio", torques.peak_ratio},
+                        {"max_ratio", torques.max_ratio},
+                        {"max_ratio_joint", torques.max_ratio_joint + 1},
+                        {"max_ratio_time_s", torques.max_ratio_time},
+                        {"within_limits", torques.within_limits}};
+    }
     j["nurbs"] = nurbs_json(t.curve);
     j["x"] = r.x;
     return j;
@@ -200,6 +214,12 @@ void write_result_files(const std::string& directory, const Scenario& scenario,
     std::ostringstream history;
     write_history_csv(history, result.history);
     write_file(dir / kHistoryFile, history.str());
+    if (scenario.robot.has_torque_limits()) {
+        const DynamicsModel dynamics(scenario.robot, tip_payload(scenario));
+        std::ostringstream torques;
+        write_torque_csv(torques, trajectory.rows, trajectory_torques(dynamics, trajectory.rows));
+        write_file(dir / kTorqueFile, torques.str());
+    }
     write_file(dir / kResultFile,
                result_json(scenario, scenario_file, result, trajectory).dump(2) + "\n");
 }

@@ -20,6 +20,8 @@ namespace trajswarm::cli {
 inline const char* const kTrajectoryFile = "trajectory.csv";
 inline const char* const kResultFile = "result.json";
 inline const char* const kHistoryFile = "history.csv";
+// Joint torques of the rows (t, tau1..tau6), when the robot has torque limits.
+inline const char* const kTorqueFile = "torques.csv";
 
 // Creates `directory` (and parents) if needed and checks that files can be created in it, so a
 // run fails before it starts rather than after. Throws UsageError naming the directory.

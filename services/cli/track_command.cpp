@@ -23,6 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct TrackArguments {
+    bool payload_from_scenario = true;  // false once a --payload-* option is given
     std::string result_dir;
     std::string scenario;
     std::string out_dir;
@@ -178,6 +179,10 @@ int run_track(TrackArguments a) {
     const std::string scenario_file =
         a.scenario.empty() ? scenario_from_result(a.result_dir) : a.scenario;
     const Scenario scenario = load_scenario(scenario_file);
+    if (scenario.has_tool && a.payload_from_scenario) {
+        // The scenario's tool says what the arm carries; the --payload-* options override it.
+        payload = tip_payload(scenario);
+    }
     if (!scenario.robot.has_torque_limits())
         throw UsageError("the robot of '" + scenario_file +
                          "' has no torque limits (`torque_limits:` in its robot.limits file)");
@@ -291,7 +296,9 @@ void add_track_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--kp", a->kp, "baseline Kp per joint, 6 values (1/s^2)")
         ->capture_default_str();
     sub->add_option("--kv", a->kv, "baseline Kv per joint, 6 values (1/s)")->capture_default_str();
-    sub->add_option("--payload-mass", a->payload_mass, "payload mass (kg)")->capture_default_str();
+    sub->add_option("--payload-mass", a->payload_mass,
+                    "payload mass (kg; default: the scenario tool's payload if it has a tool)")
+        ->capture_default_str();
     sub->add_option("--payload-com", a->payload_com,
                     "payload centre of mass in the flange frame (m)")
         ->capture_default_str();
@@ -331,7 +338,12 @@ void add_track_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--saturation-weight", a->tuning.saturation_weight,
                     "cost x (1 + weight x saturated fraction)")
         ->capture_default_str();
-    sub->callback([a, &action] { action = [a] { return run_track(*a); }; });
+    sub->callback([a, sub, &action] {
+        a->payload_from_scenario = sub->count("--payload-mass") + sub->count("--payload-com") +
+                                       sub->count("--payload-inertia") ==
+                                   0;
+        action = [a] { return run_track(*a); };
+    });
 }
 
 }  // namespace trajswarm::cli

@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "trajswarm/dynamics.hpp"
 #include "trajswarm/inverse_kinematics.hpp"
 #include "trajswarm/obstacle.hpp"
 #include "trajswarm/path_model.hpp"
@@ -55,7 +56,14 @@ struct ToolSpec {
     std::string name = "tool";
     Transform tcp_from_flange;  // the TCP frame in the flange frame
     std::vector<std::pair<Eigen::Vector3d, double>> spheres;  // centre in the flange frame, radius
+    // What the tool (and what it carries) weighs, for the dynamics (torques, `trajswarm track`):
+    // centre of mass and inertia (about the centre of mass) in the flange frame.
+    Payload payload;
 };
+
+// The tool's payload expressed in the robot model's tip frame (the TCP once a tool is mounted),
+// as DynamicsModel wants it; an empty payload without a tool.
+Payload tip_payload(const struct Scenario& scenario);
 
 struct Scenario {
     std::string name;
