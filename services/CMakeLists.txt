@@ -13,6 +13,16 @@ target_link_libraries(trajswarm_coordinator PUBLIC trajswarm_service_core trajsw
 
 # The `trajswarm` command-line tool: one binary, subcommands.
 file(GLOB TRAJSWARM_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp)
-add_executable(trajswarm ${TRAJSWARM_CLI_SOURCES})
+# `trajswarm --version`: the project version, and the git commit read at every build.
+set(TRAJSWARM_GIT_COMMIT_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/trajswarm_git_commit.cpp)
+add_custom_target(trajswarm_git_commit
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${TRAJSWARM_GIT_COMMIT_SOURCE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/write_version.cmake
+  BYPRODUCTS ${TRAJSWARM_GIT_COMMIT_SOURCE}
+  COMMENT "Reading the git commit for trajswarm --version")
+set_source_files_properties(${TRAJSWARM_GIT_COMMIT_SOURCE} PROPERTIES GENERATED TRUE)
+add_executable(trajswarm ${TRAJSWARM_CLI_SOURCES} ${TRAJSWARM_GIT_COMMIT_SOURCE})
+add_dependencies(trajswarm trajswarm_git_commit)
+target_compile_definitions(trajswarm PRIVATE TRAJSWARM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trajswarm PRIVATE trajswarm_coordinator trajswarm_service_core trajswarm_worker trajswarm_core CLI11::CLI11
-  nlohmann_json::nlohmann_json spdlog::spdlog Threads::Threads)
+  nlohmann_json::nlohmann_json spdlog::spdlog yaml-cpp Threads::Threads)

@@ -3,6 +3,12 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
+
+#include "trajswarm/dds/settings.hpp"
+
+// Written at build time by services/cli/write_version.cmake.
+extern const char* const trajswarm_git_commit;
 
 namespace trajswarm::cli {
 
@@ -38,6 +44,44 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t count
                          std::to_string(values.size()));
     }
     return values;
+}
+
+void apply_domain_environment(CLI::App& app, int argc, const char* const* argv) {
+    const char* value = std::getenv(kDomainEnvironment);
+    if (value != nullptr && *value != '\0') {
+        char* end = nullptr;
+        errno = 0;
+        const long domain = std::strtol(value, &end, 10);
+        const bool valid = end != value && *end == '\0' && errno == 0 && domain >= 0 &&
+                           domain <= dds::kMaxDomainId;
+        if (!valid) {
+            for (int i = 1; i < argc; ++i) {
+                if (std::strcmp(argv[i], "--domain") == 0 ||
+                    std::strncmp(argv[i], "--domain=", 9) == 0)
+                    return;  // the flag wins; the variable is not used
+            }
+            throw UsageError(std::string(kDomainEnvironment) + "='" + value +
+                             "' is not a DDS domain id (an integer in [0, " +
+                             std::to_string(dds::kMaxDomainId) + "])");
+        }
+    }
+    // Set even when the variable is unset, so that --help names it.
+    std::vector<CLI::App*> pending{&app};
+    while (!pending.empty()) {
+        CLI::App* command = pending.back();
+        pending.pop_back();
+        if (CLI::Option* option = command->get_option_no_throw("--domain"))
+            option->envname(kDomainEnvironment);
+        for (CLI::App* sub : command->get_subcommands([](CLI::App*) { return true; }))
+            pending.push_back(sub);
+    }
+}
+
+std::string version_string() {
+    std::string text = std::string("trajswarm ") + TRAJSWARM_VERSION;
+    if (*trajswarm_git_commit != '\0')
+        text += std::string(" (commit ") + trajswarm_git_commit + ")";
+    return text;
 }
 
 std::string default_robot_urdf() {

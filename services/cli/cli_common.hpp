@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 namespace trajswarm::cli {
 
 // Exit code for malformed input on the command line (wrong count, NaN, non-numeric).
@@ -19,6 +21,18 @@ class UsageError : public std::runtime_error {
 // Parses exactly `count` comma-separated finite numbers; `what` names the option in messages.
 std::vector<double> parse_number_list(const std::string& text, std::size_t count,
                                       const std::string& what);
+
+// The environment variable that gives every DDS subcommand its default --domain.
+constexpr const char* kDomainEnvironment = "TRAJSWARM_DOMAIN";
+
+// Makes TRAJSWARM_DOMAIN the default of every --domain option under `app` (a --domain on the
+// command line wins). Throws UsageError if the variable is set to something that is not a domain
+// id and `argv` has no --domain to override it.
+void apply_domain_environment(CLI::App& app, int argc, const char* const* argv);
+
+// "trajswarm 0.1.0 (commit 1a2b3c4d5e6f)": the project's CMake version and the git commit the
+// binary was built from ("-dirty" with uncommitted changes; no commit outside a git checkout).
+std::string version_string();
 
 std::string default_robot_urdf();
 std::string default_robot_limits();

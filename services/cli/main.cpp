@@ -2,6 +2,7 @@
 // message; internal failures with 1.
 #include <functional>
 #include <iostream>
+#include <string>
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
@@ -24,6 +25,12 @@ int main(int argc, char** argv) {
     spdlog::set_pattern("[%H:%M:%S.%e] [%^%l%$] %v");
 
     CLI::App app{"trajswarm: optimal trajectories for 6-axis arms (NURBS + metaheuristics)"};
+    // Handled before parsing, which requires a subcommand; declared for --help.
+    app.add_flag("--version", "print the version (and the git commit built from) and exit");
+    if (argc == 2 && std::string(argv[1]) == "--version") {
+        std::cout << trajswarm::cli::version_string() << "\n";
+        return 0;
+    }
     app.require_subcommand(1);
     std::function<int()> action;
     trajswarm::cli::add_robot_command(app, action);
@@ -35,6 +42,12 @@ int main(int argc, char** argv) {
     trajswarm::cli::add_watch_command(app, action);
     trajswarm::cli::add_cancel_command(app, action);
 
+    try {
+        trajswarm::cli::apply_domain_environment(app, argc, argv);
+    } catch (const trajswarm::cli::UsageError& e) {
+        spdlog::error("{}", e.what());
+        return trajswarm::cli::kUsageExitCode;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
