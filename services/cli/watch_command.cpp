@@ -1,10 +1,15 @@
 #include "watch_command.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -25,6 +30,7 @@ using Json = nlohmann::ordered_json;
 struct WatchArguments {
     DdsOptions dds;
     std::string request_id;  // empty: every request
+    std::string format = "json";
 };
 
 Json number(double value) {
@@ -101,6 +107,104 @@ Json best_json(const trajswarm_idl::BestTrajectory& b) {
     return j;
 }
 
+// `--format text`: one line per request, "<id>  <state>  iteration N  best C  R eval/s  feasible".
+// On a terminal the lines are rewritten in place; otherwise a request's line is printed when its
+// state changes and at most once a second while it runs.
+class TextDisplay {
+  public:
+    TextDisplay() : terminal_(isatty(STDOUT_FILENO) == 1) {}
+
+    void status(const trajswarm_idl::PlanStatus& s) {
+        Line& line = line_for(s.request_id());
+        const std::string state = coordinator::state_name(s.state());
+        const bool changed = state != line.state;
+        line.state = state;
+        line.iteration = s.iteration();
+        line.evaluations = s.evaluations();
+        if (s.has_summary()) {
+            line.best_cost = s.summary().best_cost();
+            line.stop_reason = s.summary().stop_reason();
+        }
+        if (!s.reason().empty())
+            line.reason = s.reason();
+        show(s.request_id(), changed);
+    }
+
+    void progress(const trajswarm_idl::Progress& p) {
+        Line& line = line_for(p.request_id());
+        line.iteration = p.iteration();
+        line.evaluations = p.evaluations();
+        line.best_cost = p.best_cost();
+        line.feasible = p.best_breakdown().feasible();
+        line.rate = p.evaluations_per_second();
+        line.workers = p.active_workers();
+        if (line.state.empty())
+            line.state = "running";
+        show(p.request_id(), false);
+    }
+
+  private:
+    struct Line {
+        std::string state;
+        std::uint64_t iteration = 0;
+        std::uint64_t evaluations = 0;
+        double best_cost = NAN;
+        std::optional<bool> feasible;
+        double rate = 0.0;
+        std::uint32_t workers = 0;
+        std::string stop_reason;
+        std::string reason;
+        Clock::time_point printed{};
+    };
+
+    Line& line_for(const std::string& id) {
+        auto it = lines_.find(id);
+        if (it == lines_.end()) {
+            order_.push_back(id);
+            it = lines_.emplace(id, Line{}).first;
+        }
+        return it->second;
+    }
+
+    static std::string text(const std::string& id, const Line& l) {
+        char buffer[256];
+        std::snprintf(buffer, sizeof buffer,
+                      "%s  %-9s  iteration %llu  evaluations %llu  best %.6g  %.0f eval/s  "
+                      "feasible %s",
+                      id.c_str(), l.state.c_str(), static_cast<unsigned long long>(l.iteration),
+                      static_cast<unsigned long long>(l.evaluations), l.best_cost, l.rate,
+                      l.feasible ? (*l.feasible ? "yes" : "no") : "?");
+        std::string out = buffer;
+        if (!l.stop_reason.empty())
+            out += "  (" + l.stop_reason + ")";
+        else if (!l.reason.empty() && l.state != "running")
+            out += "  (" + l.reason + ")";
+        return out;
+    }
+
+    void show(const std::string& id, bool state_changed) {
+        Line& line = lines_.at(id);
+        const auto now = Clock::now();
+        if (terminal_) {
+            // Move up over the block drawn last time and redraw every line.
+            if (drawn_ > 0)
+                std::cout << "\033[" << drawn_ << "A";
+            for (const std::string& other : order_)
+                std::cout << "\r\033[K" << text(other, lines_.at(other)) << "\n";
+            drawn_ = order_.size();
+            std::cout << std::flush;
+        } else if (state_changed || now - line.printed >= std::chrono::seconds(1)) {
+            std::cout << text(id, line) << std::endl;
+            line.printed = now;
+        }
+    }
+
+    bool terminal_;
+    std::map<std::string, Line> lines_;
+    std::vector<std::string> order_;  // first seen first
+    std::size_t drawn_ = 0;
+};
+
 void print(const Json& line) {
     std::cout << line.dump() << std::endl;  // one flushed line per update
 }
@@ -126,6 +230,14 @@ int run_watch(const WatchArguments& a) {
     std::uint64_t best_evaluations = 0;
     bool best_seen = false;
     bool matched = false;
+    const bool text = a.format == "text";
+    TextDisplay display;
+    auto show_status = [&](const trajswarm_idl::PlanStatus& s) {
+        if (text)
+            display.status(s);
+        else
+            print(status_json(s));
+    };
     while (!shutdown.requested()) {
         if (!matched && statuses.matched_writers() > 0 && progress.matched_writers() > 0 &&
             bests.matched_writers() > 0) {
@@ -137,7 +249,7 @@ int run_watch(const WatchArguments& a) {
             const bool ends = !a.request_id.empty() && coordinator::is_terminal(s->state()) &&
                               !coordinator::is_duplicate_rejection(*s);
             if (wanted(s->request_id()) && !ends) {
-                print(status_json(*s));
+                show_status(*s);
             } else if (wanted(s->request_id()) && !ending) {
                 ending = *s;
                 ending_since = Clock::now();
@@ -145,14 +257,18 @@ int run_watch(const WatchArguments& a) {
         }
         for (const auto& b : bests.take_all()) {
             if (wanted(b.request_id())) {
-                print(best_json(b));
+                if (!text)
+                    print(best_json(b));
                 best_seen = true;
                 best_evaluations = b.evaluations();
             }
         }
         for (const auto& p : progress.take_all()) {
             if (wanted(p.request_id())) {
-                print(progress_json(p));
+                if (text)
+                    display.progress(p);
+                else
+                    print(progress_json(p));
             }
         }
         if (ending) {
@@ -162,7 +278,7 @@ int run_watch(const WatchArguments& a) {
             const double waited =
                 std::chrono::duration<double>(Clock::now() - ending_since).count();
             if (!has_decision || best_final || waited > 3.0) {
-                print(status_json(*ending));
+                show_status(*ending);
                 return exit_code(ending->state());
             }
         }
@@ -177,6 +293,11 @@ void add_watch_command(CLI::App& app, std::function<int()>& action) {
     CLI::App* sub = app.add_subcommand(
         "watch", "print status, progress and best-trajectory updates as JSON lines");
     sub->add_option("--request", a->request_id, "only this request; exit when it ends");
+    sub->add_option("--format", a->format,
+                    "json: one JSON object per update (for programs); text: one progress line per "
+                    "request (iteration, best cost, evaluations/s, feasible)")
+        ->check(CLI::IsMember({"json", "text"}))
+        ->capture_default_str();
     add_dds_options(*sub, a->dds);
     sub->callback([a, &action] { action = [a] { return run_watch(*a); }; });
 }
