@@ -12,6 +12,7 @@
 #include "cli_common.hpp"
 #include "coordinator_command.hpp"
 #include "evaluate_command.hpp"
+#include "export_command.hpp"
 #include "plan_command.hpp"
 #include "plot_command.hpp"
 #include "robot_command.hpp"
@@ -41,6 +42,7 @@ int main(int argc, char** argv) {
     trajswarm::cli::add_coordinator_command(app, action);
     trajswarm::cli::add_watch_command(app, action);
     trajswarm::cli::add_cancel_command(app, action);
+    trajswarm::cli::add_export_command(app, action);
 
     try {
         trajswarm::cli::apply_domain_environment(app, argc, argv);
