@@ -3,7 +3,9 @@
 algorithm (e.g. out/two_obstacles/{ga,pso,sa}/, each written by `trajswarm plan --out`); this
 writes into SCENARIO_DIR: convergence.png (every algorithm on one chart, against iteration and
 against evaluations), path_3d.png (the tool paths overlaid with the obstacles), path_xy.png (the
-same in projection) and comparison.md (the table of final figures). See docs/plots.md.
+same in projection), seeds.png (median and spread over the seeds of each algorithm, when
+SCENARIO_DIR holds several result directories per algorithm) and comparison.md (the table of final
+figures and the spread over seeds). See docs/plots.md.
 
 Usage: plot_comparison.py SCENARIO_DIR [--scenario FILE] [--out DIR]
 Exit codes: 0 on success, 2 on a missing or malformed input (message on stderr).
@@ -76,7 +78,7 @@ def plot_convergence(runs, title, path):
                     label=f"{label}: best")
             if mean is not None and np.isfinite(mean).any():
                 ax.plot(history[x_key], mean, color=colour, linewidth=1.1, linestyle="--",
-                        alpha=0.8, label=f"{label}: population mean")
+                        alpha=0.8, label=f"{label}: {lib.mean_cost_label(run.name)}")
     log = lib.use_log_scale(*series)
     for ax, x_label in zip(axes, ("iteration", "evaluations")):
         if log:
@@ -88,13 +90,95 @@ def plot_convergence(runs, title, path):
     axes[1].set_title("against evaluations (same budget axis)")
     style = [Line2D([], [], color="black", linewidth=2, label="best so far (solid)"),
              Line2D([], [], color="black", linewidth=1.1, linestyle="--",
-                    label="population mean (dashed)")]
+                    label="mean of the iteration's population / swarm / SA neighbours (dashed)")]
     colours = [Line2D([], [], color=lib.algorithm_colour(r.name, k), linewidth=3,
                       label=f"{label}: final best {r.history['best_cost'][-1]:.4g}")
                for k, (r, label) in enumerate(zip(runs, labels))]
     figure.legend(handles=colours + style, loc="lower center", ncol=len(colours) + 2, fontsize=9)
     figure.suptitle(f"Convergence - {title}")
     figure.subplots_adjust(bottom=0.2, top=0.86, wspace=0.2)
+    return lib.save(figure, path)
+
+
+def by_algorithm(runs):
+    """[(algorithm, [runs of it])] in ALGORITHM_ORDER, then by name."""
+    groups = {}
+    for run in runs:
+        groups.setdefault(run.name, []).append(run)
+    return list(groups.items())  # runs are already sorted by algorithm
+
+
+def best_on_grid(run, grid):
+    """The run's best-so-far cost at each evaluation count of grid (a step function: the best
+    after the last iteration whose count is <= it; NaN before the first iteration)."""
+    evaluations, best = run.history["evaluations"], run.history["best_cost"]
+    index = np.searchsorted(evaluations, grid, side="right") - 1
+    values = np.where(index >= 0, best[np.clip(index, 0, None)], np.nan)
+    return values
+
+
+def seed_spread(runs):
+    """{algorithm: dict(seeds, costs, median, low, high, feasible)} over the runs of each."""
+    spread = {}
+    for name, group in by_algorithm(runs):
+        costs = np.array([r.summary["cost"] if r.summary["cost"] is not None else np.nan
+                          for r in group])
+        finite = costs[np.isfinite(costs)]
+        spread[name] = dict(
+            seeds=[r.summary["seed"] for r in group], costs=costs,
+            median=float(np.median(finite)) if finite.size else None,
+            low=float(finite.min()) if finite.size else None,
+            high=float(finite.max()) if finite.size else None,
+            feasible=sum(1 for r in group if r.summary["feasible"] is True))
+    return spread
+
+
+def plot_seeds(runs, title, path):
+    """Per algorithm over its seeds: the median best-so-far against evaluations with the band
+    between the best and the worst seed, and every seed's final cost with the median."""
+    groups = by_algorithm(runs)
+    spread = seed_spread(runs)
+    figure, (left, right) = plt.subplots(1, 2, figsize=(15, 5.8),
+                                         gridspec_kw={"width_ratios": [2, 1]})
+    series = []
+    for k, (name, group) in enumerate(groups):
+        colour = lib.algorithm_colour(name, k)
+        top = max(r.history["evaluations"][-1] for r in group)
+        grid = np.unique(np.concatenate([r.history["evaluations"] for r in group]))
+        grid = grid[grid <= top]
+        curves = np.array([best_on_grid(r, grid) for r in group])
+        with np.errstate(all="ignore"):
+            median = np.nanmedian(curves, axis=0)
+            low, high = np.nanmin(curves, axis=0), np.nanmax(curves, axis=0)
+        series += [low, high]
+        left.plot(grid, median, color=colour, linewidth=2, drawstyle="steps-post",
+                  label=f"{name}: median of {len(group)} seed(s)")
+        left.fill_between(grid, low, high, color=colour, alpha=0.2, step="post",
+                          label=f"{name}: best to worst seed")
+        s = spread[name]
+        x = np.full(len(s["costs"]), k, dtype=float) + np.linspace(-0.12, 0.12, len(s["costs"]))
+        right.scatter(x, s["costs"], color=colour, edgecolor="black", zorder=5,
+                      label=f"{name}: seeds {', '.join(str(v) for v in s['seeds'])}")
+        if s["median"] is not None:
+            right.plot([k - 0.25, k + 0.25], [s["median"]] * 2, color="black", linewidth=2)
+            right.annotate(f"median {s['median']:.4g}\n[{s['low']:.4g}, {s['high']:.4g}]",
+                           (k + 0.27, s["median"]), fontsize=8, va="center")
+    if lib.use_log_scale(*series):
+        left.set_yscale("log")
+    left.set_xlabel("evaluations")
+    left.set_ylabel("best cost so far (cost units)")
+    left.set_title("best so far against evaluations: median and spread over seeds")
+    left.grid(True, which="both", alpha=0.3)
+    left.legend(fontsize=8)
+    right.set_xticks(range(len(groups)))
+    right.set_xticklabels([name for name, _ in groups])
+    right.set_xlim(-0.5, len(groups) - 0.2)
+    right.set_ylabel("final cost (cost units)")
+    right.set_title("final cost per seed (bar: median)")
+    right.grid(True, axis="y", alpha=0.3)
+    right.legend(fontsize=8, loc="upper left")
+    figure.suptitle(f"Seeds - {title}")
+    figure.tight_layout(rect=(0, 0, 1, 0.95))
     return lib.save(figure, path)
 
 
@@ -158,6 +242,13 @@ def comparison_markdown(runs, scenario_label):
     for run, label in zip(runs, labels):
         cells = [label] + [lib.format_number(run.summary[key]) for key, _, _ in lib.SUMMARY_FIELDS]
         lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "## Spread over seeds", "",
+              "| algorithm | seeds | feasible | median final cost | best | worst |",
+              "| --- | --- | ---: | ---: | ---: | ---: |"]
+    for name, s in seed_spread(runs).items():
+        lines.append(f"| {name} | {', '.join(str(v) for v in s['seeds'])} | "
+                     f"{s['feasible']} of {len(s['seeds'])} | {lib.format_number(s['median'])} | "
+                     f"{lib.format_number(s['low'])} | {lib.format_number(s['high'])} |")
     lines += ["",
               "Final cost: the scenario's cost of the best path (docs/cost.md). Execution time: "
               "the minimum time at the optimisation's samples (the cost's criterion), and the "
@@ -195,10 +286,11 @@ def plot_comparison(scenario_dir, scenario_file=None, out_dir=None):
     path_3d = plot_paths_3d(runs, scenario, poses, title, os.path.join(out_dir, "path_3d.png"))
     path_xy = plot_paths_projections(runs, scenario, poses, title,
                                      os.path.join(out_dir, "path_xy.png"))
+    seeds = plot_seeds(runs, title, os.path.join(out_dir, "seeds.png"))
     table = os.path.join(out_dir, "comparison.md")
     with open(table, "w") as handle:
         handle.write(comparison_markdown(runs, scenario_label))
-    return [convergence, path_3d, path_xy, table]
+    return [convergence, path_3d, path_xy, seeds, table]
 
 
 def main(argv=None):

@@ -617,3 +617,263 @@ def summarise(result, result_dir, trajectory=None):
     summary["seed"] = lookup(result, "seed")
     summary["scenario"] = scenario_name(result)
     return summary
+
+
+# ---------------------------------------------------------------------------------------------
+# The arm: forward kinematics from the URDF, collision spheres, distances to obstacles
+
+
+def rpy_matrix(roll, pitch, yaw):
+    """URDF's rpy: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr, cp, sp, cy, sy = (math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch),
+                              math.cos(yaw), math.sin(yaw))
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def axis_angle_matrix(axis, angle):
+    x, y, z = axis
+    c, s, t = math.cos(angle), math.sin(angle), 1 - math.cos(angle)
+    return np.array([[t * x * x + c, t * x * y - s * z, t * x * z + s * y],
+                     [t * x * y + s * z, t * y * y + c, t * y * z - s * x],
+                     [t * x * z - s * y, t * y * z + s * x, t * z * z + c]])
+
+
+def _origin(element):
+    """(rotation, translation) of a URDF <origin> child of element (identity when absent)."""
+    origin = element.find("origin") if element is not None else None
+    xyz = [float(v) for v in (origin.get("xyz", "0 0 0") if origin is not None else "0 0 0").split()]
+    rpy = [float(v) for v in (origin.get("rpy", "0 0 0") if origin is not None else "0 0 0").split()]
+    return rpy_matrix(*rpy), np.array(xyz, float)
+
+
+class ArmGeometry:
+    """The serial chain base_link -> tip_link of a URDF, with the <sphere> collision elements of
+    every link on it (the shapes the cost uses, docs/cost.md). fk(q) places them."""
+
+    def __init__(self, urdf_path, base_link="base_link", tip_link="tool0"):
+        try:
+            root = ElementTree.parse(urdf_path).getroot()
+        except (OSError, ElementTree.ParseError) as error:
+            raise PlotInputError(f"URDF '{urdf_path}': {error}") from None
+        by_child = {j.find("child").get("link"): j for j in root.iter("joint")
+                    if j.find("child") is not None}
+        links = {link.get("name"): link for link in root.iter("link")}
+        chain, link = [], tip_link
+        while link != base_link:
+            joint = by_child.get(link)
+            if joint is None:
+                raise PlotInputError(f"URDF '{urdf_path}': no chain from '{base_link}' to "
+                                     f"'{tip_link}'")
+            chain.append(joint)
+            link = joint.find("parent").get("link")
+        chain.reverse()
+        # Each step: fixed origin, then (for a revolute joint) a rotation about its axis.
+        self.steps = []
+        self.spheres = []  # (step index: -1 for the base link, local centre, radius, link name)
+        self._add_spheres(links.get(base_link), -1, base_link)
+        for k, joint in enumerate(chain):
+            rotation, translation = _origin(joint)
+            axis = None
+            if joint.get("type") in ("revolute", "continuous"):
+                a = joint.find("axis")
+                axis = np.array([float(v) for v in (a.get("xyz") if a is not None else "1 0 0")
+                                 .split()])
+                axis = axis / np.linalg.norm(axis)
+            self.steps.append((rotation, translation, axis, joint.get("name")))
+            self._add_spheres(links.get(joint.find("child").get("link")), k,
+                              joint.find("child").get("link"))
+        self.joint_names = [name for _, _, axis, name in self.steps if axis is not None]
+        if len(self.joint_names) != JOINTS:
+            raise PlotInputError(f"URDF '{urdf_path}': {len(self.joint_names)} movable joints on "
+                                 f"the chain, expected {JOINTS}")
+        self.radii = np.array([r for _, _, r, _ in self.spheres])
+
+    def _add_spheres(self, link, step, name):
+        if link is None:
+            return
+        for collision in link.iter("collision"):
+            sphere = collision.find("geometry/sphere")
+            if sphere is None:
+                continue
+            rotation, translation = _origin(collision)
+            self.spheres.append((step, translation, float(sphere.get("radius")), name))
+
+    def fk(self, q):
+        """{'frames': [(R, p)] after each step, 'joints': (n+1, 3) positions of the base and of
+        every step's origin, 'spheres': (m, 3) centres, 'flange': (R, p)} for joint vector q."""
+        R, p = np.eye(3), np.zeros(3)
+        frames, origins = [], [p.copy()]
+        qi = iter(q)
+        for rotation, translation, axis, _ in self.steps:
+            p = p + R @ translation
+            R = R @ rotation
+            if axis is not None:
+                R = R @ axis_angle_matrix(axis, float(next(qi)))
+            frames.append((R.copy(), p.copy()))
+            origins.append(p.copy())
+        centres = []
+        for step, local, _, _ in self.spheres:
+            Rs, ps = (np.eye(3), np.zeros(3)) if step < 0 else frames[step]
+            centres.append(ps + Rs @ local)
+        return {"frames": frames, "joints": np.array(origins), "spheres": np.array(centres),
+                "flange": frames[-1]}
+
+
+def joints_at(trajectory, row):
+    return np.array([trajectory[f"q{j}"][row] for j in range(1, JOINTS + 1)])
+
+
+def obstacle_closest_point(obstacle, point):
+    """The point of the obstacle (a solid) closest to `point`, and the signed distance from
+    `point` to its surface (negative inside)."""
+    local = obstacle.rotation.T @ (point - obstacle.position)
+    if obstacle.shape == "sphere":
+        n = np.linalg.norm(local)
+        direction = local / n if n > 1e-12 else np.array([0, 0, 1.0])
+        closest = direction * obstacle.radius
+        distance = n - obstacle.radius
+    elif obstacle.shape == "box":
+        h = obstacle.size / 2
+        closest = np.clip(local, -h, h)
+        distance = np.linalg.norm(local - closest)
+        if distance == 0.0:  # inside: the nearest face
+            gaps = h - np.abs(local)
+            axis = int(np.argmin(gaps))
+            closest = local.copy()
+            closest[axis] = math.copysign(h[axis], local[axis])
+            distance = -gaps[axis]
+    else:  # cylinder about local z
+        radial = np.hypot(local[0], local[1])
+        half = obstacle.length / 2
+        scale = min(1.0, obstacle.radius / radial) if radial > 1e-12 else 0.0
+        closest = np.array([local[0] * scale, local[1] * scale, np.clip(local[2], -half, half)])
+        distance = np.linalg.norm(local - closest)
+        if distance == 0.0:  # inside: the nearer of the side and the caps
+            side, cap = obstacle.radius - radial, half - abs(local[2])
+            closest = local.copy()
+            if side < cap:
+                direction = local[:2] / radial if radial > 1e-12 else np.array([1.0, 0.0])
+                closest[:2] = direction * obstacle.radius
+                distance = -side
+            else:
+                closest[2] = math.copysign(half, local[2])
+                distance = -cap
+    return obstacle.to_world(closest.reshape(1, 3))[0], float(distance)
+
+
+def closest_approach(arm, trajectory, obstacles):
+    """Over every trajectory row, every collision sphere and every obstacle, the smallest
+    clearance (surface to surface, negative when they overlap). A dict with row, t, sphere index,
+    link, obstacle name, clearance and the closest pair (point on the sphere, point on the
+    obstacle), or None without obstacles."""
+    if not obstacles:
+        return None
+    best = None
+    rows = len(trajectory["t"])
+    for row in range(rows):
+        centres = arm.fk(joints_at(trajectory, row))["spheres"]
+        for k, centre in enumerate(centres):
+            for obstacle in obstacles:
+                point, distance = obstacle_closest_point(obstacle, centre)
+                clearance = distance - arm.radii[k]
+                if best is None or clearance < best["clearance"]:
+                    best = {"row": row, "t": float(trajectory["t"][row]), "sphere": k,
+                            "link": arm.spheres[k][3], "obstacle": obstacle.name,
+                            "clearance": float(clearance), "centre": centre,
+                            "obstacle_point": point}
+    direction = best["obstacle_point"] - best["centre"]
+    n = np.linalg.norm(direction)
+    sign = 1.0 if best["clearance"] + arm.radii[best["sphere"]] >= 0 else -1.0
+    unit = sign * direction / n if n > 1e-12 else np.array([0, 0, 1.0])
+    best["sphere_point"] = best["centre"] + unit * arm.radii[best["sphere"]]
+    return best
+
+
+def sphere_grid(centre, radius, resolution=10):
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, resolution),
+                       np.linspace(0, np.pi, resolution // 2 + 1))
+    return (centre[0] + radius * np.cos(u) * np.sin(v), centre[1] + radius * np.sin(u) * np.sin(v),
+            centre[2] + radius * np.cos(v))
+
+
+def draw_arm_3d(ax, arm, q, colour, label=None, alpha=0.18, tool_length=0.15):
+    """The arm at q: its collision spheres (translucent wireframes, the shapes the clearance is
+    measured on), the kinematic skeleton through the joint origins and the tool axis (arrow)."""
+    placed = arm.fk(q)
+    for centre, radius in zip(placed["spheres"], arm.radii):
+        X, Y, Z = sphere_grid(centre, radius)
+        ax.plot_surface(X, Y, Z, color=colour, alpha=alpha, linewidth=0, shade=True)
+        ax.plot_wireframe(X, Y, Z, color=colour, linewidth=0.3, alpha=min(1.0, 2.5 * alpha))
+    joints = placed["joints"]
+    ax.plot(joints[:, 0], joints[:, 1], joints[:, 2], color=colour, linewidth=2.5,
+            marker="o", markersize=3, label=label, zorder=8)
+    R, p = placed["flange"]
+    a = R[:, 2] * tool_length
+    ax.quiver(p[0], p[1], p[2], a[0], a[1], a[2], color="black", linewidth=1.5,
+              arrow_length_ratio=0.3)
+    return placed
+
+
+def draw_closest_pair_3d(ax, approach):
+    a, b = approach["sphere_point"], approach["obstacle_point"]
+    ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color="red", linewidth=2.5, zorder=12)
+    ax.scatter([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color="red", s=30, edgecolor="black",
+               depthshade=False, zorder=13,
+               label=f"closest pair: {approach['clearance'] * 1000:.1f} mm "
+                     f"({approach['link']} - {approach['obstacle']}, t = {approach['t']:.3f} s)")
+
+
+def arm_points(arm, trajectory, rows):
+    """Every sphere's extreme points at the given rows, so that views can be fitted to the arm."""
+    chunks = []
+    for row in rows:
+        placed = arm.fk(joints_at(trajectory, row))
+        for centre, radius in zip(placed["spheres"], arm.radii):
+            chunks.append(centre + radius * np.vstack([np.eye(3), -np.eye(3)]))
+        chunks.append(placed["joints"])
+    return np.vstack(chunks)
+
+
+def evaluation_ticks(iteration, evaluations, count=6):
+    """Top-axis ticks of a convergence plot: 'nice' evaluation counts within the history's range,
+    placed at the iteration where the history reaches them (linear between rows). Returns
+    (positions in iterations, labels)."""
+    iteration = np.asarray(iteration, float)
+    evaluations = np.asarray(evaluations, float)
+    lo, hi = evaluations[0], evaluations[-1]
+    if hi <= lo:
+        return [], []
+    raw = (hi - lo) / count
+    magnitude = 10 ** math.floor(math.log10(raw))
+    step = next(m * magnitude for m in (1, 2, 2.5, 5, 10) if m * magnitude >= raw)
+    values = np.arange(math.ceil(lo / step) * step, hi + 1e-9, step)
+    positions = np.interp(values, evaluations, iteration)
+    return list(positions), [f"{int(v):,}" for v in values]
+
+
+def mean_cost_label(algorithm):
+    """What history.csv's mean_cost is for each algorithm (common/include/trajswarm/optimizer.hpp):
+    SA has no population, its mean is over the neighbours of one step."""
+    return {"ga": "population mean cost (after replacement)",
+            "pso": "swarm mean cost (current particles)",
+            "sa": "mean cost of the step's neighbours (SA has no population)"}.get(
+                algorithm, "mean cost of the iteration's candidates")
+
+
+def central_difference(values, t):
+    """d values / dt: central differences inside, one-sided at the ends (numpy.gradient)."""
+    return np.gradient(np.asarray(values, float), np.asarray(t, float), axis=0)
+
+
+def tool_speed(trajectory):
+    """|d(x, y, z)/dt| of the tool, m/s, by central differences of trajectory.csv's positions."""
+    xyz = path_points(trajectory)
+    return np.linalg.norm(central_difference(xyz, trajectory["t"]), axis=1)
+
+
+def joint_jerk(trajectory):
+    """(rows, 6) d(qdd)/dt, rad/s^3, by central differences of trajectory.csv's accelerations."""
+    qdd = np.column_stack([trajectory[f"qdd{j}"] for j in range(1, JOINTS + 1)])
+    return central_difference(qdd, trajectory["t"])

@@ -29,6 +29,8 @@ struct PlotOptions {
     std::string comparison_dir;
     std::string scenario;
     std::string out_dir;
+    bool animate = false;
+    int frames = 40;
 };
 
 std::string tools_dir() {
@@ -76,6 +78,13 @@ int run_plot(const PlotOptions& o) {
         arguments.insert(arguments.end(), {"--scenario", o.scenario});
     if (!o.out_dir.empty())
         arguments.insert(arguments.end(), {"--out", o.out_dir});
+    if (o.animate) {
+        if (comparison)
+            throw UsageError("--animate: only with --result (one trajectory)");
+        if (o.frames < 2 || o.frames > 1000)
+            throw UsageError("--frames: must be in [2, 1000], got " + std::to_string(o.frames));
+        arguments.insert(arguments.end(), {"--animate", "--frames", std::to_string(o.frames)});
+    }
     const int status = run_program(kPython, arguments);
     // The scripts exit 2 on bad input (their message is already on stderr), like this tool.
     if (status == 0 || status == kUsageExitCode)
@@ -125,6 +134,11 @@ void add_plot_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--scenario", options->scenario,
                     "scenario YAML (default: the scenario path recorded in result.json)");
     sub->add_option("--out", options->out_dir, "folder for the plots (default: the input folder)");
+    sub->add_flag("--animate", options->animate,
+                  "with --result: also write arm_animation.gif, the arm moving along the "
+                  "trajectory");
+    sub->add_option("--frames", options->frames, "frames of the animation (2-1000)")
+        ->capture_default_str();
     sub->callback([options, &action] { action = [options] { return run_plot(*options); }; });
 }
 

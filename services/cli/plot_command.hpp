@@ -7,8 +7,9 @@
 
 namespace trajswarm::cli {
 
-// `trajswarm plot --result DIR [--scenario FILE] [--out DIR]` draws the PNG plots of one result
-// directory (deploy/tools/plot_result.py); `trajswarm plot --comparison DIR ...` the comparison
+// `trajswarm plot --result DIR [--scenario FILE] [--out DIR] [--animate [--frames N]]` draws the
+// PNG plots of one result directory (deploy/tools/plot_result.py), and with --animate a GIF of the
+// arm moving along the trajectory; `trajswarm plot --comparison DIR ...` the comparison
 // of the per-algorithm result directories inside DIR (deploy/tools/plot_comparison.py).
 void add_plot_command(CLI::App& app, std::function<int()>& action);
 
