@@ -44,11 +44,18 @@ class Run:
 def find_runs(scenario_dir):
     if not os.path.isdir(scenario_dir):
         raise lib.PlotInputError(f"'{scenario_dir}' is not a directory")
-    dirs = [os.path.join(scenario_dir, d) for d in sorted(os.listdir(scenario_dir))
-            if os.path.isfile(os.path.join(scenario_dir, d, lib.RESULT_FILE))]
+    # DIR/RUN/result.json, or DIR/ALGORITHM/seedN/result.json as deploy/make_results.sh writes.
+    dirs = []
+    for d in sorted(os.listdir(scenario_dir)):
+        folder = os.path.join(scenario_dir, d)
+        if os.path.isfile(os.path.join(folder, lib.RESULT_FILE)):
+            dirs.append(folder)
+        elif os.path.isdir(folder):
+            dirs += [os.path.join(folder, s) for s in sorted(os.listdir(folder))
+                     if os.path.isfile(os.path.join(folder, s, lib.RESULT_FILE))]
     if not dirs:
         raise lib.PlotInputError(f"'{scenario_dir}' holds no result directory (no */"
-                                 f"{lib.RESULT_FILE})")
+                                 f"{lib.RESULT_FILE} or */*/{lib.RESULT_FILE})")
     for d in dirs:
         lib.check_result_dir(d)
     runs = [Run(d) for d in dirs]

@@ -52,11 +52,19 @@ void check_comparison_dir(const std::string& dir) {
     if (!fs::is_directory(dir, ec))
         throw UsageError("--comparison: '" + dir + "' is not a directory");
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        if (entry.is_directory(ec) && fs::is_regular_file(entry.path() / "result.json", ec))
+        if (!entry.is_directory(ec))
+            continue;
+        if (fs::is_regular_file(entry.path() / "result.json", ec))
             return;
+        // DIR/<algorithm>/seedN/result.json, as deploy/make_results.sh writes them
+        for (const auto& inner : fs::directory_iterator(entry.path(), ec)) {
+            if (inner.is_directory(ec) && fs::is_regular_file(inner.path() / "result.json", ec))
+                return;
+        }
     }
     throw UsageError("--comparison: '" + dir +
-                     "' holds no result directory (expected DIR/<algorithm>/result.json)");
+                     "' holds no result directory (expected DIR/<run>/result.json or "
+                     "DIR/<algorithm>/<seed>/result.json)");
 }
 
 int run_plot(const PlotOptions& o) {
