@@ -139,8 +139,10 @@ class TextDisplay {
         line.rate = p.evaluations_per_second();
         line.workers = p.active_workers();
         if (line.state.empty())
-            line.state = "running";
-        show(p.request_id(), false);
+            line.state = "RUNNING";
+        // A request's first progress line is always shown, later ones at most once a second.
+        show(p.request_id(), !line.progress_shown);
+        line.progress_shown = true;
     }
 
   private:
@@ -154,6 +156,7 @@ class TextDisplay {
         std::uint32_t workers = 0;
         std::string stop_reason;
         std::string reason;
+        bool progress_shown = false;
         Clock::time_point printed{};
     };
 
@@ -167,22 +170,25 @@ class TextDisplay {
     }
 
     static std::string text(const std::string& id, const Line& l) {
+        char best[32] = "-";
+        if (std::isfinite(l.best_cost))
+            std::snprintf(best, sizeof best, "%.6g", l.best_cost);
         char buffer[256];
         std::snprintf(buffer, sizeof buffer,
-                      "%s  %-9s  iteration %llu  evaluations %llu  best %.6g  %.0f eval/s  "
+                      "%s  %-9s  iteration %llu  evaluations %llu  best %s  %.0f eval/s  "
                       "feasible %s",
                       id.c_str(), l.state.c_str(), static_cast<unsigned long long>(l.iteration),
-                      static_cast<unsigned long long>(l.evaluations), l.best_cost, l.rate,
+                      static_cast<unsigned long long>(l.evaluations), best, l.rate,
                       l.feasible ? (*l.feasible ? "yes" : "no") : "?");
         std::string out = buffer;
         if (!l.stop_reason.empty())
             out += "  (" + l.stop_reason + ")";
-        else if (!l.reason.empty() && l.state != "running")
+        else if (!l.reason.empty() && l.state != "RUNNING")
             out += "  (" + l.reason + ")";
         return out;
     }
 
-    void show(const std::string& id, bool state_changed) {
+    void show(const std::string& id, bool always) {
         Line& line = lines_.at(id);
         const auto now = Clock::now();
         if (terminal_) {
@@ -193,7 +199,7 @@ class TextDisplay {
                 std::cout << "\r\033[K" << text(other, lines_.at(other)) << "\n";
             drawn_ = order_.size();
             std::cout << std::flush;
-        } else if (state_changed || now - line.printed >= std::chrono::seconds(1)) {
+        } else if (always || now - line.printed >= std::chrono::seconds(1)) {
             std::cout << text(id, line) << std::endl;
             line.printed = now;
         }
