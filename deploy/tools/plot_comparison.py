@@ -101,9 +101,10 @@ def plot_convergence(runs, title, path):
     colours = [Line2D([], [], color=lib.algorithm_colour(r.name, k), linewidth=3,
                       label=f"{label}: final best {r.history['best_cost'][-1]:.4g}")
                for k, (r, label) in enumerate(zip(runs, labels))]
-    figure.legend(handles=colours + style, loc="lower center", ncol=len(colours) + 2, fontsize=9)
+    figure.legend(handles=colours + style, loc="lower center", ncol=min(len(colours) + 2, 4), fontsize=9)
     figure.suptitle(f"Convergence - {title}")
-    figure.subplots_adjust(bottom=0.2, top=0.86, wspace=0.2)
+    legend_rows = (len(colours) + 2 + 3) // 4
+    figure.subplots_adjust(bottom=0.12 + 0.05 * legend_rows, top=0.86, wspace=0.2)
     return lib.save(figure, path)
 
 

@@ -297,7 +297,7 @@ int run_watch(const WatchArguments& a) {
 void add_watch_command(CLI::App& app, std::function<int()>& action) {
     auto a = std::make_shared<WatchArguments>();
     CLI::App* sub = app.add_subcommand(
-        "watch", "print status, progress and best-trajectory updates as JSON lines");
+        "watch", "print status, progress and best-trajectory updates as JSON lines (or text)");
     sub->add_option("--request", a->request_id, "only this request; exit when it ends");
     sub->add_option("--format", a->format,
                     "json: one JSON object per update (for programs); text: one progress line per "
