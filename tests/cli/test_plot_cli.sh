@@ -116,7 +116,8 @@ check_pngs "$tmp/two_obstacles" convergence.png path_3d.png path_xy.png
 "$py" - "$tmp/two_obstacles" <<'PY' || fail "comparison.md"
 import json, os, sys
 folder = sys.argv[1]
-lines = open(os.path.join(folder, "comparison.md")).read().splitlines()
+# The per-run table; the spread over seeds follows it (tests/cli/test_plot_arm_cli.sh).
+lines = open(os.path.join(folder, "comparison.md")).read().split("## Spread over seeds")[0].splitlines()
 rows = [l for l in lines if l.startswith("| ")]
 header = [c.strip() for c in rows[0].strip("|").split("|")]
 assert set(rows[1].replace("|", "").split()) <= {"---", "---:"}, rows[1]
