@@ -118,7 +118,7 @@ def plot_arm(trajectory, scenario, arm, poses, pose_times, approach, title, path
     obstacles = scenario.obstacles if scenario else []
     configurations = arm_configurations(trajectory, pose_times, approach)
     panels = configurations + ([("zoom", approach["row"])] if approach is not None else [])
-    columns = 3 if len(panels) > 4 else 2
+    columns = 2 if len(panels) in (2, 4) else min(3, len(panels))
     rows = (len(panels) + columns - 1) // columns
     figure = plt.figure(figsize=(6.4 * columns, 5.6 * rows + 0.8))
     fitted = np.vstack([lib.scene_points([trajectory], obstacles, poses),
@@ -148,8 +148,10 @@ def plot_arm(trajectory, scenario, arm, poses, pose_times, approach, title, path
             legend.setdefault(text, handle)
     figure.legend(list(legend.values()), list(legend.keys()), loc="lower center", ncol=3,
                   fontsize=8)
-    figure.suptitle(f"The arm (collision spheres, skeleton, tool axis) at the imposed poses and "
-                    f"the closest approach - {title}", fontsize=11)
+    closest = ("the closest approach" if approach is not None
+               else "no closest approach (no obstacles)")
+    figure.suptitle(f"The arm (collision spheres, skeleton, tool axis) at the imposed poses; "
+                    f"{closest} - {title}", fontsize=11)
     figure.subplots_adjust(left=0.0, right=0.98, bottom=0.08, top=0.92, wspace=0.05, hspace=0.12)
     return lib.save(figure, path)
 
