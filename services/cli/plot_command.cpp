@@ -30,6 +30,8 @@ struct PlotOptions {
     std::string scenario;
     std::string out_dir;
     std::string tracking_dir;  // `--tracking DIR`: deploy/tools/plot_tracking.py
+    bool animate = false;
+    int frames = 40;
 };
 
 std::string tools_dir() {
@@ -51,11 +53,19 @@ void check_comparison_dir(const std::string& dir) {
     if (!fs::is_directory(dir, ec))
         throw UsageError("--comparison: '" + dir + "' is not a directory");
     for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        if (entry.is_directory(ec) && fs::is_regular_file(entry.path() / "result.json", ec))
+        if (!entry.is_directory(ec))
+            continue;
+        if (fs::is_regular_file(entry.path() / "result.json", ec))
             return;
+        // DIR/<algorithm>/seedN/result.json, as deploy/make_results.sh writes them
+        for (const auto& inner : fs::directory_iterator(entry.path(), ec)) {
+            if (inner.is_directory(ec) && fs::is_regular_file(inner.path() / "result.json", ec))
+                return;
+        }
     }
     throw UsageError("--comparison: '" + dir +
-                     "' holds no result directory (expected DIR/<algorithm>/result.json)");
+                     "' holds no result directory (expected DIR/<run>/result.json or "
+                     "DIR/<algorithm>/<seed>/result.json)");
 }
 
 // The tracking plots of `trajswarm track --result DIR` (tracking_errors.png, tracking_torques.png).
@@ -96,6 +106,13 @@ int run_plot(const PlotOptions& o) {
         arguments.insert(arguments.end(), {"--scenario", o.scenario});
     if (!o.out_dir.empty())
         arguments.insert(arguments.end(), {"--out", o.out_dir});
+    if (o.animate) {
+        if (comparison)
+            throw UsageError("--animate: only with --result (one trajectory)");
+        if (o.frames < 2 || o.frames > 1000)
+            throw UsageError("--frames: must be in [2, 1000], got " + std::to_string(o.frames));
+        arguments.insert(arguments.end(), {"--animate", "--frames", std::to_string(o.frames)});
+    }
     const int status = run_program(kPython, arguments);
     // The scripts exit 2 on bad input (their message is already on stderr), like this tool.
     if (status == 0 || status == kUsageExitCode)
@@ -147,6 +164,11 @@ void add_plot_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--out", options->out_dir, "folder for the plots (default: the input folder)");
     sub->add_option("--tracking", options->tracking_dir,
                     "result directory holding tracking.csv/json of `trajswarm track`");
+    sub->add_flag("--animate", options->animate,
+                  "with --result: also write arm_animation.gif, the arm moving along the "
+                  "trajectory");
+    sub->add_option("--frames", options->frames, "frames of the animation (2-1000)")
+        ->capture_default_str();
     sub->callback([options, &action] { action = [options] { return run_plot(*options); }; });
 }
 
