@@ -1,5 +1,6 @@
 #include "robot_command.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -28,6 +29,7 @@ struct RobotOptions {
     bool degrees = false;  // info: limits in degrees instead of radians
     bool kuka = false;     // fk/ik: joints are KUKA axes A1-A6 in degrees
     std::string kuka_map;  // empty: <urdf folder>/<urdf stem>_kuka.yaml
+    std::string tool;      // "x,y,z[,qw,qx,qy,qz]": the TCP in the flange frame (scenario tool.tcp)
 };
 
 KukaAxisMap load_kuka_map(const RobotOptions& o, const RobotModel& model) {
@@ -42,6 +44,23 @@ RobotModel load_robot(const RobotOptions& o) {
     } else if (o.urdf == default_robot_urdf()) {
         model.load_acceleration_limits(default_robot_limits());
     }
+    if (!o.tool.empty()) {
+        // Poses in and out are then the TCP's, as in a scenario with a `tool:`.
+        const std::size_t count = std::count(o.tool.begin(), o.tool.end(), ',') + 1;
+        if (count != 3 && count != 7)
+            throw UsageError("--tool: expected x,y,z or x,y,z,qw,qx,qy,qz, got " +
+                             std::to_string(count) + " value(s)");
+        const std::vector<double> v = parse_number_list(o.tool, count, "--tool");
+        Transform tcp;
+        tcp.translation = Eigen::Vector3d(v[0], v[1], v[2]);
+        if (count == 7) {
+            const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+            if (q.norm() < 1e-9)
+                throw UsageError("--tool: the quaternion (qw,qx,qy,qz) has zero norm");
+            tcp.rotation = q.normalized().toRotationMatrix();
+        }
+        model.attach_tool(tcp, {});
+    }
     return model;
 }
 
@@ -51,6 +70,9 @@ void add_robot_options(CLI::App* sub, RobotOptions& o) {
                     "YAML file with acceleration_limits (default: the KR15's, for the KR15)");
     sub->add_option("--base-link", o.base_link, "first link of the chain")->capture_default_str();
     sub->add_option("--tip-link", o.tip_link, "flange link of the chain")->capture_default_str();
+    sub->add_option("--tool", o.tool,
+                    "TCP in the flange frame, x,y,z[,qw,qx,qy,qz] (a scenario's tool.tcp): poses "
+                    "are the TCP's");
     sub->add_option("--kuka-map", o.kuka_map,
                     "URDF joints <-> KUKA A1-A6 mapping (default: <urdf stem>_kuka.yaml beside "
                     "the URDF)");

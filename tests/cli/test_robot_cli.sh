@@ -71,4 +71,31 @@ expect_usage_error robot ik --pose 1,0,0,1,0,0,nan
 expect_usage_error robot fk
 expect_usage_error robot fk --joints 0,0,0,0,0,0 --urdf /nonexistent.urdf
 "$cli" robot info | grep -q "joint_6" || fail "info lists no joint_6"
+
+# --tool: fk gives the TCP (the flange pose times the offset), and ik of that TCP pose gives the
+# joints back; a TCP 0.2 m along the flange z axis of a tool pointing down is 0.2 m lower.
+q=0.3,-0.8,0.4,0.2,0.9,-0.3
+flange=$("$cli" robot fk --joints "$q")
+tcp=$("$cli" robot fk --joints "$q" --tool 0,0,0.2)
+/usr/bin/python3 - "$flange" "$tcp" <<'PY' || fail "fk --tool is not the flange pose times the TCP"
+import json, sys
+import numpy as np
+f, t = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+w, x, y, z = f["quaternion"]
+r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+              [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+              [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+expected = np.array(f["position"]) + r @ np.array([0, 0, 0.2])
+assert np.abs(np.array(t["position"]) - expected).max() < 1e-12, (t["position"], expected)
+assert np.abs(np.array(t["quaternion"]) - np.array(f["quaternion"])).max() < 1e-12
+PY
+pose=$(/usr/bin/python3 -c "import json,sys; t=json.loads(sys.argv[1]); print(','.join(repr(v) for v in t['position'] + t['quaternion']))" "$tcp")
+"$cli" robot ik --pose "$pose" --tool 0,0,0.2 | /usr/bin/python3 -c "
+import json, sys
+want = [0.3, -0.8, 0.4, 0.2, 0.9, -0.3]
+sols = json.load(sys.stdin)
+assert any(max(abs(a - b) for a, b in zip(s['joints'], want)) < 1e-9 for s in sols), sols
+" || fail "ik --tool does not give the joints back"
+expect_usage_error robot fk --joints 0,0,0,0,0,0 --tool 0,0
+expect_usage_error robot fk --joints 0,0,0,0,0,0 --tool 0,0,0.1,0,0,0,0
 echo "robot CLI: all checks passed"
