@@ -64,4 +64,17 @@ summary=$(grep '^{' out/suite/log.txt | tail -1)
     echo "Summary: \`$summary\`; the suite's criteria (every feasible run confirmed, at least 95%"
     echo "feasible, time ratio median <= 1.03 and max <= 1.10): $([ $suite_status = 0 ] && echo met || echo NOT met)."
 } >>docs/results.md
+
+# Computed-torque tracking of PSO seed 1's result of each shipped scenario (docs/dynamics.md).
+pairs=()
+for scenario in free one_obstacle two_obstacles; do
+    dir="$out/$scenario/pso/seed1"
+    [ -d "$dir" ] || continue
+    "$cli" track --result "$dir" --tune ga --threads "$threads" >"$dir/track.log" 2>&1
+    pairs+=("$scenario=$dir")
+done
+if ((${#pairs[@]})); then
+    echo >>docs/results.md
+    /usr/bin/python3 deploy/tools/tracking_table.py "${pairs[@]}" >>docs/results.md
+fi
 echo "wrote docs/results.md"

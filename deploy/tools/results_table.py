@@ -126,8 +126,9 @@ def main():
                "threads (wall times depend on the machine's load; the results themselves do "
                "not depend on the thread count).")
     out.append("")
-    out.append("Columns. *feasible*: the scenario's cost finds no unreachable, out-of-limits or "
-               "colliding sample. *certified*: also collision-free and reachable at every "
+    out.append("Columns. *feasible*: the verdict on the exported rows of trajectory.csv "
+               "(within every joint limit, continuous, every imposed pose met, collision-free at "
+               "and between rows: docs/cost.md). *certified*: also collision-free at every "
                "sample of the dense FCL re-check (ten times the optimisation's sample density). "
                "*cost*: the scenario's cost of the best path. *execution time*: the cost's "
                "minimum time at the optimisation's samples; *exported duration*: the duration "

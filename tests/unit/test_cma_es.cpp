@@ -465,9 +465,9 @@ TEST(CmaEsPlanner, PlansTheFreeScenarioReproduciblyOnAnyThreadCount) {
     EXPECT_TRUE(one.cost.feasible);
     // Better than the initial guess, which is the first candidate.
     ASSERT_FALSE(one.history.empty());
-    const std::vector<double> guess(
-        model.path().initial_guess().data(),
-        model.path().initial_guess().data() + model.path().initial_guess().size());
+    // initial_guess() returns by value: one copy, then both ends of the same buffer.
+    const Eigen::VectorXd initial = model.path().initial_guess();
+    const std::vector<double> guess(initial.data(), initial.data() + initial.size());
     CostWorkspace workspace(model);
     EXPECT_LT(one.cost.total, evaluate(model, guess.data(), workspace).total);
     std::printf("free, cmaes, 2000 evaluations: cost %.4f\n", one.cost.total);
