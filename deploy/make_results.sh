@@ -44,9 +44,11 @@ command="deploy/make_results.sh"
 /usr/bin/python3 deploy/tools/results_table.py "$out" --command "$command" >docs/results.md
 
 suite_status=0
+rm -rf out/suite
+mkdir -p out/suite
 /usr/bin/python3 tests/support/run_suite.py "$cli" deploy out/suite --jobs 2 \
     --table out/suite/table.md >out/suite/log.txt 2>&1 || suite_status=$?
-summary=$(grep '^{' out/suite/log.txt | tail -1)
+summary=$(grep '^{' out/suite/log.txt | tail -1 || true)
 {
     echo
     echo "## The scenario suite: feasibility checked independently, exported time against the cost's"
@@ -57,12 +59,15 @@ summary=$(grep '^{' out/suite/log.txt | tail -1)
     echo "result is re-checked by \`tests/support/check_trajectory.py\`, which shares no code with the"
     echo "planner (its own URDF kinematics, limits, distances and bound between rows). *feasible*: the"
     echo "result's verdict on its rows; *confirmed*: of those, how many the independent check confirms;"
-    echo "*time ratio*: exported duration / the cost's execution time, over all 9 runs."
+    echo "*time ratio*: exported duration / the cost's execution time, over the feasible runs (an"
+    echo "infeasible run holds its failed samples, so its exported path is not the one the cost timed;"
+    echo "the summary line has the all-run figures too)."
     echo
     cat out/suite/table.md
     echo
     echo "Summary: \`$summary\`; the suite's criteria (every feasible run confirmed, at least 95%"
-    echo "feasible, time ratio median <= 1.03 and max <= 1.10): $([ $suite_status = 0 ] && echo met || echo NOT met)."
+    echo "feasible, time ratio median <= 1.03 and max <= 1.10 over the feasible runs):"
+    echo "$([ $suite_status = 0 ] && echo met || echo NOT met)."
 } >>docs/results.md
 
 # Computed-torque tracking of PSO seed 1's result of each shipped scenario (docs/dynamics.md).

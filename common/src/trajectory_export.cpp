@@ -13,6 +13,10 @@ namespace trajswarm {
 namespace {
 
 constexpr int kMaxScalingRounds = 100;
+// The dense path is sampled again with twice the samples while the rows had to be slowed by more
+// than this, up to 2^kMaxRefinementDoublings times the configured refinement.
+constexpr double kRefineAboveTimeScale = 1.02;
+constexpr int kMaxRefinementDoublings = 4;
 
 void validate_options(const ExportOptions& o) {
     if (o.density_factor < 1) {
@@ -131,83 +135,97 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
     ExportedTrajectory out(std::move(curve));
     out.cost = cost;
 
-    // Steps 2-3: the certificate samples are every timing_refinement-th dense sample.
-    const int certificate_samples = options.density_factor * (model.samples() - 1) + 1;
-    const int timing_samples = options.timing_refinement * (certificate_samples - 1) + 1;
-    std::vector<SampleStatus> status;
-    const Eigen::MatrixXd timing_joints = sample_joints(model, out.curve, timing_samples, status);
-    out.timing_samples = timing_samples;
-    out.dense.samples = certificate_samples;
-    out.dense_joints.resize(6, certificate_samples);
-    for (int k = 0; k < timing_samples; ++k) {
-        const SampleStatus st = status[static_cast<std::size_t>(k)];
-        const bool certificate = k % options.timing_refinement == 0;
-        if (certificate) {
-            out.dense_joints.col(k / options.timing_refinement) = timing_joints.col(k);
-            out.dense.unreachable_samples += st == SampleStatus::unreachable;
-            out.dense.joint_limit_samples += st == SampleStatus::joint_limit;
-        }
-        out.timing_failed_samples += st != SampleStatus::ok;
-    }
-    out.dense.all_reachable = out.timing_failed_samples == 0;
-    certify(model, out);
-
-    // Step 4.
+    // Steps 2-5, repeated with twice the dense samples while the rows had to be slowed by more
+    // than kRefineAboveTimeScale (a sharp feature of the joint path between dense samples: the
+    // interpolant's excess shrinks with the spacing), at most kMaxRefinementDoublings times.
     const RobotModel& robot = model.robot();
     Eigen::VectorXd vmax(6), amax(6);
     for (int j = 0; j < 6; ++j) {
         vmax[j] = robot.limits()[j].velocity;
         amax[j] = robot.limits()[j].acceleration;
     }
-    TimeParameterizationWorkspace timing(6, timing_samples);
-    out.dense_duration = time_parameterize_checked(timing_joints, vmax, amax, timing,
-                                                   AccelerationCheck::kAtBothSegmentEnds);
-    if (!std::isfinite(out.dense_duration)) {
-        throw Error("export: the dense path cannot be timed (infinite duration)");
-    }
-
-    // Step 5: grow lambda until every row is within the limits.
     out.rate_hz = options.rate_hz;
     KinematicsData kinematics(robot);
-    const double base_duration = out.dense_duration;
-    if (base_duration > 0.0 && cost.execution_time > 0.0 &&
-        base_duration / cost.execution_time > kTimeRatioWarning) {
-        char buffer[200];
-        std::snprintf(buffer, sizeof buffer,
-                      "the dense path's minimum time %.3f s is %.2f x the cost's %.3f s: the path "
-                      "has features between the cost's samples (more path.samples helps)",
-                      base_duration, base_duration / cost.execution_time, cost.execution_time);
-        out.warnings.push_back(buffer);
-    }
-    double lambda_min = 1.0;
-    for (int round = 1;; ++round) {
-        const double periods = lambda_min * base_duration * options.rate_hz;
-        // A whole number of periods, at least lambda_min * T.
-        const int n_intervals = static_cast<int>(std::ceil(periods));
-        const double lambda =
-            n_intervals > 0 ? n_intervals / (base_duration * options.rate_hz) : 1.0;
-        sample_rows(robot, timing, lambda, n_intervals, options.rate_hz, kinematics, out.rows);
-        double velocity_ratio = 0.0, acceleration_ratio = 0.0;
-        for (const TrajectoryRow& row : out.rows) {
-            for (int j = 0; j < 6; ++j) {
-                velocity_ratio = std::max(velocity_ratio, std::abs(row.qd[j]) / vmax[j]);
-                acceleration_ratio = std::max(acceleration_ratio, std::abs(row.qdd[j]) / amax[j]);
+    for (int doubling = 0;; ++doubling) {
+        const int refinement = options.timing_refinement << doubling;
+        // Steps 2-3: the certificate samples are every refinement-th dense sample.
+        const int certificate_samples = options.density_factor * (model.samples() - 1) + 1;
+        const int timing_samples = refinement * (certificate_samples - 1) + 1;
+        out.dense = DenseCheck{};
+        out.timing_failed_samples = 0;
+        out.warnings.clear();
+        std::vector<SampleStatus> status;
+        const Eigen::MatrixXd timing_joints =
+            sample_joints(model, out.curve, timing_samples, status);
+        out.timing_samples = timing_samples;
+        out.dense.samples = certificate_samples;
+        out.dense_joints.resize(6, certificate_samples);
+        for (int k = 0; k < timing_samples; ++k) {
+            const SampleStatus st = status[static_cast<std::size_t>(k)];
+            const bool certificate = k % refinement == 0;
+            if (certificate) {
+                out.dense_joints.col(k / refinement) = timing_joints.col(k);
+                out.dense.unreachable_samples += st == SampleStatus::unreachable;
+                out.dense.joint_limit_samples += st == SampleStatus::joint_limit;
             }
+            out.timing_failed_samples += st != SampleStatus::ok;
         }
-        out.time_scale = lambda;
-        out.duration = n_intervals / options.rate_hz;
-        out.max_velocity_ratio = velocity_ratio;
-        out.max_acceleration_ratio = acceleration_ratio;
-        out.scaling_rounds = round;
-        if (velocity_ratio <= 1.0 && acceleration_ratio <= 1.0) {
+        out.dense.all_reachable = out.timing_failed_samples == 0;
+        certify(model, out);
+
+        // Step 4.
+        TimeParameterizationWorkspace timing(6, timing_samples);
+        out.dense_duration = time_parameterize_checked(timing_joints, vmax, amax, timing,
+                                                       AccelerationCheck::kAtBothSegmentEnds);
+        if (!std::isfinite(out.dense_duration)) {
+            throw Error("export: the dense path cannot be timed (infinite duration)");
+        }
+
+        // Step 5: grow lambda until every row is within the limits.
+        const double base_duration = out.dense_duration;
+        if (base_duration > 0.0 && cost.execution_time > 0.0 &&
+            base_duration / cost.execution_time > kTimeRatioWarning) {
+            char buffer[200];
+            std::snprintf(
+                buffer, sizeof buffer,
+                "the dense path's minimum time %.3f s is %.2f x the cost's %.3f s: the path "
+                "has features between the cost's samples (more path.samples helps)",
+                base_duration, base_duration / cost.execution_time, cost.execution_time);
+            out.warnings.push_back(buffer);
+        }
+        double lambda_min = 1.0;
+        for (int round = 1;; ++round) {
+            const double periods = lambda_min * base_duration * options.rate_hz;
+            // A whole number of periods, at least lambda_min * T.
+            const int n_intervals = static_cast<int>(std::ceil(periods));
+            const double lambda =
+                n_intervals > 0 ? n_intervals / (base_duration * options.rate_hz) : 1.0;
+            sample_rows(robot, timing, lambda, n_intervals, options.rate_hz, kinematics, out.rows);
+            double velocity_ratio = 0.0, acceleration_ratio = 0.0;
+            for (const TrajectoryRow& row : out.rows) {
+                for (int j = 0; j < 6; ++j) {
+                    velocity_ratio = std::max(velocity_ratio, std::abs(row.qd[j]) / vmax[j]);
+                    acceleration_ratio =
+                        std::max(acceleration_ratio, std::abs(row.qdd[j]) / amax[j]);
+                }
+            }
+            out.time_scale = lambda;
+            out.duration = n_intervals / options.rate_hz;
+            out.max_velocity_ratio = velocity_ratio;
+            out.max_acceleration_ratio = acceleration_ratio;
+            out.scaling_rounds = round;
+            if (velocity_ratio <= 1.0 && acceleration_ratio <= 1.0) {
+                break;
+            }
+            if (round == kMaxScalingRounds) {
+                throw Error("export: rows still exceed the limits after " +
+                            std::to_string(kMaxScalingRounds) + " rescalings");
+            }
+            const double growth = std::max(velocity_ratio, std::sqrt(acceleration_ratio));
+            lambda_min = lambda * std::max(1.0, growth) * (1.0 + options.safety_margin);
+        }
+        if (out.time_scale <= kRefineAboveTimeScale || doubling == kMaxRefinementDoublings)
             break;
-        }
-        if (round == kMaxScalingRounds) {
-            throw Error("export: rows still exceed the limits after " +
-                        std::to_string(kMaxScalingRounds) + " rescalings");
-        }
-        const double growth = std::max(velocity_ratio, std::sqrt(acceleration_ratio));
-        lambda_min = lambda * std::max(1.0, growth) * (1.0 + options.safety_margin);
     }
     out.rows_within_joint_limits = true;
     for (const TrajectoryRow& row : out.rows) {
