@@ -62,8 +62,7 @@ double signed_distance_fcl(const fcl::CollisionGeometryd& obstacle,
         // FCL 0.7 has no sphere/half-space distance primitive (its GJK cannot handle an unbounded
         // shape); the signed distance to a half-space is one dot product, exact by construction.
         const Eigen::Vector3d normal = obstacle_pose.linear().col(2);
-        return normal.dot(sphere_pose.translation() - obstacle_pose.translation()) -
-               sphere.radius;
+        return normal.dot(sphere_pose.translation() - obstacle_pose.translation()) - sphere.radius;
     }
     fcl::DistanceRequestd request;
     request.enable_signed_distance = true;

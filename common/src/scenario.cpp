@@ -372,19 +372,18 @@ Obstacle parse_obstacle(const Reader& reader, const YAML::Node& node, const std:
     const std::string shape = reader.text(shape_node, join_path(field, "shape"));
     if (shape == "sphere") {
         obstacle.shape = ObstacleShape::Sphere;
-        reader.check_keys(node, field + " (a sphere)",
-                          {"name", "shape", "position", "orientation", "radius",
-                           "allowed_contacts"});
+        reader.check_keys(
+            node, field + " (a sphere)",
+            {"name", "shape", "position", "orientation", "radius", "allowed_contacts"});
     } else if (shape == "box") {
         obstacle.shape = ObstacleShape::Box;
         reader.check_keys(node, field + " (a box)",
-                          {"name", "shape", "position", "orientation", "size",
-                           "allowed_contacts"});
+                          {"name", "shape", "position", "orientation", "size", "allowed_contacts"});
     } else if (shape == "cylinder") {
         obstacle.shape = ObstacleShape::Cylinder;
-        reader.check_keys(node, field + " (a cylinder)",
-                          {"name", "shape", "position", "orientation", "radius", "length",
-                           "allowed_contacts"});
+        reader.check_keys(
+            node, field + " (a cylinder)",
+            {"name", "shape", "position", "orientation", "radius", "length", "allowed_contacts"});
     } else if (shape == "plane") {
         obstacle.shape = ObstacleShape::Plane;
         reader.check_keys(node, field + " (a plane)",
@@ -401,8 +400,7 @@ Obstacle parse_obstacle(const Reader& reader, const YAML::Node& node, const std:
         if (!allowed.IsSequence())
             reader.fail(allowed_field, "expected a list of link names", allowed);
         for (std::size_t i = 0; i < allowed.size(); ++i) {
-            obstacle.allowed_links.push_back(
-                reader.name(allowed[i], index_path(allowed_field, i)));
+            obstacle.allowed_links.push_back(reader.name(allowed[i], index_path(allowed_field, i)));
         }
     }
     if (obstacle.shape == ObstacleShape::Plane) {
@@ -830,10 +828,10 @@ Scenario build_scenario(const ScenarioSources& sources) {
                         std::string list;
                         for (const std::string& l : links)
                             list += (list.empty() ? "" : ", ") + l;
-                        reader.fail(index_path(join_path(field, "allowed_contacts"), k),
-                                    "'" + link + "' is not a link of the robot (links: " + list +
-                                        ")",
-                                    obstacles[i]["allowed_contacts"]);
+                        reader.fail(
+                            index_path(join_path(field, "allowed_contacts"), k),
+                            "'" + link + "' is not a link of the robot (links: " + list + ")",
+                            obstacles[i]["allowed_contacts"]);
                     }
                 }
                 scenario.obstacles.push_back(std::move(obstacle));

@@ -10,8 +10,7 @@
 namespace trajswarm {
 namespace {
 
-std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0,
-                   double d = 0.0) {
+std::string format(const char* pattern, double a, double b = 0.0, double c = 0.0, double d = 0.0) {
     char buffer[256];
     std::snprintf(buffer, sizeof buffer, pattern, a, b, c, d);
     return buffer;
@@ -61,8 +60,8 @@ struct ClearanceProbe {
         const auto& active = model.active_pairs();
         double best = std::numeric_limits<double>::infinity();
         for (std::size_t s = 0; s < spheres.size(); ++s) {
-            const Eigen::Vector3d centre =
-                kinematics.frames[spheres[s].link_index] * model.robot().aligned_sphere_centres()[s];
+            const Eigen::Vector3d centre = kinematics.frames[spheres[s].link_index] *
+                                           model.robot().aligned_sphere_centres()[s];
             for (std::size_t o = 0; o < obstacles.size(); ++o) {
                 const std::size_t index = s * obstacles.size() + o;
                 double d = std::numeric_limits<double>::infinity();
@@ -89,8 +88,7 @@ struct SweptCheck {
 
     // Segment between configurations a and b with pair distances fa, fb. Returns true when
     // certified clear.
-    bool certify(const double* a, const double* b, const double* fa, const double* fb,
-                 int depth) {
+    bool certify(const double* a, const double* b, const double* fa, const double* fb, int depth) {
         bool clear = true;
         double segment_min = std::numeric_limits<double>::infinity();
         for (int s = 0; s < n_spheres; ++s) {
@@ -177,13 +175,15 @@ TrajectoryVerdict check_trajectory(const CostModel& model, const std::vector<Tra
         const TrajectoryRow& row = rows[static_cast<std::size_t>(first_outside)];
         const JointLimits& l = limits[static_cast<std::size_t>(outside_joint)];
         v.reasons.push_back(
-            std::to_string(v.rows_outside_position_limits) + " row(s) outside the position limits; " +
-            "first: row " + std::to_string(first_outside) +
-            format(" (t = %.3f s), joint ", row.t) + joint_names[outside_joint] +
+            std::to_string(v.rows_outside_position_limits) +
+            " row(s) outside the position limits; " + "first: row " +
+            std::to_string(first_outside) + format(" (t = %.3f s), joint ", row.t) +
+            joint_names[outside_joint] +
             format(" at %.4f rad, limits [%.4f, %.4f]", row.q[outside_joint], l.lower, l.upper));
     }
     if (!(v.max_velocity_ratio <= 1.0 + options.limit_tolerance)) {
-        v.reasons.push_back(format("a joint velocity reaches %.4f x its limit", v.max_velocity_ratio));
+        v.reasons.push_back(
+            format("a joint velocity reaches %.4f x its limit", v.max_velocity_ratio));
     }
     if (!(v.max_acceleration_ratio <= 1.0 + options.limit_tolerance)) {
         v.reasons.push_back(
@@ -245,7 +245,8 @@ TrajectoryVerdict check_trajectory(const CostModel& model, const std::vector<Tra
                     const double e = (pose.position - target.position).norm();
                     if (e < match.position_error) {
                         match.position_error = e;
-                        match.orientation_error = rotation_angle(pose.orientation, target.orientation);
+                        match.orientation_error =
+                            rotation_angle(pose.orientation, target.orientation);
                         match.time = (1.0 - w) * a.t + w * b.t;
                     }
                 }
@@ -253,11 +254,11 @@ TrajectoryVerdict check_trajectory(const CostModel& model, const std::vector<Tra
         }
         if (!(match.position_error <= options.position_tolerance &&
               match.orientation_error <= options.orientation_tolerance)) {
-            v.reasons.push_back(
-                "the trajectory misses the imposed pose '" + match.name +
-                format("' by %.2f mm and %.4f rad (tolerances %.2f mm, %.4f rad)",
-                       1e3 * match.position_error, match.orientation_error,
-                       1e3 * options.position_tolerance, options.orientation_tolerance));
+            v.reasons.push_back("the trajectory misses the imposed pose '" + match.name +
+                                format("' by %.2f mm and %.4f rad (tolerances %.2f mm, %.4f rad)",
+                                       1e3 * match.position_error, match.orientation_error,
+                                       1e3 * options.position_tolerance,
+                                       options.orientation_tolerance));
         }
         v.imposed.push_back(match);
     }

@@ -20,8 +20,8 @@ CostModel::CostModel(const Scenario& scenario)
     for (const CollisionSphere& sphere : scenario_.robot.collision_spheres()) {
         for (const Obstacle& obstacle : scenario_.obstacles) {
             const auto& allowed = obstacle.allowed_links;
-            active_pairs_.push_back(
-                std::find(allowed.begin(), allowed.end(), sphere.link_name) == allowed.end());
+            active_pairs_.push_back(std::find(allowed.begin(), allowed.end(), sphere.link_name) ==
+                                    allowed.end());
         }
     }
     for (const JointLimits& l : scenario_.robot.limits()) {

@@ -174,11 +174,12 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
         spdlog::warn("plan: {}", warning);
     const TrajectoryVerdict& verdict = trajectory.verdict;
     if (verdict.feasible) {
-        spdlog::info("plan: feasible: {} rows within every limit, every imposed pose met, "
-                     "clearance {:.4g} m at rows and between them; time {:.4f} s = {:.4f} x the "
-                     "cost's",
-                     trajectory.rows.size(), verdict.min_swept_clearance, trajectory.duration,
-                     trajectory.time_ratio());
+        spdlog::info(
+            "plan: feasible: {} rows within every limit, every imposed pose met, "
+            "clearance {:.4g} m at rows and between them; time {:.4f} s = {:.4f} x the "
+            "cost's",
+            trajectory.rows.size(), verdict.min_swept_clearance, trajectory.duration,
+            trajectory.time_ratio());
     } else {
         spdlog::error("plan: NOT feasible: {}", verdict.reasons.front());
         for (std::size_t i = 1; i < verdict.reasons.size(); ++i)

@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "cli_common.hpp"
-#include "trajswarm/trajectory_torques.hpp"
 #include "cost_json.hpp"
+#include "trajswarm/trajectory_torques.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -149,8 +149,8 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
     j["certified_min_clearance_m"] = number(d.certified_min_clearance);
     j["certified_samples"] = d.samples;
     j["all_dense_samples_reachable"] = d.all_reachable;
-    j["collision_free"] = v.colliding_rows == 0 && v.uncertified_segments == 0 &&
-                          !(d.certified_min_clearance <= 0.0);
+    j["collision_free"] =
+        v.colliding_rows == 0 && v.uncertified_segments == 0 && !(d.certified_min_clearance <= 0.0);
     j["certification"] = {{"method", "fcl_min_clearance"},
                           {"samples", d.samples},
                           {"clearance_sample", d.clearance_sample},

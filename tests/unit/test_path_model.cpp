@@ -287,10 +287,12 @@ TEST(PathModel, OrientationThroughViasIsExactAndSmooth) {
             // One-sided rates just before and just after the via.
             const Vector3d left = angular_rate(model, u[i] - 2 * h, h);
             const Vector3d right = angular_rate(model, u[i] + 2 * h, h);
-            const Vector3d left_acc = (angular_rate(model, u[i] - 2 * h, h) -
-                                       angular_rate(model, u[i] - 6 * h, h)) / (4 * h);
-            const Vector3d right_acc = (angular_rate(model, u[i] + 6 * h, h) -
-                                        angular_rate(model, u[i] + 2 * h, h)) / (4 * h);
+            const Vector3d left_acc =
+                (angular_rate(model, u[i] - 2 * h, h) - angular_rate(model, u[i] - 6 * h, h)) /
+                (4 * h);
+            const Vector3d right_acc =
+                (angular_rate(model, u[i] + 6 * h, h) - angular_rate(model, u[i] + 2 * h, h)) /
+                (4 * h);
             const double scale = std::max(1.0, left.norm());
             worst_rate_jump = std::max(worst_rate_jump, (left - right).norm() / scale);
             worst_acceleration_jump =

@@ -70,7 +70,8 @@ TEST(TrajectoryTruth, PathFollowingNeverRewrapsAJoint) {
         target_q[0] = 3.0 + 0.01 * step;  // passes 3.2289 at step 23
         forward_kinematics(robot, target_q.data(), data);
         std::array<double, 6> out{};
-        const IkStatus status = ik.solve_continuous(data.flange, previous.data(), branch, out.data());
+        const IkStatus status =
+            ik.solve_continuous(data.flange, previous.data(), branch, out.data());
         ASSERT_NE(status, IkStatus::kUnreachable);
         for (int j = 0; j < 6; ++j)
             EXPECT_LE(std::abs(out[j] - previous[j]), 0.05) << "step " << step << " joint " << j;
@@ -198,8 +199,7 @@ TEST(TrajectoryTruth, ToolKeepsMovingThroughAVia) {
     const double via_time = t.verdict.imposed[1].time;
     double peak = 0, at_via = 0, closest = 1e9;
     for (std::size_t i = 1; i < t.rows.size(); ++i) {
-        const double speed =
-            (t.rows[i].position - t.rows[i - 1].position).norm() * t.rate_hz;
+        const double speed = (t.rows[i].position - t.rows[i - 1].position).norm() * t.rate_hz;
         peak = std::max(peak, speed);
         if (std::abs(t.rows[i].t - via_time) < closest) {
             closest = std::abs(t.rows[i].t - via_time);
@@ -247,9 +247,9 @@ TEST(TrajectoryTruth, ToolCentrePointAndVolume) {
     EXPECT_NEAR(t.rows.front().position.z(), 0.43, 1e-9);
 
     // A tool sphere inside the pallet at the start is refused by name.
-    const std::string message = expect_refused(
-        edited("suite/pallet_gripper.yaml", "{position: [0, 0, 0.14], radius: 0.035}",
-               "{position: [0, 0, 0.14], radius: 0.12}"));
+    const std::string message = expect_refused(edited("suite/pallet_gripper.yaml",
+                                                      "{position: [0, 0, 0.14], radius: 0.035}",
+                                                      "{position: [0, 0, 0.14], radius: 0.12}"));
     EXPECT_NE(message.find("'gripper'"), std::string::npos) << message;
 }
 
@@ -271,8 +271,8 @@ TEST(TrajectoryTruth, PlanesAndAllowedContacts) {
         inactive += !active;
     }
     EXPECT_GT(inactive, 0);
-    const std::string message = expect_refused(
-        edited("suite/wall_direct.yaml", "    allowed_contacts: [base_link]\n", ""));
+    const std::string message =
+        expect_refused(edited("suite/wall_direct.yaml", "    allowed_contacts: [base_link]\n", ""));
     EXPECT_NE(message.find("obstacle 'floor' intersects the robot's link 'base_link'"),
               std::string::npos)
         << message;
@@ -280,8 +280,8 @@ TEST(TrajectoryTruth, PlanesAndAllowedContacts) {
     const std::string unknown = expect_refused(edited(
         "suite/wall_direct.yaml", "allowed_contacts: [base_link]", "allowed_contacts: [bsae]"));
     EXPECT_NE(unknown.find("'bsae' is not a link of the robot"), std::string::npos) << unknown;
-    const std::string zero = expect_refused(
-        edited("suite/wall_direct.yaml", "normal: [0, 0, 1]", "normal: [0, 0, 0]"));
+    const std::string zero =
+        expect_refused(edited("suite/wall_direct.yaml", "normal: [0, 0, 1]", "normal: [0, 0, 0]"));
     EXPECT_NE(zero.find("obstacles[0].normal: a zero normal defines no plane"), std::string::npos)
         << zero;
 
@@ -308,8 +308,8 @@ TEST(TrajectoryTruth, DirectMovePlans) {
 
 // Item 8: an imposed pose inside an obstacle's clearance margin is reported by name and number.
 TEST(TrajectoryTruth, WarningsNameThePoseAndTheNumber) {
-    const Scenario scenario = build_scenario(edited(
-        "one_obstacle.yaml", "position: [1.2, 0.0, 0.7]", "position: [1.05, -0.35, 0.735]"));
+    const Scenario scenario = build_scenario(
+        edited("one_obstacle.yaml", "position: [1.2, 0.0, 0.7]", "position: [1.05, -0.35, 0.735]"));
     ASSERT_FALSE(scenario.warnings.empty());
     const std::string& w = scenario.warnings.front();
     EXPECT_NE(w.find("via 'transfer'"), std::string::npos) << w;
@@ -335,7 +335,8 @@ TEST(TrajectoryTruth, BadToolAndPlaneInputIsRefused) {
     EXPECT_NE(expect_refused(with_tool("[{position: [0, .nan, 0.05], radius: 0.02}]"))
                   .find("NaN or infinity is not allowed"),
               std::string::npos);
-    const std::string unknown = expect_refused(edited("free.yaml", "start:", "tool:\n  tpc: 1\nstart:"));
+    const std::string unknown =
+        expect_refused(edited("free.yaml", "start:", "tool:\n  tpc: 1\nstart:"));
     EXPECT_NE(unknown.find("did you mean 'tcp'"), std::string::npos) << unknown;
     EXPECT_NE(expect_refused(edited("free.yaml", "obstacles: []",
                                     "obstacles:\n  - {name: f, shape: plane, position: [0, 0, 0], "

@@ -54,7 +54,7 @@ struct ImposedPose {
 // a tool, every pose in the scenario (start, vias, goal, the path) is the TCP's.
 struct ToolSpec {
     std::string name = "tool";
-    Transform tcp_from_flange;  // the TCP frame in the flange frame
+    Transform tcp_from_flange;                                // the TCP frame in the flange frame
     std::vector<std::pair<Eigen::Vector3d, double>> spheres;  // centre in the flange frame, radius
     // What the tool (and what it carries) weighs, for the dynamics (torques, `trajswarm track`):
     // centre of mass and inertia (about the centre of mass) in the flange frame.

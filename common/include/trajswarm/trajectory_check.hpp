@@ -60,9 +60,9 @@ struct TrajectoryVerdict {
     double min_swept_clearance = std::numeric_limits<double>::infinity();  // m, lower bound
     int clearance_row = -1;  // the row attaining min_row_clearance
     std::string clearance_link, clearance_obstacle;
-    int colliding_rows = 0;         // rows (or bisection points) with a penetration
-    int uncertified_segments = 0;   // row segments not shown clear at the depth limit
-    int bisected_segments = 0;      // row segments the bound alone did not certify
+    int colliding_rows = 0;        // rows (or bisection points) with a penetration
+    int uncertified_segments = 0;  // row segments not shown clear at the depth limit
+    int bisected_segments = 0;     // row segments the bound alone did not certify
 };
 
 // Checks rows sampled at rate_hz (row i at t = i / rate_hz) against the model's robot, limits,

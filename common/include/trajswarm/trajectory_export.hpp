@@ -84,7 +84,7 @@ struct DenseCheck {
 struct ExportedTrajectory {
     explicit ExportedTrajectory(NurbsCurve best_curve) : curve(std::move(best_curve)) {}
 
-    NurbsCurve curve;  // the path of the exported decision vector
+    NurbsCurve curve;    // the path of the exported decision vector
     CostBreakdown cost;  // the cost of x, whose execution time is the time law of the rows
     DenseCheck dense;
     Eigen::MatrixXd dense_joints;   // 6 x dense.samples, the certificate samples
