@@ -3,8 +3,10 @@
 add_library(trajswarm_dds STATIC
   src/participant.cpp
   src/qos.cpp
+  src/guarded_type.cpp
   src/settings.cpp
-  src/topics.cpp)
+  src/topics.cpp
+  src/wire_bounds.cpp)
 target_include_directories(trajswarm_dds PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(trajswarm_dds PUBLIC trajswarm_idl fastrtps fastcdr spdlog::spdlog)
 # Where deploy/dds/loopback.xml lives (default profile).

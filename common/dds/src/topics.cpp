@@ -3,6 +3,7 @@
 #include <mutex>
 
 #include "trajswarm/dds/dds_error.hpp"
+#include "trajswarm/dds/reader.hpp"
 
 namespace trajswarm::dds {
 
@@ -19,6 +20,18 @@ std::mutex& creation_mutex() {
     return mutex;
 }
 }  // namespace
+
+std::string to_string(const ParticipantId& id) {
+    static const char kHex[] = "0123456789abcdef";
+    std::string text;
+    for (std::size_t i = 0; i < id.size(); ++i) {
+        if (i > 0 && i % 4 == 0)
+            text += '.';
+        text += kHex[id[i] >> 4];
+        text += kHex[id[i] & 0xf];
+    }
+    return text;
+}
 
 std::string worker_partition(const std::string& worker_id) {
     static const char kHex[] = "0123456789abcdef";

@@ -2,7 +2,10 @@
 // Reader<T>: a DataReader (and its own Subscriber) on T's topic with T's QoS class. Fast DDS's
 // listener thread only moves valid samples into a SampleQueue; the application takes them from
 // its own threads (writing from inside on_data_available stalls reliable writers).
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cstdint>
 #include <cstddef>
 #include <functional>
 #include <optional>
@@ -10,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -23,6 +27,28 @@
 #include "trajswarm/dds/topics.hpp"
 
 namespace trajswarm::dds {
+
+// The DDS participant (GUID prefix) that wrote a sample: who sent it, as far as DDS knows.
+// Without DDS Security any participant can claim any prefix on the wire, but a participant
+// using Fast DDS's own writers cannot pass itself off as another that way.
+using ParticipantId = std::array<std::uint8_t, 12>;
+
+std::string to_string(const ParticipantId& id);
+
+// The id of a local participant, comparable with Received<T>::sender.
+inline ParticipantId participant_id(const eprosima::fastdds::dds::DomainParticipant& participant) {
+    ParticipantId id{};
+    const auto& prefix = participant.guid().guidPrefix.value;
+    std::copy_n(prefix, id.size(), id.begin());
+    return id;
+}
+
+// A sample and the participant whose writer sent it.
+template <typename T>
+struct Received {
+    T sample;
+    ParticipantId sender{};
+};
 
 template <typename T>
 class Reader {
@@ -82,10 +108,23 @@ class Reader {
 
     // The oldest received sample not yet taken, waiting up to `timeout`; nullopt on timeout.
     std::optional<T> take(std::chrono::milliseconds timeout) {
-        return listener_.queue.pop(timeout);
+        auto received = listener_.queue.pop(timeout);
+        if (!received)
+            return std::nullopt;
+        return std::move(received->sample);
     }
     // Every sample received and not yet taken, oldest first; does not wait.
-    std::vector<T> take_all() { return listener_.queue.drain(); }
+    std::vector<T> take_all() {
+        std::vector<T> samples;
+        for (auto& received : listener_.queue.drain())
+            samples.push_back(std::move(received.sample));
+        return samples;
+    }
+    // The same, with the participant that sent each sample.
+    std::optional<Received<T>> take_received(std::chrono::milliseconds timeout) {
+        return listener_.queue.pop(timeout);
+    }
+    std::vector<Received<T>> take_all_received() { return listener_.queue.drain(); }
     std::size_t queued() const { return listener_.queue.size(); }
 
     bool wait_for_writers(std::size_t count, std::chrono::milliseconds timeout) const {
@@ -99,16 +138,20 @@ class Reader {
     struct Listener : eprosima::fastdds::dds::DataReaderListener {
         void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
             eprosima::fastdds::dds::SampleInfo info;
-            T sample;
+            Received<T> received;
             bool queued = false;
-            while (reader->take_next_sample(&sample, &info) ==
+            while (reader->take_next_sample(&received.sample, &info) ==
                    eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
                 // Invalid samples only announce a disposed or unregistered instance.
                 if (info.valid_data) {
-                    queue.push(std::move(sample));
+                    // The publication handle is the writer's GUID: participant prefix first.
+                    const eprosima::fastrtps::rtps::octet* writer_guid =
+                        info.publication_handle.value;
+                    std::copy_n(writer_guid, received.sender.size(), received.sender.begin());
+                    queue.push(std::move(received));
                     queued = true;
                 }
-                sample = T();
+                received = Received<T>();
             }
             if (queued && on_arrival)
                 on_arrival();
@@ -118,7 +161,7 @@ class Reader {
             const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
             matched.update(status.current_count);
         }
-        SampleQueue<T> queue;
+        SampleQueue<Received<T>> queue;
         MatchCounter matched;
         std::function<void()> on_arrival;
     };

@@ -10,6 +10,7 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
+#include "trajswarm/dds/guarded_type.hpp"
 #include "trajswarm/dds/qos.hpp"
 
 namespace trajswarm::dds {
@@ -26,9 +27,9 @@ inline constexpr char kCancelRequest[] = "trajswarm/cancel_request";
 inline constexpr char kWorkerStatus[] = "trajswarm/worker_status";
 }  // namespace topic_name
 
-// The generated code hashes keys in a fixed 260-byte buffer: a longer key string would throw from
-// inside DataWriter::write. Writer<T> rejects such samples first.
-constexpr std::size_t kMaxKeyLength = 255;
+// Longest id (request, client, worker): the IDL's ID_MAX. Writer<T> refuses samples outside the
+// IDL's bounds, and every received one outside them is dropped (GuardedType).
+constexpr std::size_t kMaxKeyLength = trajswarm_idl::ID_MAX;
 
 // The DDS partition of one worker's CandidateBatch reader: the coordinator writes each worker's
 // batches in its partition, so a worker is not woken by the batches of the others. Hex-encoded,
@@ -42,7 +43,8 @@ struct TopicTraits;
 #define TRAJSWARM_DDS_TOPIC(Type, Name, Qos, KeyExpression)                \
     template <>                                                            \
     struct TopicTraits<trajswarm_idl::Type> {                              \
-        using PubSubType = trajswarm_idl::Type##PubSubType;                \
+        using PubSubType =                                                  \
+            GuardedType<trajswarm_idl::Type##PubSubType, trajswarm_idl::Type>; \
         static constexpr const char* name = Name;                          \
         static constexpr QosClass qos_class = Qos;                         \
         static const std::string* key(const trajswarm_idl::Type& sample) { \

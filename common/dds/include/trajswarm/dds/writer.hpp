@@ -16,6 +16,7 @@
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/qos.hpp"
 #include "trajswarm/dds/topics.hpp"
+#include "trajswarm/dds/wire_bounds.hpp"
 
 namespace trajswarm::dds {
 
@@ -65,7 +66,7 @@ class Writer {
     Writer(const Writer&) = delete;
     Writer& operator=(const Writer&) = delete;
 
-    // Publishes one sample. Throws DdsError if its key is too long or Fast DDS refuses it (e.g. a
+    // Publishes one sample. Throws DdsError if it is outside the IDL's bounds or Fast DDS refuses it (e.g. a
     // full history of unacknowledged samples for longer than max_blocking_time).
     void write(const T& sample) {
         check_key(sample);
@@ -85,6 +86,19 @@ class Writer {
         if (code != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
             throw DdsError(std::string("dispose on '") + Traits::name + "' failed (return code " +
                            std::to_string(code()) + ")");
+        }
+    }
+
+    // Keyed topics: disposes and unregisters the sample's instance, so that the writer forgets it
+    // once its readers acknowledged (a disposed-only instance keeps its slot, and a full writer
+    // refuses every new instance with return code 10).
+    void retire(const T& sample) {
+        check_key(sample);
+        const auto code = writer_->unregister_instance(const_cast<T*>(&sample),
+                                                       eprosima::fastdds::dds::HANDLE_NIL);
+        if (code != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+            throw DdsError(std::string("unregister on '") + Traits::name +
+                           "' failed (return code " + std::to_string(code()) + ")");
         }
     }
 
@@ -114,12 +128,12 @@ class Writer {
         MatchCounter matched;
     };
 
+    // Every reader drops a sample outside the IDL's bounds: refuse to send it at all.
     static void check_key(const T& sample) {
-        const std::string* key = Traits::key(sample);
-        if (key != nullptr && key->size() > kMaxKeyLength) {
-            throw DdsError(std::string("key of a '") + Traits::name + "' sample is " +
-                           std::to_string(key->size()) + " characters; at most " +
-                           std::to_string(kMaxKeyLength) + " are allowed");
+        const std::string violation = bound_violation(sample);
+        if (!violation.empty()) {
+            throw DdsError(std::string("a '") + Traits::name +
+                           "' sample outside the wire bounds: " + violation);
         }
     }
 
