@@ -4,6 +4,7 @@
 #include <exception>
 #include <utility>
 
+#include "trajswarm/document_limits.hpp"
 #include "trajswarm/scenario.hpp"
 
 namespace trajswarm::worker {
@@ -15,6 +16,10 @@ std::shared_ptr<CachedProblem> build_cached_problem(const trajswarm_idl::Problem
     cached->request_id = problem.request_id();
     cached->revision = problem.revision();
     try {
+        // A Problem comes off the wire: no parser may see a document deeper than the limits.
+        DocumentLimits limits;
+        check_yaml_limits(problem.scenario_yaml(), limits, "scenario YAML");
+        check_xml_limits(problem.robot_urdf(), limits, "robot URDF");
         const Scenario scenario = build_scenario(
             ScenarioSources{"request " + problem.request_id(), problem.scenario_yaml(),
                             problem.robot_urdf(), problem.acceleration_limits()});

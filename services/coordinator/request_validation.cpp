@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "trajswarm/document_limits.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/planner.hpp"
 #include "trajswarm/scenario.hpp"
@@ -12,8 +13,8 @@
 namespace trajswarm::coordinator {
 namespace {
 
-// Longest key the DDS layer accepts (trajswarm::dds::kMaxKeyLength; no DDS dependency here).
-constexpr std::size_t kMaxRequestIdLength = 255;
+// Longest id on the wire (idl/trajswarm.idl ID_MAX; no DDS dependency here).
+constexpr std::size_t kMaxRequestIdLength = 64;
 
 std::string number(double value) {
     std::ostringstream out;
@@ -117,6 +118,12 @@ ValidatedRequest validate_request(const PlanRequestData& request, const RequestL
                     std::to_string(limits.max_population) + " (--max-population)");
     }
 
+    // Before any parser sees them: a deep document would overflow tinyxml's or yaml-cpp's stack.
+    DocumentLimits document_limits;
+    document_limits.max_bytes = limits.max_request_bytes;
+    check_yaml_limits(request.scenario_yaml, document_limits, "scenario YAML");
+    check_xml_limits(request.robot_urdf, document_limits, "robot URDF");
+
     ScenarioSources sources;
     sources.label = "request '" + request.request_id + "'";
     sources.yaml = request.scenario_yaml;
@@ -124,6 +131,29 @@ ValidatedRequest validate_request(const PlanRequestData& request, const RequestL
     sources.acceleration_limits = request.acceleration_limits;
     ValidatedRequest out;
     out.model = std::make_unique<CostModel>(build_scenario(sources));
+    // Quotas on what one request may cost the service, before anything is allocated for it.
+    const double population = batch != resolved.end() ? batch->second : 1.0;
+    const double dimension = out.model->dimension();
+    const double work = population * dimension * out.model->samples();
+    if (work > static_cast<double>(limits.max_work_per_iteration)) {
+        throw Error("quota: work per iteration " + number(work) + " (" + batch_name + " " +
+                    number(population) + " x dimension " + number(dimension) + " x samples " +
+                    std::to_string(out.model->samples()) + ") exceeds the coordinator's " +
+                    std::to_string(limits.max_work_per_iteration));
+    }
+    const double checkpoint_bytes = population * dimension * 8.0 * 4.0;
+    if (checkpoint_bytes > static_cast<double>(limits.max_checkpoint_bytes)) {
+        throw Error("quota: checkpoint of about " + number(checkpoint_bytes) +
+                    " bytes exceeds the coordinator's " +
+                    std::to_string(limits.max_checkpoint_bytes));
+    }
+    if (population >= 1.0 &&
+        static_cast<double>(budget.max_evaluations) / population >
+            static_cast<double>(limits.max_iterations_recorded)) {
+        throw Error("quota: " + std::to_string(budget.max_evaluations) + " evaluations at " +
+                    batch_name + " " + number(population) + " would record more than " +
+                    std::to_string(limits.max_iterations_recorded) + " iterations");
+    }
     out.spec = session_spec(request, *out.model);
     out.spec.budget = budget;
     out.session = std::make_unique<PlanSession>(out.spec);

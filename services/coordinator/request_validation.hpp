@@ -21,6 +21,13 @@ struct RequestLimits {
     std::size_t max_request_bytes = 1 << 20;
     // Larger evaluation, iteration or stall counts are refused as absurd.
     std::uint64_t max_count = 1'000'000'000;
+    // Work of one iteration: population x decision dimension x path samples. The default is 256
+    // times that of population 64 on the shipped scenarios (64 x 33 x 64).
+    std::uint64_t max_work_per_iteration = 1u << 25;
+    // Estimated checkpoint size (population x dimension x 8 bytes x 4 vectors per candidate).
+    std::uint64_t max_checkpoint_bytes = 64u << 20;
+    // Iterations a summary may record (the wire's HISTORY_MAX): max_evaluations / population.
+    std::uint64_t max_iterations_recorded = 1'000'000;
 };
 
 struct ValidatedRequest {
@@ -40,8 +47,9 @@ PlanSessionSpec session_spec(const PlanRequestData& request, const CostModel& mo
 // above limits.max_count.
 Budget request_budget(const PlanRequestData& request, const RequestLimits& limits);
 
-// Everything checked, in this order: request id (not empty, at most 255 characters), size of the
-// scenario texts, algorithm, parameter lists, population cap, budget, scenario (build_scenario),
+// Everything checked, in this order: request id (not empty, at most 64 characters), size of the
+// scenario texts, algorithm, parameter lists, population cap, budget, nesting and element counts
+// of the YAML and URDF texts (document_limits.hpp), scenario (build_scenario),
 // session (parameter values and ranges, first batch within the budget). Throws Error.
 ValidatedRequest validate_request(const PlanRequestData& request, const RequestLimits& limits);
 

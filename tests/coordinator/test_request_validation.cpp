@@ -84,6 +84,75 @@ TEST(RequestValidation, ValidRequestGivesTheSessionThePlannerWouldRun) {
     EXPECT_EQ(request_budget(defaults, {}).target_cost, 2.5);
 }
 
+// Deep or bloated documents are refused before tinyxml or yaml-cpp recurse into them (a URDF
+// nested 100,000 deep overflowed the coordinator's stack), with the limit named; the shipped
+// scenario passes the same checks.
+TEST(RequestValidation, DeepDocumentsAreRefusedBeforeAnyParser) {
+    std::string deep_urdf = "<?xml version=\"1.0\"?><robot name=\"deep\">";
+    for (int i = 0; i < 100000; ++i)
+        deep_urdf += "<a>";
+    for (int i = 0; i < 100000; ++i)
+        deep_urdf += "</a>";
+    deep_urdf += "</robot>";
+    PlanRequestData request = valid_request();
+    request.robot_urdf = deep_urdf;
+    EXPECT_EQ(reason(request), "robot URDF: XML elements nested more than 64 deep");
+
+    request = valid_request();
+    request.scenario_yaml += "\nextra: " + std::string(50000, '[') + std::string(50000, ']') + "\n";
+    EXPECT_EQ(reason(request), "scenario YAML: YAML flow collections nested more than 64 deep");
+
+    request = valid_request();
+    std::string nested = "\nextra:\n";
+    for (int i = 1; i <= 100; ++i)
+        nested += std::string(static_cast<std::size_t>(i), ' ') + "k" + std::to_string(i) + ":\n";
+    request.scenario_yaml += nested;
+    EXPECT_EQ(reason(request), "scenario YAML: YAML blocks nested more than 64 deep");
+
+    request = valid_request();
+    std::string flat = "<?xml version=\"1.0\"?><robot name=\"flat\">";
+    for (int i = 0; i < 100001; ++i)
+        flat += "<a/>";
+    request.robot_urdf = flat + "</robot>";
+    EXPECT_EQ(reason(request), "robot URDF: more than 100000 XML elements");
+
+    request = valid_request();
+    request.robot_urdf = "<robot name=\"x\"><link name=\"a";
+    EXPECT_EQ(reason(request), "robot URDF: unterminated element tag");
+
+    // Comments, declarations and quoted '>' do not count as nesting.
+    request = valid_request();
+    request.robot_urdf = replace(request.robot_urdf, "<robot",
+                                 "<!-- <a><a><a> --><!DOCTYPE robot><robot");
+    EXPECT_EQ(reason(request), "");
+}
+
+// A request that would cost the service too much is refused with a quota reason.
+TEST(RequestValidation, QuotasOnWorkCheckpointAndHistory) {
+    PlanRequestData request = valid_request();
+    request.parameter_names = {"population"};
+    request.parameter_values = {4096};
+    request.max_evaluations = 40960;
+    RequestLimits limits;
+    EXPECT_EQ(reason(request, limits), "");  // 4096 x 33 x 64 = 8.6 million
+    limits.max_work_per_iteration = 1'000'000;
+    EXPECT_EQ(reason(request, limits).rfind("quota: work per iteration 8650752 (population 4096 "
+                                            "x dimension 33 x samples 64)", 0),
+              0u)
+        << reason(request, limits);
+    limits = RequestLimits();
+    limits.max_checkpoint_bytes = 1'000'000;
+    EXPECT_EQ(reason(request, limits).rfind("quota: checkpoint of about 4325376 bytes", 0), 0u)
+        << reason(request, limits);
+    limits = RequestLimits();
+    request.parameter_values = {8};
+    request.max_evaluations = 8'000'016;
+    EXPECT_EQ(reason(request, limits).rfind("quota: 8000016 evaluations at population 8 would "
+                                            "record more than 1000000 iterations", 0),
+              0u)
+        << reason(request, limits);
+}
+
 TEST(RequestValidation, EveryMalformedRequestIsRejectedWithAReason) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     const std::vector<Case> cases = {
