@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <deque>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -18,6 +19,7 @@
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/doorbell.hpp"
 #include "trajswarm/dds/reader.hpp"
+#include "trajswarm/dds/wire_bounds.hpp"
 #include "trajswarm/dds/writer.hpp"
 #include "trajswarm/error.hpp"
 #include "trajswarm/trajectory_export.hpp"
@@ -45,6 +47,8 @@ constexpr double kJoinGraceSeconds = 1.0;
 // A worker's claimed evaluation time is clamped to this (s): an absurd value must not push the
 // deadlines to infinity.
 constexpr double kMaxBatchSeconds = 3600.0;
+// Cancels kept for requests not seen yet: a bound, so that a flood of them cannot grow memory.
+constexpr std::size_t kMaxEarlyCancels = 1024;
 // Improvements published between the final one use the optimisation's own samples (density 1):
 // about 1.5 ms instead of 25 ms for the dense export the result files use.
 ExportOptions interim_export_options() {
@@ -99,6 +103,9 @@ struct Coordinator::Impl {
         double last_status_time = -kInfinity;
 
         std::map<std::string, std::uint64_t> answered_by;  // batches accepted per worker
+        // The participant that submitted it (zero for one resumed from a checkpoint until its
+        // client re-delivers it): only it may cancel it or reuse its id.
+        dds::ParticipantId submitter{};
 
         double finished_at = 0.0;
         bool disposed = false;
@@ -134,7 +141,7 @@ struct Coordinator::Impl {
         trajswarm_idl::PlanStatus s;
         s.request_id(r.data.request_id);
         s.state(state);
-        s.reason(reason);
+        s.reason(dds::truncated(reason, trajswarm_idl::REASON_MAX));
         s.client_id(r.data.client_id);
         if (r.session) {
             s.iteration(r.session->iteration());
@@ -286,7 +293,17 @@ struct Coordinator::Impl {
 
     // --- lifecycle --------------------------------------------------------------------------
 
-    void on_request(const trajswarm_idl::PlanRequest& wire) {
+    // Active requests submitted by `who`.
+    std::size_t active_of(const dds::ParticipantId& who) const {
+        std::size_t count = 0;
+        for (const std::string& id : running) {
+            const auto it = requests.find(id);
+            count += it != requests.end() && it->second.submitter == who;
+        }
+        return count;
+    }
+
+    void on_request(const trajswarm_idl::PlanRequest& wire, const dds::ParticipantId& from) {
         PlanRequestData data = from_wire(wire);
         const std::string id = data.request_id;  // a copy: data is moved below
         if (id.empty()) {
@@ -308,10 +325,21 @@ struct Coordinator::Impl {
         if (known != requests.end()) {
             Request& original = known->second;
             if (original.fingerprint == fingerprint) {
+                if (original.submitter == dds::ParticipantId{}) {
+                    original.submitter = from;  // resumed from a checkpoint: bound at re-delivery
+                }
                 // The same request again (durable re-delivery): keep answering with its status.
                 if (is_terminal(original.state)) {
                     write_status(original.last_status);
                 }
+                return;
+            }
+            if (original.submitter != from && data.client_id == original.data.client_id) {
+                // Another participant under the original's client id: a rejection written with
+                // that client id would end the original's client. Not answered at all. (Another
+                // client's duplicate, with its own client id, is rejected as before.)
+                note_ignored("a request reusing another participant's request id",
+                             "'" + id + "' from " + dds::to_string(from));
                 return;
             }
             reject_duplicate(data, original);
@@ -321,15 +349,28 @@ struct Coordinator::Impl {
         Request& r = requests[id];
         r.data = std::move(data);
         r.fingerprint = fingerprint;
+        r.submitter = from;
         publish_status(r, trajswarm_idl::RECEIVED, "");
         ValidatedRequest validated;
         try {
+            if (running.size() >= config.max_active_requests) {
+                throw Error("quota: the coordinator runs " + std::to_string(running.size()) +
+                            " requests, at most " + std::to_string(config.max_active_requests) +
+                            "; submit again later");
+            }
+            if (active_of(from) >= config.max_active_per_participant) {
+                throw Error("quota: this client already has " +
+                            std::to_string(config.max_active_per_participant) +
+                            " active requests; wait for one to end");
+            }
             validated = validate_request(r.data, config.limits);
         } catch (const std::exception& e) {
             spdlog::warn("request '{}' of client '{}' rejected: {}", id, r.data.client_id,
                          e.what());
             publish_status(r, trajswarm_idl::REJECTED, e.what());
             r.finished_at = now();
+            release_texts(r);
+            finished_order.push_back(id);
             return;
         }
         r.model = std::move(validated.model);
@@ -345,9 +386,21 @@ struct Coordinator::Impl {
             r.session->spec().budget.max_evaluations, r.model->dimension());
         publish_status(r, trajswarm_idl::ACCEPTED, "");
         start_run(r, 0);
-        if (cancelled_early.erase(id) != 0) {
-            cancel(r, "cancelled before it started");
+        const auto early = cancelled_early.find(id);
+        if (early != cancelled_early.end()) {
+            const bool own = early->second == from;
+            cancelled_early.erase(early);
+            if (own) {
+                cancel(r, "cancelled before it started");
+            }
         }
+    }
+
+    // The scenario texts of a request that will not run (again): up to megabytes each. The
+    // fingerprint stays, so a re-delivery is still recognised.
+    static void release_texts(Request& r) {
+        std::string().swap(r.data.scenario_yaml);
+        std::string().swap(r.data.robot_urdf);
     }
 
     void reject_duplicate(const PlanRequestData& data, const Request& original) {
@@ -358,7 +411,7 @@ struct Coordinator::Impl {
         trajswarm_idl::PlanStatus s;
         s.request_id(data.request_id);
         s.state(trajswarm_idl::REJECTED);
-        s.reason(reason);
+        s.reason(dds::truncated(reason, trajswarm_idl::REASON_MAX));
         s.client_id(data.client_id);
         write_status(s);
         // The instance is shared: put the original's state back for everyone else.
@@ -394,10 +447,17 @@ struct Coordinator::Impl {
         }
     }
 
-    void on_cancel(const trajswarm_idl::CancelRequest& c) {
+    void on_cancel(const trajswarm_idl::CancelRequest& c, const dds::ParticipantId& from) {
         const auto it = requests.find(c.request_id());
         if (it == requests.end()) {
-            cancelled_early.insert(c.request_id());  // the request may still be on its way
+            if (cancelled_early.size() < kMaxEarlyCancels) {
+                cancelled_early.emplace(c.request_id(), from);  // its request may be on its way
+            }
+            return;
+        }
+        if (it->second.submitter != from && it->second.submitter != dds::ParticipantId{}) {
+            note_ignored("a cancel from a participant that did not submit the request",
+                         "'" + c.request_id() + "' from " + dds::to_string(from));
             return;
         }
         if (it->second.active()) {
@@ -458,13 +518,23 @@ struct Coordinator::Impl {
         r.model.reset();
         r.session.reset();
         r.checkpoint = Checkpoint();  // its buffers: the record on disk is final
+        release_texts(r);
+        finished_order.push_back(r.data.request_id);
     }
 
     // --- work -------------------------------------------------------------------------------
 
-    void on_evaluation(const trajswarm_idl::EvaluationBatch& e) {
+    void on_evaluation(const trajswarm_idl::EvaluationBatch& e, const dds::ParticipantId& from) {
         const auto it = requests.find(e.request_id());
         if (it == requests.end() || !it->second.active()) {
+            return;
+        }
+        // Only the participant bound to the worker id may answer under it.
+        const auto owner = worker_owner.find(e.worker_id());
+        if (owner == worker_owner.end() || owner->second != from) {
+            note_ignored("an answer from a participant that is not the worker it names",
+                         "request '" + e.request_id() + "' batch " + std::to_string(e.batch_id()) +
+                             " under '" + e.worker_id() + "' from " + dds::to_string(from));
             return;
         }
         Request& r = it->second;
@@ -511,6 +581,7 @@ struct Coordinator::Impl {
             results.push_back(r.results.at(id));
         }
         r.results.clear();
+        verify_best_claims(r, ids, results);
         try {
             r.session->tell(ids, results, elapsed(r));
         } catch (const std::exception& e) {
@@ -543,6 +614,60 @@ struct Coordinator::Impl {
             publish_status(r, r.state, r.reason);
         }
         save_checkpoint(r);
+    }
+
+    // A worker's cost is only a claim. Before a candidate may become the best, the coordinator
+    // evaluates it itself: the cost is a pure function of (scenario, x), so an honest worker's
+    // claim is bit-identical and nothing changes. A claim that does not hold is replaced by the
+    // real cost (logged), and the next lowest claim is checked, until one holds or none beats the
+    // best: a forged cost can never become the result. Usually one evaluation per improvement.
+    void verify_best_claims(Request& r, const std::vector<std::uint64_t>& ids,
+                            std::vector<CostBreakdown>& results) {
+        const BestPoint& best = r.session->optimizer().best();
+        const double to_beat = best.x.empty() ? kInfinity : best.cost;
+        std::map<std::uint64_t, const std::vector<double>*> x_of;
+        for (const Candidate& c : r.session->iteration_candidates()) {
+            x_of[c.id] = &c.x;
+        }
+        std::vector<std::size_t> order(ids.size());
+        for (std::size_t i = 0; i < order.size(); ++i) {
+            order[i] = i;
+        }
+        // NaN claims rank as +inf, as the optimiser ranks them.
+        const auto rank = [&](std::size_t i) {
+            return std::isnan(results[i].total) ? kInfinity : results[i].total;
+        };
+        std::stable_sort(order.begin(), order.end(),
+                         [&](std::size_t a, std::size_t b) { return rank(a) < rank(b); });
+        // A claim below `floor` would become the best; a corrected candidate's real cost is a
+        // candidate for the best itself.
+        double floor = to_beat;
+        std::optional<CostWorkspace> workspace;
+        for (const std::size_t i : order) {
+            if (!(rank(i) < floor)) {
+                return;  // no claim left that would become the best
+            }
+            const auto x = x_of.find(ids[i]);
+            if (x == x_of.end()) {
+                return;
+            }
+            if (!workspace) {
+                workspace.emplace(*r.model);
+            }
+            const CostBreakdown actual = evaluate(*r.model, x->second->data(), *workspace);
+            if (results[i].total == actual.total ||
+                (std::isnan(results[i].total) && std::isnan(actual.total))) {
+                return;  // the claim holds: it may become the best
+            }
+            spdlog::warn(
+                "request '{}': candidate {} was answered with cost {:.17g}, its cost is {:.17g}; "
+                "using the coordinator's",
+                r.data.request_id, ids[i], results[i].total, actual.total);
+            results[i] = actual;
+            if (!std::isnan(actual.total)) {
+                floor = std::min(floor, actual.total);
+            }
+        }
     }
 
     // Progress after at most progress_interval_seconds, whether or not iterations follow (the
@@ -724,8 +849,23 @@ struct Coordinator::Impl {
         }
     }
 
-    void on_worker_status(const trajswarm_idl::WorkerStatus& w) {
+    // Counts one ignored sample and logs the first ten of each kind, then every 1000th.
+    void note_ignored(const std::string& kind, const std::string& detail) {
+        const std::uint64_t count = ++ignored[kind];
+        if (count <= 10 || count % 1000 == 0) {
+            spdlog::warn("ignored {}: {} ({} so far)", kind, detail, count);
+        }
+    }
+
+    void on_worker_status(const trajswarm_idl::WorkerStatus& w, const dds::ParticipantId& from) {
         if (w.worker_id().empty() || w.worker_id().size() > dds::kMaxKeyLength) {
+            return;
+        }
+        const auto [owner, first] = worker_owner.emplace(w.worker_id(), from);
+        if (!first && owner->second != from) {
+            note_ignored("a heartbeat from a participant that is not the worker",
+                         "worker '" + w.worker_id() + "' is " + dds::to_string(owner->second) +
+                             ", the heartbeat came from " + dds::to_string(from));
             return;
         }
         if (workers.heartbeat(w.worker_id(), w.threads(), w.state(), w.heartbeat_seq(),
@@ -752,6 +892,7 @@ struct Coordinator::Impl {
             spdlog::warn("worker '{}' lost (no heartbeat for {} s or stopping); {} live", gone,
                          config.worker_timeout_seconds, workers.size());
             batch_writers.erase(gone);
+            worker_owner.erase(gone);  // the id is free for the next participant to claim
             for (const std::string& id : running) {
                 requests.at(id).scheduler->release_worker(gone);
             }
@@ -780,24 +921,39 @@ struct Coordinator::Impl {
                 publish_status(r, r.state, r.reason);
             }
         }
-        for (auto& [id, r] : requests) {
-            if (is_terminal(r.state) && !r.disposed && r.finished_at > 0 &&
-                t - r.finished_at > config.retention_seconds) {
-                dispose_instances(r);
+        retire_finished(t);
+    }
+
+    // Finished requests' status, best and progress instances are retired (unregistered) after
+    // the retention time, and the oldest first whenever more than max_retained_requests are
+    // kept: every keyed writer holds at most kMaxKeyedInstances instances, and a full one refuses
+    // every new request's status (what 1,024 requests did to a coordinator before).
+    void retire_finished(double t) {
+        while (!finished_order.empty()) {
+            const auto it = requests.find(finished_order.front());
+            if (it == requests.end() || it->second.disposed || !is_terminal(it->second.state)) {
+                finished_order.pop_front();
+                continue;
             }
+            const bool expired = t - it->second.finished_at > config.retention_seconds;
+            if (!expired && finished_order.size() <= config.max_retained_requests) {
+                break;
+            }
+            dispose_instances(it->second);
+            finished_order.pop_front();
         }
     }
 
     void dispose_instances(Request& r) {
         r.disposed = true;
         try {
-            status_writer.dispose(r.last_status);
+            status_writer.retire(r.last_status);
             trajswarm_idl::BestTrajectory best;
             best.request_id(r.data.request_id);
-            best_writer.dispose(best);
+            best_writer.retire(best);
             trajswarm_idl::Progress progress;
             progress.request_id(r.data.request_id);
-            progress_writer.dispose(progress);
+            progress_writer.retire(progress);
         } catch (const std::exception& e) {
             spdlog::debug("request '{}': instances not disposed: {}", r.data.request_id, e.what());
         }
@@ -883,20 +1039,20 @@ struct Coordinator::Impl {
                     std::clamp(last_tick + kTickSeconds - now(), 0.0, kTickSeconds);
                 doorbell.wait(
                     std::chrono::milliseconds(static_cast<long>(std::ceil(until_tick * 1000.0))));
-            } else if (auto evaluation = evaluation_reader.take(kPollPeriod)) {
-                on_evaluation(*evaluation);
+            } else if (auto evaluation = evaluation_reader.take_received(kPollPeriod)) {
+                on_evaluation(evaluation->sample, evaluation->sender);
             }
-            for (const auto& evaluation : evaluation_reader.take_all()) {
-                on_evaluation(evaluation);
+            for (const auto& evaluation : evaluation_reader.take_all_received()) {
+                on_evaluation(evaluation.sample, evaluation.sender);
             }
-            for (const auto& status : worker_reader.take_all()) {
-                on_worker_status(status);
+            for (const auto& status : worker_reader.take_all_received()) {
+                on_worker_status(status.sample, status.sender);
             }
-            for (const auto& request : request_reader.take_all()) {
-                on_request(request);
+            for (const auto& request : request_reader.take_all_received()) {
+                on_request(request.sample, request.sender);
             }
-            for (const auto& cancel : cancel_reader.take_all()) {
-                on_cancel(cancel);
+            for (const auto& cancel : cancel_reader.take_all_received()) {
+                on_cancel(cancel.sample, cancel.sender);
             }
             if (now() - last_tick >= kTickSeconds) {
                 last_tick = now();
@@ -930,7 +1086,15 @@ struct Coordinator::Impl {
     std::map<std::string, Request> requests;  // every request id seen
     std::vector<std::string> running;         // active requests, in arrival order
     std::size_t next_request = 0;             // round-robin position in `running`
-    std::set<std::string> cancelled_early;    // cancels that arrived before their request
+    // Cancels that arrived before their request, with their sender (at most kMaxEarlyCancels).
+    std::map<std::string, dds::ParticipantId> cancelled_early;
+    std::deque<std::string> finished_order;   // finished requests, oldest first (retirement)
+    // The participant each live worker id is bound to (at its first heartbeat): heartbeats and
+    // answers under that id from any other participant are ignored.
+    std::map<std::string, dds::ParticipantId> worker_owner;
+    dds::ParticipantId own_id = dds::participant_id(*participant);
+    // Ignored samples per reason, for rate-limited logs.
+    std::map<std::string, std::uint64_t> ignored;
 };
 
 Coordinator::Coordinator(const CoordinatorConfig& config, dds::ParticipantHandle participant)

@@ -40,6 +40,12 @@ struct CoordinatorConfig {
     double no_worker_timeout_seconds = 0.0;
     // Status, best and progress instances of finished requests are disposed after this long.
     double retention_seconds = 600.0;
+    // ...and the oldest first whenever more finished requests than this are kept: every keyed
+    // writer holds at most 1024 instances (docs/protocol.md, "Instance hygiene").
+    std::size_t max_retained_requests = 256;
+    // Quotas: active (accepted, unfinished) requests in all and per submitting DDS participant.
+    std::size_t max_active_requests = 64;
+    std::size_t max_active_per_participant = 8;
 };
 
 class Coordinator {
