@@ -159,11 +159,20 @@ EvaluationPool::Counters EvaluationPool::counters() const {
     return {evaluations_, std::chrono::duration<double>(busy_).count()};
 }
 
+EvaluationPool::IdleCounters EvaluationPool::idle_counters() const {
+    return {spins_.load(), spins_that_found_work_.load(), polls_.load(), sleeps_.load()};
+}
+
 void EvaluationPool::spin_until_queued() const {
+    spins_.fetch_add(1, std::memory_order_relaxed);
     const auto until = Clock::now() + idle_spin_;
     while (queued_.load(std::memory_order_acquire) == 0 && !stopping_.load() &&
-           Clock::now() < until)
+           Clock::now() < until) {
+        polls_.fetch_add(1, std::memory_order_relaxed);
         std::this_thread::yield();
+    }
+    if (queued_.load(std::memory_order_acquire) != 0)
+        spins_that_found_work_.fetch_add(1, std::memory_order_relaxed);
 }
 
 void EvaluationPool::run_thread(std::size_t index) {
@@ -176,6 +185,8 @@ void EvaluationPool::run_thread(std::size_t index) {
             lock.lock();
         }
         evaluated = false;
+        if (!stopping_ && queue_.empty())
+            sleeps_.fetch_add(1, std::memory_order_relaxed);
         work_available_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
         if (stopping_)
             return;

@@ -70,6 +70,17 @@ class EvaluationPool {
 
     Counters counters() const;
 
+    // What the idle threads did, for tests that assert behaviour rather than CPU or wall time
+    // (which another process can steal): spins started after a batch, spins that ended because a
+    // batch was queued, polls made while spinning, and waits that blocked (the thread slept).
+    struct IdleCounters {
+        std::uint64_t spins = 0;
+        std::uint64_t spins_that_found_work = 0;
+        std::uint64_t polls = 0;
+        std::uint64_t sleeps = 0;
+    };
+    IdleCounters idle_counters() const;
+
   private:
     struct Job;
     void run_thread(std::size_t index);
@@ -91,6 +102,10 @@ class EvaluationPool {
     std::uint64_t evaluations_ = 0;
     std::chrono::steady_clock::duration busy_{0};
     std::atomic<bool> stopping_{false};
+    mutable std::atomic<std::uint64_t> spins_{0};
+    mutable std::atomic<std::uint64_t> spins_that_found_work_{0};
+    mutable std::atomic<std::uint64_t> polls_{0};
+    std::atomic<std::uint64_t> sleeps_{0};
     std::vector<std::thread> threads_;
 };
 

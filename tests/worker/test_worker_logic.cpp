@@ -262,13 +262,6 @@ TEST(EvaluationPool, DiscardsOnlyBatchesThatHaveNotStarted) {
     EXPECT_EQ(pool.counters().evaluations, 1000u);
 }
 
-// CPU time of the whole test process (the pool's threads included), in seconds.
-double process_cpu_seconds() {
-    timespec t{};
-    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
 TEST(EvaluationPool, RejectsAnIdleSpinOutOfRange) {
     const auto none = [](trajswarm_idl::EvaluationBatch&&) {};
     EXPECT_THROW(EvaluationPool(1, "pool-test", none, std::chrono::microseconds(-1)), Error);
@@ -278,61 +271,67 @@ TEST(EvaluationPool, RejectsAnIdleSpinOutOfRange) {
     EXPECT_NO_THROW(EvaluationPool(1, "pool-test", none, EvaluationPool::kMaxIdleSpin));
 }
 
+// Behaviour, not time: the pool's idle counters say whether a thread slept, spun, or took a
+// batch while spinning, so the test holds on a loaded machine (it used to assert CPU seconds,
+// and failed when another process took the core: 0.00015 s against > 0.005 s).
+template <typename Predicate>
+bool eventually(Predicate predicate) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+    while (!predicate()) {
+        if (std::chrono::steady_clock::now() > until)
+            return false;
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    return true;
+}
+
 TEST(EvaluationPool, IdleSpinTakesTheNextBatchThenSleeps) {
     const auto cached = build_cached_problem(test::make_problem("req", 4, two_obstacles()), 1);
     ASSERT_TRUE(cached->ok());
     Completions completions;
-    constexpr std::chrono::milliseconds kSpin{300};
-    {
-        EvaluationPool pool(
-            1, "pool-test",
-            [&](trajswarm_idl::EvaluationBatch&& b) { completions.add(std::move(b)); }, kSpin);
-        // An idle pool that has not evaluated anything sleeps.
-        double cpu = process_cpu_seconds();
-        std::this_thread::sleep_for(std::chrono::milliseconds(200));
-        EXPECT_LT(process_cpu_seconds() - cpu, 0.05);
-
-        pool.submit(cached, valid_batch(3, 1, 1));
-        ASSERT_TRUE(completions.wait_for(1));
-        // While it spins (the main thread sleeps), the process uses CPU, even on a loaded
-        // machine where the spinning thread gets a small part of a core.
-        cpu = process_cpu_seconds();
-        std::this_thread::sleep_for(std::chrono::milliseconds(100));
-        EXPECT_GT(process_cpu_seconds() - cpu, 0.005);
-        // A batch submitted then is taken by the spinning thread, which no notification
-        // reaches: at once, not when the spin runs out.
-        const auto second = valid_batch(4, 2, 2);
-        const auto submitted = std::chrono::steady_clock::now();
-        pool.submit(cached, second);
-        ASSERT_TRUE(completions.wait_for(2));
-        EXPECT_LT(std::chrono::steady_clock::now() - submitted, kSpin / 2);
-        EXPECT_TRUE(
-            test::check_evaluation(completions.batches[1], second, *cached->model, "pool-test")
-                .empty());
-
-        // After the spin it sleeps: almost no CPU over the next 300 ms.
-        std::this_thread::sleep_for(kSpin + std::chrono::milliseconds(100));
-        cpu = process_cpu_seconds();
-        std::this_thread::sleep_for(std::chrono::milliseconds(300));
-        EXPECT_LT(process_cpu_seconds() - cpu, 0.05);
-
-        // Stopping interrupts a spin: the destructor does not wait for it to run out.
-        pool.submit(cached, valid_batch(1, 3, 3));
-        ASSERT_TRUE(completions.wait_for(3));
-    }
-    EXPECT_EQ(completions.batches.size(), 3u);
-
-    const auto started = std::chrono::steady_clock::now();
     {
         EvaluationPool pool(
             1, "pool-test",
             [&](trajswarm_idl::EvaluationBatch&& b) { completions.add(std::move(b)); },
             EvaluationPool::kMaxIdleSpin);
-        pool.submit(cached, valid_batch(1, 4, 4));
-        ASSERT_TRUE(completions.wait_for(4));
+        // An idle pool that has not evaluated anything sleeps, and never spins.
+        ASSERT_TRUE(eventually([&] { return pool.idle_counters().sleeps == 1; }));
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        EXPECT_EQ(pool.idle_counters().spins, 0u);
+        EXPECT_EQ(pool.idle_counters().polls, 0u);
+
+        // After a batch the thread spins (polls) instead of sleeping...
+        pool.submit(cached, valid_batch(3, 1, 1));
+        ASSERT_TRUE(completions.wait_for(1));
+        ASSERT_TRUE(eventually([&] { return pool.idle_counters().spins == 1; }));
+        const auto before_second = pool.idle_counters();
+        EXPECT_EQ(before_second.sleeps, 1u);
+        // ...and a batch submitted then is taken without waking a sleeping thread (the spin
+        // lasts up to 1 s, far more than this takes even on a loaded machine).
+        const auto second = valid_batch(4, 2, 2);
+        pool.submit(cached, second);
+        ASSERT_TRUE(completions.wait_for(2));
+        const auto after_second = pool.idle_counters();
+        EXPECT_EQ(after_second.sleeps, 1u) << "the second batch needed a wake-up";
+        EXPECT_EQ(after_second.spins_that_found_work, 1u);
+        EXPECT_TRUE(
+            test::check_evaluation(completions.batches[1], second, *cached->model, "pool-test")
+                .empty());
+
+        // When its spin runs out with nothing queued it sleeps, and a sleeping thread polls no
+        // more.
+        ASSERT_TRUE(eventually([&] { return pool.idle_counters().sleeps == 2; }));
+        const auto asleep = pool.idle_counters();
+        EXPECT_EQ(asleep.spins, 2u);
+        EXPECT_EQ(asleep.spins_that_found_work, 1u);
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        EXPECT_EQ(pool.idle_counters().polls, asleep.polls);
+
+        // Stopping interrupts a spin (the destructor would otherwise wait for it).
+        pool.submit(cached, valid_batch(1, 3, 3));
+        ASSERT_TRUE(completions.wait_for(3));
     }
-    // Well under the 1 s spin it interrupted.
-    EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::milliseconds(800));
+    EXPECT_EQ(completions.batches.size(), 3u);
 }
 
 }  // namespace
