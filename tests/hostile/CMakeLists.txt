@@ -1,0 +1,42 @@
+# A hostile participant (tests/hostile/hostile.cpp) and one multi-process test per attack of
+# issue 15 against a coordinator and two workers (DDS domains 190-199, used by no other test).
+#
+# The hostile program is built from the same IDL as everything else, with the bounds a sender
+# could ignore taken away: its keys are `string<1024>` (so that its own key hashing can send a
+# 256-character key) and its sequences unbounded. The type names and the CDR layout are the
+# real ones, so every trajswarm process matches it.
+find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
+set(HOSTILE_IDL_DIR ${CMAKE_CURRENT_BINARY_DIR}/hostile_idl)
+set(HOSTILE_IDL ${HOSTILE_IDL_DIR}/trajswarm.idl)
+file(READ ${PROJECT_SOURCE_DIR}/idl/trajswarm.idl TRAJSWARM_IDL_TEXT)
+string(REPLACE "@key string " "@key string<1024> " HOSTILE_IDL_TEXT "${TRAJSWARM_IDL_TEXT}")
+string(REGEX REPLACE ", [A-Z_]+>" ">" HOSTILE_IDL_TEXT "${HOSTILE_IDL_TEXT}")
+file(MAKE_DIRECTORY ${HOSTILE_IDL_DIR}/hostile_idl)
+file(WRITE ${HOSTILE_IDL}.in "${HOSTILE_IDL_TEXT}")
+configure_file(${HOSTILE_IDL}.in ${HOSTILE_IDL} COPYONLY)
+set(HOSTILE_GENERATED
+  ${HOSTILE_IDL_DIR}/hostile_idl/trajswarm.cxx
+  ${HOSTILE_IDL_DIR}/hostile_idl/trajswarmPubSubTypes.cxx)
+add_custom_command(
+  OUTPUT ${HOSTILE_GENERATED}
+  COMMAND ${FASTDDSGEN_EXECUTABLE} -cs -replace -d ${HOSTILE_IDL_DIR}/hostile_idl ${HOSTILE_IDL}
+  DEPENDS ${HOSTILE_IDL}
+  COMMENT "fastddsgen: the hostile program's unbounded copy of the wire types"
+  VERBATIM)
+add_executable(trajswarm_hostile hostile.cpp ${HOSTILE_GENERATED})
+target_include_directories(trajswarm_hostile SYSTEM PRIVATE ${HOSTILE_IDL_DIR})
+target_link_libraries(trajswarm_hostile PRIVATE fastrtps fastcdr Threads::Threads)
+# Generated code is not ours to keep warning-free.
+set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w")
+
+set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize)
+set(HOSTILE_DOMAIN 190)
+foreach(attack ${HOSTILE_ATTACKS})
+  add_test(NAME hostile_${attack}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh ${attack} ${HOSTILE_DOMAIN}
+      $<TARGET_FILE:trajswarm> $<TARGET_FILE:trajswarm_hostile> ${TRAJSWARM_DEPLOY_DIR})
+  set_tests_properties(hostile_${attack} PROPERTIES TIMEOUT 180 LABELS dds)
+  math(EXPR HOSTILE_DOMAIN "${HOSTILE_DOMAIN} + 1")
+endforeach()
+
+trajswarm_guard_dds_tests()

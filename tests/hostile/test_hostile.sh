@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# One attack of issue 15 (tests/hostile/hostile.cpp) against a coordinator and two one-thread
+# workers on their own DDS domain, loopback profile only. After the attack (or during it, for
+# attacks on a running plan):
+#  - no process died;
+#  - a new client is served: `trajswarm plan` (GA, seed 7, 2000 evaluations, two_obstacles)
+#    exits 0 and its result.json (timings, thread counts and request id aside), history.csv and
+#    trajectory.csv are identical to `trajswarm plan --in-process` with the same arguments;
+#  - the coordinator's peak resident memory (VmHWM) stays under the attack's stated bound;
+#  - what the attack itself must show (below, per attack).
+# Usage: test_hostile.sh ATTACK DOMAIN TRAJSWARM HOSTILE DEPLOY_DIR
+set -euo pipefail
+attack="$1"
+domain="$2"
+cli="$3"
+hostile="$4"
+deploy="$5"
+readonly profile="$deploy/dds/loopback.xml"
+readonly scenario="$deploy/scenarios/two_obstacles.yaml"
+readonly urdf="$deploy/robots/kr15/kr15.urdf"
+readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations 2000)
+py=/usr/bin/python3
+tmp="$(mktemp -d /tmp/trajswarm_hostile.XXXXXX)"
+pids=()
+
+fail() {
+    echo "FAIL ($attack): $*" >&2
+    exit 1
+}
+
+cleanup() {
+    local status=$?
+    trap - EXIT
+    trap '' INT TERM
+    local pid
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for _ in $(seq 100); do
+        local left=0
+        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && left=1; done
+        [ "$left" = 0 ] && break
+        sleep 0.1
+    done
+    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    bash "$deploy/dds/clean_shm.sh" "$domain" >/dev/null 2>&1 || true
+    if [ "$status" != 0 ]; then
+        local log
+        for log in "$tmp"/*.log "$tmp"/*.out; do
+            [ -e "$log" ] || continue
+            echo "---- $(basename "$log") (last 30 lines)" >&2
+            tail -n 30 "$log" >&2
+        done
+    fi
+    rm -rf "$tmp"
+    exit "$status"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
+
+# Waits up to $3 s for the pattern $2 in the log $1.
+wait_for_log() {
+    for _ in $(seq $(($3 * 10))); do
+        grep -q "$2" "$1" 2>/dev/null && return 0
+        sleep 0.1
+    done
+    fail "no '$2' in $(basename "$1") within $3 s"
+}
+alive() {
+    local name pid
+    for name in coordinator worker1 worker2; do
+        pid="${proc[$name]}"
+        kill -0 "$pid" 2>/dev/null || fail "$name (pid $pid) died during the attack"
+    done
+}
+peak_mb() { awk '/VmHWM/ { printf "%d", $2 / 1024 }' "/proc/$1/status"; }
+hostile_run() {
+    "$hostile" "$@" --domain "$domain" --profile "$profile" >"$tmp/hostile.out" 2>"$tmp/hostile.log" ||
+        fail "hostile program exited $?"
+    cat "$tmp/hostile.out"
+}
+# A client plan on the domain, compared with the in-process reference.
+plan_and_compare() {
+    local out="$tmp/$1"
+    "$cli" plan "${request[@]}" --domain "$domain" --profile "$profile" --timeout 90 \
+        --out "$out" >"$tmp/$1.out" 2>"$tmp/$1.log" || fail "client '$1' exited $?"
+    "$py" - "$tmp/ref/result.json" "$out/result.json" <<'PY' || fail "client '$1': result.json differs"
+import json, re, sys
+def strip(v):
+    if isinstance(v, dict):
+        return {k: strip(x) for k, x in v.items()
+                if not re.search(r"seconds|threads|request_id|per_second", k)}
+    if isinstance(v, list):
+        return [strip(x) for x in v]
+    return v
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+sys.exit(0 if a == b else 1)
+PY
+    cmp -s "$tmp/ref/history.csv" "$out/history.csv" || fail "client '$1': history.csv differs"
+    cmp -s "$tmp/ref/trajectory.csv" "$out/trajectory.csv" || fail "client '$1': trajectory.csv differs"
+}
+
+"$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/ref" >"$tmp/ref.out" \
+    2>"$tmp/ref.log" || fail "in-process reference exited $?"
+
+declare -A proc
+"$cli" coordinator --domain "$domain" --profile "$profile" --state-dir "$tmp/state" \
+    >"$tmp/coordinator.out" 2>"$tmp/coordinator.log" &
+proc[coordinator]=$!
+pids+=($!)
+for w in 1 2; do
+    "$cli" worker --domain "$domain" --profile "$profile" --threads 1 --name "worker$w" \
+        >"$tmp/worker$w.out" 2>"$tmp/worker$w.log" &
+    proc[worker$w]=$!
+    pids+=($!)
+done
+wait_for_log "$tmp/coordinator.log" "coordinator serving" 20
+wait_for_log "$tmp/coordinator.log" "worker 'worker1' joined" 20
+wait_for_log "$tmp/coordinator.log" "worker 'worker2' joined" 20
+coordinator="${proc[coordinator]}"
+
+case "$attack" in
+long_keys)
+    # 256-character keys on five keyed topics for 4 s: every receiving process drops them.
+    bound_mb=200
+    hostile_run long-keys --seconds 4 --scenario "$scenario" --urdf "$urdf"
+    alive
+    grep -q "dropped a received" "$tmp/coordinator.log" ||
+        fail "the coordinator logged no dropped sample: did the attack reach it?"
+    ;;
+deep_urdf)
+    # A URDF nested 100,000 deep (700 KB) is refused by the pre-parse check, within 2 s.
+    bound_mb=200
+    hostile_run deep-urdf --depth 100000 --seconds 10 --scenario "$scenario"
+    alive
+    grep -q "answered: 2 robot URDF: XML elements nested more than 64 deep" "$tmp/hostile.out" ||
+        fail "the deep URDF was not rejected for its depth"
+    "$py" -c "import re,sys; t=float(re.search(r'\(([0-9.]+) s\)', open(sys.argv[1]).read()).group(1)); sys.exit(0 if t < 2.0 else 1)" \
+        "$tmp/hostile.out" || fail "the rejection took 2 s or more"
+    ;;
+flood)
+    # 3,000 requests (each rejected, then unregistered by the sender) over a writer of 1,024
+    # instances: every one is answered, and so is the next client.
+    bound_mb=250
+    hostile_run flood --count 3000 --seconds 60
+    alive
+    grep -q "3000 requests written, 3000 answered" "$tmp/hostile.out" ||
+        fail "not every flooded request was answered"
+    ;;
+forged_evaluations)
+    # A participant answers every batch under the assigned worker's name with cost -1e9 while a
+    # victim plans: the victim's result is still the in-process one.
+    bound_mb=200
+    "$hostile" forged-evaluations --seconds 40 --domain "$domain" --profile "$profile" \
+        >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
+    hpid=$!
+    pids+=($hpid)
+    sleep 2
+    plan_and_compare victim
+    kill -TERM "$hpid" 2>/dev/null || true
+    wait "$hpid" 2>/dev/null || true
+    alive
+    grep -q "answer from a participant that is not" "$tmp/coordinator.log" ||
+        fail "the coordinator never saw a forged answer: did the attack reach it?"
+    ;;
+oversize)
+    # Eight requests of 20 MB: refused, and their memory released (peak well under 8 x 20 MB).
+    bound_mb=150
+    hostile_run oversize --count 8 --scenario "$scenario"
+    alive
+    ;;
+*)
+    fail "unknown attack"
+    ;;
+esac
+
+plan_and_compare after
+alive
+peak="$(peak_mb "$coordinator")"
+echo "$attack: coordinator peak RSS ${peak} MB (bound ${bound_mb} MB)"
+[ "$peak" -le "$bound_mb" ] || fail "coordinator peak RSS ${peak} MB over ${bound_mb} MB"
+echo "PASS ($attack)"
