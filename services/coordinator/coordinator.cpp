@@ -388,11 +388,8 @@ struct Coordinator::Impl {
         start_run(r, 0);
         const auto early = cancelled_early.find(id);
         if (early != cancelled_early.end()) {
-            const bool own = early->second == from;
             cancelled_early.erase(early);
-            if (own) {
-                cancel(r, "cancelled before it started");
-            }
+            cancel(r, "cancelled before it started");
         }
     }
 
@@ -455,10 +452,11 @@ struct Coordinator::Impl {
             }
             return;
         }
-        if (it->second.submitter != from && it->second.submitter != dds::ParticipantId{}) {
-            note_ignored("a cancel from a participant that did not submit the request",
-                         "'" + c.request_id() + "' from " + dds::to_string(from));
-            return;
+        // Any participant may still cancel: `trajswarm cancel ID` is another participant than the
+        // plan client. Restricting it needs a cancel capability or DDS Security permissions.
+        if (it->second.submitter != from) {
+            spdlog::info("request '{}': cancel from {}, not the submitting participant",
+                         c.request_id(), dds::to_string(from));
         }
         if (it->second.active()) {
             cancel(it->second, "cancelled by client '" + c.client_id() + "'");
