@@ -8,6 +8,9 @@
 #include <string>
 #include <vector>
 
+#include <array>
+#include <cstdint>
+
 #include <trajswarm_idl/trajswarm.h>
 
 #include "trajswarm/trajectory_cost.hpp"
@@ -22,6 +25,9 @@ struct CachedProblem {
     // workspaces[k] belongs to evaluation thread k alone.
     std::vector<std::unique_ptr<CostWorkspace>> workspaces;
     double build_seconds = 0;
+    // The participant that published it: later revisions are taken only from it (a Problem
+    // with a higher revision from anyone else made the worker drop every real batch as stale).
+    std::array<std::uint8_t, 12> publisher{};
 
     bool ok() const { return model != nullptr; }
 };

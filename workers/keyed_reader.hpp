@@ -4,6 +4,7 @@
 // writer-less instance; a worker needs them to forget a Problem, a test to see a worker dispose
 // its WorkerStatus. Events go to a callback on Fast DDS's listener thread: it must only queue them
 // (writing from there stalls reliable writers).
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -23,6 +24,7 @@
 #include "trajswarm/dds/match_counter.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/qos.hpp"
+#include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/topics.hpp"
 
 namespace trajswarm::worker {
@@ -40,6 +42,7 @@ struct InstanceEvent {
     // same instance (Fast DDS 2.9 cannot map a handle back to its key): empty if none was seen.
     std::string key;
     T sample;  // meaningful for kSample only
+    dds::ParticipantId sender{};  // the participant that wrote it (kSample only)
 };
 
 template <typename T>
@@ -103,6 +106,9 @@ class KeyedReader {
                     event.key = *Traits::key(sample);
                     keys[handle] = event.key;
                     event.sample = std::move(sample);
+                    const eprosima::fastrtps::rtps::octet* writer_guid =
+                        info.publication_handle.value;
+                    std::copy_n(writer_guid, event.sender.size(), event.sender.begin());
                 } else {
                     event.kind = info.instance_state ==
                                          eprosima::fastdds::dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE

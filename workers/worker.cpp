@@ -37,6 +37,8 @@ using trajswarm_idl::Problem;
 using trajswarm_idl::WorkerStatus;
 
 constexpr std::size_t kMaxThreads = 256;
+// Problems from a second publisher kept (see Impl::foreign_problem).
+constexpr std::size_t kMaxForeignProblems = 16;
 // evaluations_per_second is measured over this many heartbeat periods.
 constexpr std::size_t kRateWindowHeartbeats = 4;
 // How often the loop retries evaluations held back while no evaluation reader is matched.
@@ -128,6 +130,11 @@ struct Worker::Impl {
         EvaluationPool::Counters counters;
     };
     std::map<std::string, std::shared_ptr<CachedProblem>> cache;
+    // The newest Problem from another participant than the cached one's publisher, per request
+    // (at most kMaxForeignProblems): a restarted coordinator is another participant, and its
+    // Problem is taken once the old one's instance is gone (disposed, or its writer lost).
+    std::map<std::string, InstanceEvent<Problem>> foreign_problem;
+    std::uint64_t foreign_problems = 0;
     std::deque<Waiting> waiting;  // oldest first
     std::deque<Outgoing> outbox;  // oldest first
     std::deque<Snapshot> history;
@@ -288,16 +295,38 @@ bool Worker::Impl::handle_problem_event(InstanceEvent<Problem>& event) {
             return false;
         }
         spdlog::info("problem '{}' {}: forgotten", event.key, why);
+        const auto waiting = foreign_problem.find(event.key);
+        if (waiting != foreign_problem.end()) {
+            InstanceEvent<Problem> next = std::move(waiting->second);
+            foreign_problem.erase(waiting);
+            handle_problem_event(next);
+        }
         return true;
     }
     const Problem& problem = event.sample;
     const auto cached = cache.find(problem.request_id());
+    if (cached != cache.end() && cached->second->publisher != event.sender) {
+        ++foreign_problems;
+        if (foreign_problems <= 10 || foreign_problems % 1000 == 0) {
+            spdlog::warn(
+                "ignored a Problem for '{}' (revision {}) from {}: it was published by {} ({} so "
+                "far)",
+                problem.request_id(), problem.revision(), dds::to_string(event.sender),
+                dds::to_string(cached->second->publisher), foreign_problems);
+        }
+        if (foreign_problem.size() < kMaxForeignProblems ||
+            foreign_problem.count(problem.request_id()) != 0) {
+            foreign_problem[problem.request_id()] = event;
+        }
+        return false;
+    }
     if (cached != cache.end() && cached->second->revision == problem.revision()) {
         spdlog::debug("problem '{}' revision {} received again", problem.request_id(),
                       problem.revision());
         return false;
     }
     auto built = build_cached_problem(problem, thread_count);
+    built->publisher = event.sender;
     if (built->ok()) {
         spdlog::info(
             "problem '{}' revision {}: {} decision values, {} samples, {} obstacle(s); built in "
