@@ -135,6 +135,14 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     bool heard = false;
     bool warned = false;
     trajswarm_idl::PlanState last_state = trajswarm_idl::RECEIVED;
+    // The participant that answered first for our request: the coordinator. Statuses and
+    // progress for our id from anyone else are ignored (a forged SUCCEEDED ended the client
+    // with another's trajectory).
+    // A coordinator refreshes an active request's status every 0.5 s: one silent for 3 s is
+    // gone (killed, say), and the next that answers (its restarted successor) is taken.
+    std::optional<dds::ParticipantId> coordinator_id;
+    Clock::time_point coordinator_heard;
+    std::uint64_t foreign_statuses = 0;
     auto send_cancel = [&](const char* why) {
         trajswarm_idl::CancelRequest c;
         c.request_id(request.request_id);
@@ -146,8 +154,28 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
         spdlog::warn("plan: {}; cancelling request '{}'", why, request.request_id);
     };
     for (;;) {
-        if (auto status = statuses.take(milliseconds(100))) {
-            if (status->request_id() == request.request_id) {
+        if (auto received = statuses.take_received(milliseconds(100))) {
+            const trajswarm_idl::PlanStatus* status = &received->sample;
+            if (status->request_id() == request.request_id && coordinator_id &&
+                *coordinator_id != received->sender &&
+                seconds_since(coordinator_heard) > 3.0) {
+                spdlog::info("plan: the coordinator {} is silent; following {}",
+                             dds::to_string(*coordinator_id), dds::to_string(received->sender));
+                coordinator_id = received->sender;
+            }
+            if (status->request_id() == request.request_id && coordinator_id &&
+                *coordinator_id != received->sender) {
+                if (++foreign_statuses <= 3) {
+                    spdlog::warn("plan: ignored a status for our request from {} (the coordinator "
+                                 "that answered is {})",
+                                 dds::to_string(received->sender),
+                                 dds::to_string(*coordinator_id));
+                }
+            } else if (status->request_id() == request.request_id) {
+                if (!coordinator_id) {
+                    coordinator_id = received->sender;
+                }
+                coordinator_heard = Clock::now();
                 heard = true;
                 const bool foreign =
                     !status->client_id().empty() && status->client_id() != request.client_id;
@@ -177,9 +205,10 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                 }
             }
         }
-        for (const auto& p : progress.take_all()) {
-            if (p.request_id() == request.request_id) {
-                line.show(p);
+        for (const auto& p : progress.take_all_received()) {
+            if (p.sample.request_id() == request.request_id && coordinator_id &&
+                *coordinator_id == p.sender) {
+                line.show(p.sample);
             }
         }
         const double waited = seconds_since(start);
