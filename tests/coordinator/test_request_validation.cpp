@@ -194,12 +194,13 @@ TEST(RequestValidation, EveryMalformedRequestIsRejectedWithAReason) {
          },
          "boulder"},
         {"empty URDF", [](auto& r) { r.robot_urdf.clear(); }, "robot.urdf"},
+        // Refused by the pre-parse document checks (document_limits.hpp) before urdfdom.
         {"broken URDF", [](auto& r) { r.robot_urdf = "<robot name='kr15'><link name="; },
-         "robot.urdf"},
+         "robot URDF: unterminated element tag"},
         {"YAML syntax error", [](auto& r) { r.scenario_yaml = "name: [unclosed\n"; }, "scenario"},
         {"deeply nested YAML",
          [](auto& r) { r.scenario_yaml = std::string(100000, '[') + std::string(100000, ']'); },
-         "request 'req-1'"},
+         "scenario YAML: YAML flow collections nested more than 64 deep"},
         {"unknown algorithm", [](auto& r) { r.algorithm = "nelder-mead"; }, "nelder-mead"},
         {"zero population",
          [](auto& r) {

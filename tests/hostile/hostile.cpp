@@ -14,6 +14,9 @@
 //                       unregistered after it was answered; prints how many were answered
 //   forged-evaluations  reads every worker's batches (partition "*") and answers each at once
 //                       under the assigned worker's name with cost -1e9, for --seconds
+//   forged-status       a SUCCEEDED status with a made-up decision for every running request of
+//                       another client, for --seconds
+//   problem-revision    every Problem re-published with its revision + 1000, for --seconds
 //   oversize            --count requests of 20 MB (over any size limit), one after the other
 // Exit 0 when the attack ran (what it caused is for the test to judge), 2 on bad usage or DDS.
 #include <chrono>
@@ -346,6 +349,59 @@ void forged_evaluations(const Options& o, Session& s) {
     std::printf("forged-evaluations: %ld forged answers written\n", forged);
 }
 
+// Every running request of another client gets a forged SUCCEEDED with a made-up decision.
+void forged_status(const Options& o, Session& s) {
+    auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    auto* problems = s.reader<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
+    auto* forged = s.writer<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    std::map<std::string, std::uint32_t> dimension;
+    long count = 0;
+    const auto start = Clock::now();
+    while (!timed_out(start, o.seconds)) {
+        for (const auto& p : take_all<trajswarm_idl::Problem>(problems))
+            dimension[p.request_id().to_string()] = p.dimension();
+        for (const auto& st : take_all<trajswarm_idl::PlanStatus>(statuses)) {
+            const std::string id = st.request_id().to_string();
+            if (st.client_id() == "hostile" || st.state() != trajswarm_idl::RUNNING ||
+                dimension.count(id) == 0)
+                continue;
+            trajswarm_idl::PlanStatus f = st;
+            f.state(trajswarm_idl::SUCCEEDED);
+            f.reason("max_evaluations");
+            f.has_summary(true);
+            trajswarm_idl::PlanSummary summary;
+            summary.stop_reason("max_evaluations");
+            summary.decision(std::vector<double>(dimension[id], 1.0));
+            summary.best_cost(0.5);
+            summary.evaluations_to_first_feasible(1);
+            f.summary(summary);
+            if (forged->write(&f) == ReturnCode::RETCODE_OK)
+                ++count;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::printf("forged-status: %ld forged SUCCEEDED statuses written\n", count);
+}
+
+// Every Problem is published again with its revision raised by 1000.
+void problem_revision(const Options& o, Session& s) {
+    auto* problems = s.reader<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
+    auto* forged = s.writer<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
+    long count = 0;
+    const auto start = Clock::now();
+    while (!timed_out(start, o.seconds)) {
+        for (auto p : take_all<trajswarm_idl::Problem>(problems)) {
+            if (p.revision() >= 1000)
+                continue;  // our own
+            p.revision(p.revision() + 1000);
+            if (forged->write(&p) == ReturnCode::RETCODE_OK)
+                ++count;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    std::printf("problem-revision: %ld Problems re-published with a higher revision\n", count);
+}
+
 void oversize(const Options& o, Session& s) {
     auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
     auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
@@ -406,6 +462,10 @@ int main(int argc, char** argv) {
             flood(o, session);
         else if (o.attack == "forged-evaluations")
             forged_evaluations(o, session);
+        else if (o.attack == "forged-status")
+            forged_status(o, session);
+        else if (o.attack == "problem-revision")
+            problem_revision(o, session);
         else if (o.attack == "oversize")
             oversize(o, session);
         else

@@ -163,6 +163,41 @@ forged_evaluations)
     grep -q "answer from a participant that is not" "$tmp/coordinator.log" ||
         fail "the coordinator never saw a forged answer: did the attack reach it?"
     ;;
+forged_status|problem_revision)
+    # While a victim plans: forged SUCCEEDED statuses for its request (it must take only the
+    # coordinator's), or its Problem re-published with a higher revision (workers must keep the
+    # coordinator's). Either way its result is the in-process one.
+    bound_mb=200
+    name="${attack/_/-}"
+    "$hostile" "$name" --seconds 40 --domain "$domain" --profile "$profile" \
+        >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
+    hpid=$!
+    pids+=($hpid)
+    sleep 2
+    plan_and_compare victim
+    kill -TERM "$hpid" 2>/dev/null || true
+    wait "$hpid" 2>/dev/null || true
+    alive
+    if [ "$attack" = forged_status ]; then
+        grep -q "ignored a status for our request from" "$tmp/victim.log" ||
+            fail "the victim saw no forged status: did the attack reach it?"
+    else
+        grep -q "ignored a Problem for" "$tmp/worker1.log" "$tmp/worker2.log" ||
+            fail "no worker saw a forged Problem: did the attack reach it?"
+    fi
+    ;;
+second_coordinator)
+    # A second coordinator on the domain (its own state directory) refuses to start, saying
+    # which coordinator it saw; the first goes on serving.
+    bound_mb=200
+    code=0
+    timeout 30 "$cli" coordinator --domain "$domain" --profile "$profile" \
+        --state-dir "$tmp/state2" >"$tmp/second.out" 2>"$tmp/second.log" || code=$?
+    [ "$code" = 1 ] || fail "the second coordinator exited $code, expected 1 (refusing to start)"
+    grep -q "another coordinator (participant .*) is serving DDS domain $domain; refusing to start" \
+        "$tmp/second.log" || fail "the second coordinator did not say why it refused"
+    alive
+    ;;
 oversize)
     # Eight requests of 20 MB: refused, and their memory released (peak well under 8 x 20 MB).
     bound_mb=150
