@@ -135,6 +135,7 @@ struct Worker::Impl {
     // Problem is taken once the old one's instance is gone (disposed, or its writer lost).
     std::map<std::string, InstanceEvent<Problem>> foreign_problem;
     std::uint64_t foreign_problems = 0;
+    bool adopted_foreign_problem = false;  // listener_cache is stale
     std::deque<Waiting> waiting;  // oldest first
     std::deque<Outgoing> outbox;  // oldest first
     std::deque<Snapshot> history;
@@ -276,6 +277,11 @@ void Worker::Impl::run() {
             retry_waiting(now);
         for (auto& batch : new_batches)
             route(std::move(batch), now);
+        if (adopted_foreign_problem) {
+            adopted_foreign_problem = false;
+            std::lock_guard<std::mutex> lock(mutex);
+            listener_cache = cache;
+        }
         expire_waiting(now);
         flush_outbox(now);
         if (Clock::now() >= next_heartbeat) {
@@ -343,6 +349,21 @@ bool Worker::Impl::handle_problem_event(InstanceEvent<Problem>& event) {
 }
 
 void Worker::Impl::route(CandidateBatch batch, Clock::time_point now) {
+    // A batch for the revision of the Problem kept aside from a second publisher: that publisher
+    // is the request's coordinator now (a restarted one is a new participant, and the killed
+    // one's instance may never be reported gone). A forged revision that no batch uses is never
+    // adopted.
+    const auto aside = foreign_problem.find(batch.request_id());
+    if (aside != foreign_problem.end() &&
+        aside->second.sample.revision() == batch.problem_revision()) {
+        InstanceEvent<Problem> next = std::move(aside->second);
+        foreign_problem.erase(aside);
+        spdlog::info("problem '{}': batches use revision {} of {}: taking it",
+                     batch.request_id(), batch.problem_revision(), dds::to_string(next.sender));
+        cache.erase(batch.request_id());
+        handle_problem_event(next);
+        adopted_foreign_problem = true;
+    }
     const auto cached = cache.find(batch.request_id());
     const BatchDecision decision =
         triage_batch(batch, id, cached == cache.end() ? nullptr : cached->second.get());

@@ -143,6 +143,9 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     std::optional<dds::ParticipantId> coordinator_id;
     Clock::time_point coordinator_heard;
     std::uint64_t foreign_statuses = 0;
+    // The newest status for our request from another participant: taken once the followed
+    // coordinator has been silent for 3 s (its successor may have finished the request already).
+    std::optional<dds::Received<trajswarm_idl::PlanStatus>> aside;
     auto send_cancel = [&](const char* why) {
         trajswarm_idl::CancelRequest c;
         c.request_id(request.request_id);
@@ -154,7 +157,12 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
         spdlog::warn("plan: {}; cancelling request '{}'", why, request.request_id);
     };
     for (;;) {
-        if (auto received = statuses.take_received(milliseconds(100))) {
+        auto received = statuses.take_received(milliseconds(100));
+        if (!received && aside && seconds_since(coordinator_heard) > 3.0) {
+            received = std::move(aside);
+            aside.reset();
+        }
+        if (received) {
             const trajswarm_idl::PlanStatus* status = &received->sample;
             if (status->request_id() == request.request_id && coordinator_id &&
                 *coordinator_id != received->sender &&
@@ -165,6 +173,7 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
             }
             if (status->request_id() == request.request_id && coordinator_id &&
                 *coordinator_id != received->sender) {
+                aside = *received;
                 if (++foreign_statuses <= 3) {
                     spdlog::warn("plan: ignored a status for our request from {} (the coordinator "
                                  "that answered is {})",

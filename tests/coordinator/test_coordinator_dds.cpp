@@ -545,7 +545,13 @@ TEST_F(Requests, MalformedRequestsAreRejectedAndTheNextIsServed) {
              r.parameter_values = {5000};
          },
          "population cap of 4096"},
-        {"oversize", [](auto& r) { r.scenario_yaml += "#" + std::string(1100000, 'x') + "\n"; },
+        // Over the coordinator's 1 MiB for YAML + URDF, each text within its 1 MiB wire bound
+        // (a larger one never leaves the writer: Writer refuses it).
+        {"oversize",
+         [](auto& r) {
+             r.scenario_yaml += "#" + std::string(1000000, 'x') + "\n";
+             r.robot_urdf += "<!--" + std::string(60000, 'x') + "-->\n";
+         },
          "oversize scenario"},
         {"", [](auto&) {}, "empty request id"},
     };

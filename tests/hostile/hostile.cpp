@@ -175,6 +175,18 @@ std::vector<T> take_all(dds::DataReader* reader) {
     return out;
 }
 
+// Waits (up to 10 s) until the reader is matched with at least one writer (the coordinator's).
+void wait_matched(dds::DataReader* reader) {
+    const auto start = Clock::now();
+    dds::SubscriptionMatchedStatus status;
+    while (std::chrono::duration<double>(Clock::now() - start).count() < 10.0) {
+        reader->get_subscription_matched_status(status);
+        if (status.current_count > 0)
+            return;
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+}
+
 bool timed_out(Clock::time_point start, double seconds) {
     return std::chrono::duration<double>(Clock::now() - start).count() > seconds;
 }
@@ -354,6 +366,9 @@ void forged_status(const Options& o, Session& s) {
     auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
     auto* problems = s.reader<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
     auto* forged = s.writer<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    wait_matched(statuses);
+    wait_matched(problems);
+    std::fprintf(stderr, "forged-status: ready\n");
     std::map<std::string, std::uint32_t> dimension;
     long count = 0;
     const auto start = Clock::now();
@@ -387,6 +402,9 @@ void forged_status(const Options& o, Session& s) {
 void problem_revision(const Options& o, Session& s) {
     auto* problems = s.reader<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
     auto* forged = s.writer<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
+    wait_matched(problems);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // workers match our writer
+    std::fprintf(stderr, "problem-revision: ready\n");
     long count = 0;
     const auto start = Clock::now();
     while (!timed_out(start, o.seconds)) {

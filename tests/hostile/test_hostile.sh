@@ -3,7 +3,8 @@
 # workers on their own DDS domain, loopback profile only. After the attack (or during it, for
 # attacks on a running plan):
 #  - no process died;
-#  - a new client is served: `trajswarm plan` (GA, seed 7, 2000 evaluations, two_obstacles)
+#  - a new client is served: `trajswarm plan` (GA, seed 7, 2000 evaluations, two_obstacles;
+#    20,000 for the attacks on a running plan)
 #    exits 0 and its result.json (timings, thread counts and request id aside), history.csv and
 #    trajectory.csv are identical to `trajswarm plan --in-process` with the same arguments;
 #  - the coordinator's peak resident memory (VmHWM) stays under the attack's stated bound;
@@ -18,7 +19,12 @@ deploy="$5"
 readonly profile="$deploy/dds/loopback.xml"
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly urdf="$deploy/robots/kr15/kr15.urdf"
-readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations 2000)
+# Attacks on a running plan need it to run long enough for the attacker to see and answer it.
+case "$attack" in
+forged_status | problem_revision) evaluations=20000 ;;
+*) evaluations=2000 ;;
+esac
+readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations "$evaluations")
 py=/usr/bin/python3
 tmp="$(mktemp -d /tmp/trajswarm_hostile.XXXXXX)"
 pids=()
@@ -169,11 +175,11 @@ forged_status|problem_revision)
     # coordinator's). Either way its result is the in-process one.
     bound_mb=200
     name="${attack/_/-}"
-    "$hostile" "$name" --seconds 40 --domain "$domain" --profile "$profile" \
+    "$hostile" "$name" --seconds 60 --domain "$domain" --profile "$profile" \
         >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
     hpid=$!
     pids+=($hpid)
-    sleep 2
+    wait_for_log "$tmp/hostile.log" "ready" 20
     plan_and_compare victim
     kill -TERM "$hpid" 2>/dev/null || true
     wait "$hpid" 2>/dev/null || true
