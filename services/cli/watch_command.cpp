@@ -73,6 +73,11 @@ Json status_json(const trajswarm_idl::PlanStatus& s) {
         summary["evaluation_seconds"] = m.evaluation_seconds();
         summary["worker_threads"] = m.worker_threads();
         summary["decision"] = m.decision();
+        // The verdict on the exported rows (docs/cost.md); null when the coordinator did not run
+        // it (a finished request rebuilt after a restart).
+        summary["feasible"] = m.trajectory_checked() ? Json(m.trajectory_feasible()) : Json();
+        summary["infeasible_reason"] = m.infeasible_reason();
+        summary["exported_duration_s"] = m.exported_duration();
         j["summary"] = summary;
     }
     return j;
@@ -124,6 +129,9 @@ class TextDisplay {
         if (s.has_summary()) {
             line.best_cost = s.summary().best_cost();
             line.stop_reason = s.summary().stop_reason();
+            // At the end, feasible is the verdict on the exported rows, not the sampled cost's.
+            if (s.summary().trajectory_checked())
+                line.feasible = s.summary().trajectory_feasible();
         }
         if (!s.reason().empty())
             line.reason = s.reason();

@@ -92,6 +92,13 @@ struct Coordinator::Impl {
         double evaluation_seconds = 0.0;
         std::uint32_t max_threads = 0;
         std::uint64_t evaluations_at_start = 0;
+        // The verdict on the exported rows of the final best, computed once when it finishes.
+        struct TrajectoryVerdictSummary {
+            bool feasible = false;
+            std::string reason;
+            double duration = 0.0;
+        };
+        std::optional<TrajectoryVerdictSummary> trajectory_verdict;
         bool has_known_best = false;  // known_best holds the best seen so far
         double known_best = kInfinity;
         // The last checkpoint written, kept so that the next one reuses its request copy (the
@@ -150,13 +157,45 @@ struct Coordinator::Impl {
                 s.has_summary(true);
                 s.summary(summary_of(*r.session, *summary_wall_seconds, r.evaluation_seconds,
                                      r.max_threads));
+                if (r.trajectory_verdict) {
+                    s.summary().trajectory_checked(true);
+                    s.summary().trajectory_feasible(r.trajectory_verdict->feasible);
+                    s.summary().infeasible_reason(
+                        dds::truncated(r.trajectory_verdict->reason, trajswarm_idl::REASON_MAX));
+                    s.summary().exported_duration(r.trajectory_verdict->duration);
+                }
             }
         }
         return s;
     }
 
+    // Exports the final best and checks its rows, once per request (about 0.1-0.5 s): the
+    // summary's feasible is the same verdict `trajswarm plan` writes to result.json.
+    static void check_final_trajectory(Request& r) {
+        if (r.trajectory_verdict || !r.model || !r.session)
+            return;
+        const std::vector<double>& x = r.session->optimizer().best().x;
+        if (x.empty())
+            return;
+        Request::TrajectoryVerdictSummary v;
+        try {
+            const ExportedTrajectory t = export_trajectory(*r.model, x);
+            v.feasible = t.verdict.feasible;
+            v.reason = t.verdict.reasons.empty() ? std::string() : t.verdict.reasons.front();
+            v.duration = t.duration;
+        } catch (const Error& e) {
+            v.reason = std::string("the best could not be exported: ") + e.what();
+        }
+        spdlog::info("request '{}': exported best {} ({:.4f} s){}{}", r.data.request_id,
+                     v.feasible ? "feasible" : "NOT feasible", v.duration,
+                     v.reason.empty() ? "" : ": ", v.reason);
+        r.trajectory_verdict = std::move(v);
+    }
+
     void publish_status(Request& r, idl_state state, const std::string& reason,
                         bool with_summary = false) {
+        if (with_summary)
+            check_final_trajectory(r);
         r.state = state;
         r.reason = reason;
         const trajswarm_idl::PlanStatus s = status_message(

@@ -296,6 +296,9 @@ TEST_F(EndToEnd, WatchStartedMidRunGetsTheCurrentBestThenTheResult) {
     EXPECT_EQ(last["state"], "SUCCEEDED");
     EXPECT_EQ(last["evaluations"].get<std::uint64_t>(), final_evaluations);
     EXPECT_EQ(last["summary"]["decision"], result["x"]);
+    // The summary's feasible is the verdict on the exported rows, the one result.json has.
+    EXPECT_EQ(last["summary"]["feasible"], result["feasible"]);
+    EXPECT_EQ(last["summary"]["exported_duration_s"], result["trajectory"]["exported_duration_s"]);
     Json final_best;
     for (const Json& line : lines)
         if (line.value("type", "") == "best")
