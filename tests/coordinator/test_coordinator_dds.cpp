@@ -205,7 +205,7 @@ TEST_F(EndToEnd, OneTwoAndThreeWorkersGiveTheInProcessResult) {
 // batch size goes through the coordinator too.
 TEST_F(EndToEnd, CmaEsWithARestartGivesTheInProcessResult) {
     constexpr int kDomain = 218;
-    PlanArguments plan = plan_arguments("cmaes", 7, 3000);
+    PlanArguments plan = plan_arguments("cmaes", 1, 3000);  // seed 1 restarts on this cost
     plan.parameters = {"lambda=8", "tol_fun=1"};
     reference(plan, "reference");
     std::set<long> batch_sizes;
