@@ -4,8 +4,8 @@
 #include <exception>
 #include <utility>
 
-#include "trajswarm/document_limits.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/core/document_limits.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 namespace trajswarm::worker {
 

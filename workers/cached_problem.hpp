@@ -13,7 +13,7 @@
 
 #include <trajswarm_idl/trajswarm.h>
 
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm::worker {
 

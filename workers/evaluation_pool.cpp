@@ -5,7 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::worker {
 

@@ -19,7 +19,7 @@
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 #include "workers/batch_triage.hpp"
 #include "workers/cached_problem.hpp"
 #include "workers/evaluation_pool.hpp"

@@ -854,7 +854,7 @@ def evaluation_ticks(iteration, evaluations, count=6):
 
 
 def mean_cost_label(algorithm):
-    """What history.csv's mean_cost is for each algorithm (common/include/trajswarm/optimizer.hpp):
+    """What history.csv's mean_cost is for each algorithm (common/include/trajswarm/optim/optimizer.hpp):
     SA has no population, its mean is over the neighbours of one step."""
     return {"ga": "population mean cost (after replacement)",
             "pso": "swarm mean cost (current particles)",

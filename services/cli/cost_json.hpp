@@ -2,7 +2,7 @@
 // JSON views of cost results shared by `evaluate` and `plan`.
 #include <nlohmann/json.hpp>
 
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm::cli {
 

@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::cli {
 namespace {

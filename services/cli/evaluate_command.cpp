@@ -8,7 +8,7 @@
 
 #include "cli_common.hpp"
 #include "cost_json.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::cli {
 namespace {

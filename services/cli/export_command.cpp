@@ -16,9 +16,9 @@
 #include "cli_common.hpp"
 #include "kuka_axes.hpp"
 #include "result_files.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::cli {
 namespace {

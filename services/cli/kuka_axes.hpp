@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/robot_model.hpp"
+#include "trajswarm/robot/robot_model.hpp"
 
 namespace trajswarm::cli {
 

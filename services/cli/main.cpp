@@ -17,7 +17,7 @@
 #include "plot_command.hpp"
 #include "robot_command.hpp"
 #include "track_command.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 #include "watch_command.hpp"
 #include "worker_command.hpp"
 

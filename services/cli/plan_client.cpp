@@ -15,7 +15,7 @@
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::cli {
 namespace {

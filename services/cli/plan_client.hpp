@@ -13,7 +13,7 @@
 #include "coordinator/plan_request.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/settings.hpp"
-#include "trajswarm/planner.hpp"
+#include "trajswarm/planning/planner.hpp"
 
 namespace trajswarm::cli {
 

@@ -21,10 +21,11 @@
 #include "cpu_affinity.hpp"
 #include "plan_client.hpp"
 #include "result_files.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::cli {
 namespace {

@@ -10,7 +10,7 @@
 
 #include "cli_common.hpp"
 #include "cost_json.hpp"
-#include "trajswarm/trajectory_torques.hpp"
+#include "trajswarm/problem/trajectory_torques.hpp"
 
 namespace trajswarm::cli {
 namespace {

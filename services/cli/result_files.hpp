@@ -9,10 +9,10 @@
 
 #include <nlohmann/json.hpp>
 
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::cli {
 

@@ -12,9 +12,9 @@
 
 #include "cli_common.hpp"
 #include "kuka_axes.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/inverse_kinematics.hpp"
-#include "trajswarm/kinematics.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 namespace trajswarm::cli {
 namespace {

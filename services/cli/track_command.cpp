@@ -12,10 +12,10 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "trajswarm/computed_torque.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_torques.hpp"
+#include "trajswarm/control/computed_torque.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_torques.hpp"
 
 namespace trajswarm::cli {
 namespace {

@@ -18,7 +18,7 @@
 #include "cpu_affinity.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/settings.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 #include "workers/evaluation_pool.hpp"
 #include "workers/worker.hpp"
 

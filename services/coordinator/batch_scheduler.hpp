@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/optimizer.hpp"
+#include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm::coordinator {
 

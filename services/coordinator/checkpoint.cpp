@@ -17,8 +17,8 @@
 #include <system_error>
 #include <utility>
 
-#include "trajswarm/byte_stream.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/byte_stream.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::coordinator {
 namespace {

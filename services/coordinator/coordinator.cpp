@@ -15,14 +15,14 @@
 #include <spdlog/spdlog.h>
 
 #include "checkpoint.hpp"
-#include "trajswarm/byte_stream.hpp"
+#include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/doorbell.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/wire_bounds.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 #include "wire.hpp"
 #include "worker_registry.hpp"
 

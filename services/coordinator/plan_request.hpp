@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/byte_stream.hpp"
+#include "trajswarm/core/byte_stream.hpp"
 
 namespace trajswarm::coordinator {
 

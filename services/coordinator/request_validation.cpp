@@ -5,10 +5,11 @@
 #include <set>
 #include <sstream>
 
-#include "trajswarm/document_limits.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/core/document_limits.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 namespace trajswarm::coordinator {
 namespace {

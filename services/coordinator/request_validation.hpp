@@ -9,8 +9,8 @@
 #include <string>
 
 #include "plan_request.hpp"
-#include "trajswarm/plan_session.hpp"
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/planning/plan_session.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm::coordinator {
 

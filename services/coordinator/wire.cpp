@@ -1,6 +1,6 @@
 #include "wire.hpp"
 
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::coordinator {
 

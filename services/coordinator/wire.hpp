@@ -8,10 +8,10 @@
 #include <trajswarm_idl/trajswarm.h>
 
 #include "plan_request.hpp"
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/plan_session.hpp"
-#include "trajswarm/trajectory_cost.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/plan_session.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::coordinator {
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::coordinator {
 

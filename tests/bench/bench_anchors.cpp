@@ -41,11 +41,12 @@
 #include <pagmo/problem.hpp>
 
 #include "trajectory_problem.hpp"
-#include "trajswarm/batch_runner.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 using namespace trajswarm;
 using bench::Clock;

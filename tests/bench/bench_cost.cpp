@@ -7,7 +7,7 @@
 
 #include <memory>
 
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 using namespace trajswarm;
 

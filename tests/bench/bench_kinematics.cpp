@@ -12,8 +12,8 @@
 #include <kdl/tree.hpp>
 #include <kdl_parser/kdl_parser.hpp>
 
-#include "trajswarm/inverse_kinematics.hpp"
-#include "trajswarm/kinematics.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 using namespace trajswarm;
 

@@ -37,11 +37,12 @@
 #include <pagmo/types.hpp>
 
 #include "trajectory_problem.hpp"
-#include "trajswarm/batch_runner.hpp"
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 using namespace trajswarm;
 

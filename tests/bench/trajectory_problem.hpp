@@ -14,8 +14,8 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/types.hpp>
 
-#include "trajswarm/batch_runner.hpp"
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm::bench {
 

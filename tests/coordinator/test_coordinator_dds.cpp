@@ -24,7 +24,7 @@
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 namespace trajswarm::coordinator::test {
 namespace {

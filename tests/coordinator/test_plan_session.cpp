@@ -7,10 +7,11 @@
 #include <cmath>
 #include <random>
 
-#include "trajswarm/batch_runner.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/plan_session.hpp"
-#include "trajswarm/planner.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/plan_session.hpp"
+#include "trajswarm/planning/planner.hpp"
 
 using namespace trajswarm;
 

@@ -15,9 +15,9 @@
 
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/request_validation.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 using namespace trajswarm;
 using namespace trajswarm::coordinator;

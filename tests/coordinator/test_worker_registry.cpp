@@ -2,7 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "coordinator/worker_registry.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 using namespace trajswarm::coordinator;
 

@@ -11,8 +11,8 @@
 #include <string>
 
 #include "test_support.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::test {
 

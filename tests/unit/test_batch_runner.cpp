@@ -11,9 +11,10 @@
 #include <thread>
 #include <vector>
 
-#include "trajswarm/batch_runner.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/optimizer.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "coordinator/batch_scheduler.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 using namespace trajswarm;
 using namespace trajswarm::coordinator;

@@ -8,8 +8,8 @@
 
 #include <gtest/gtest.h>
 
-#include "trajswarm/byte_stream.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/byte_stream.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm {
 namespace {

@@ -18,11 +18,12 @@
 
 #include "allocation_counter.hpp"
 #include "test_support.hpp"
-#include "trajswarm/cma_es.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/symmetric_eigen.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/algorithms/cma_es.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
 
 namespace trajswarm {
 namespace {

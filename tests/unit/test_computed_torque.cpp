@@ -8,9 +8,9 @@
 #include <Eigen/Eigenvalues>
 
 #include "test_support.hpp"
-#include "trajswarm/computed_torque.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/trajectory_torques.hpp"
+#include "trajswarm/control/computed_torque.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/trajectory_torques.hpp"
 
 using namespace trajswarm;
 using trajswarm::test::load_kr15;

@@ -17,9 +17,9 @@
 #include <sstream>
 
 #include "test_support.hpp"
-#include "trajswarm/dynamics.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/robot/dynamics.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 using namespace trajswarm;
 using trajswarm::test::load_kr15;

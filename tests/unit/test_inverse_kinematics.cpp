@@ -7,9 +7,9 @@
 #include <sstream>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/inverse_kinematics.hpp"
-#include "trajswarm/kinematics.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 using namespace trajswarm;
 

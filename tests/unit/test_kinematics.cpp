@@ -9,7 +9,7 @@
 #include <kdl_parser/kdl_parser.hpp>
 
 #include "test_support.hpp"
-#include "trajswarm/kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 using namespace trajswarm;
 using trajswarm::test::load_kr15;

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/nurbs.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/path/nurbs.hpp"
 
 namespace {
 

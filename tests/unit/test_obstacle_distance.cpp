@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "trajswarm/error.hpp"
-#include "trajswarm/fcl_distance.hpp"
-#include "trajswarm/obstacle.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/collision/fcl_distance.hpp"
+#include "trajswarm/collision/obstacle.hpp"
 
 namespace trajswarm {
 namespace {

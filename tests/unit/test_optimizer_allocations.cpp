@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "trajswarm/optimizer.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 namespace {

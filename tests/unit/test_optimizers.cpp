@@ -10,12 +10,13 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/error.hpp"
-#include "trajswarm/genetic_algorithm.hpp"
-#include "trajswarm/optimizer.hpp"
-#include "trajswarm/particle_swarm.hpp"
-#include "trajswarm/random.hpp"
-#include "trajswarm/simulated_annealing.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/genetic_algorithm.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/optim/algorithms/particle_swarm.hpp"
+#include "trajswarm/core/random.hpp"
+#include "trajswarm/optim/algorithms/simulated_annealing.hpp"
 
 namespace trajswarm {
 namespace {

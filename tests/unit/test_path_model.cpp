@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/nurbs.hpp"
-#include "trajswarm/path_model.hpp"
-#include "trajswarm/pose.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/path/nurbs.hpp"
+#include "trajswarm/path/path_model.hpp"
+#include "trajswarm/spatial/pose.hpp"
 
 namespace {
 

@@ -8,8 +8,9 @@
 #include <cstring>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/planner.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/planner.hpp"
 
 using namespace trajswarm;
 

@@ -5,7 +5,7 @@
 #include <sstream>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 using namespace trajswarm;
 

@@ -22,13 +22,13 @@
 #include <Eigen/Geometry>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/inverse_kinematics.hpp"
-#include "trajswarm/kinematics.hpp"
-#include "trajswarm/nurbs.hpp"
-#include "trajswarm/obstacle.hpp"
-#include "trajswarm/path_model.hpp"
-#include "trajswarm/scenario.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
+#include "trajswarm/path/nurbs.hpp"
+#include "trajswarm/collision/obstacle.hpp"
+#include "trajswarm/path/path_model.hpp"
+#include "trajswarm/problem/scenario.hpp"
 
 namespace {
 

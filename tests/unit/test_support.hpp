@@ -8,8 +8,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "trajswarm/pose.hpp"
-#include "trajswarm/robot_model.hpp"
+#include "trajswarm/spatial/pose.hpp"
+#include "trajswarm/robot/robot_model.hpp"
 
 namespace trajswarm::test {
 

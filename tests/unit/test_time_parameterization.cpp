@@ -1,4 +1,4 @@
-#include "trajswarm/time_parameterization.hpp"
+#include "trajswarm/path/time_parameterization.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm {
 namespace {

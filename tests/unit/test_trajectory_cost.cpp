@@ -10,9 +10,9 @@
 
 #include "allocation_counter.hpp"
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/fcl_distance.hpp"
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/collision/fcl_distance.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 
 using namespace trajswarm;
 

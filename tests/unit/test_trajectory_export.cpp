@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 using namespace trajswarm;
 

@@ -10,13 +10,13 @@
 #include <string>
 
 #include "test_support.hpp"
-#include "trajswarm/error.hpp"
-#include "trajswarm/inverse_kinematics.hpp"
-#include "trajswarm/kinematics.hpp"
-#include "trajswarm/planner.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_check.hpp"
-#include "trajswarm/trajectory_export.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
+#include "trajswarm/planning/planner.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_check.hpp"
+#include "trajswarm/problem/trajectory_export.hpp"
 
 namespace trajswarm::test {
 namespace {

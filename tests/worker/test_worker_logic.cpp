@@ -12,7 +12,7 @@
 
 #include <time.h>
 
-#include "trajswarm/error.hpp"
+#include "trajswarm/core/error.hpp"
 #include "worker_test_support.hpp"
 #include "workers/batch_triage.hpp"
 #include "workers/cached_problem.hpp"

@@ -19,9 +19,9 @@
 
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
-#include "trajswarm/random.hpp"
-#include "trajswarm/scenario.hpp"
-#include "trajswarm/trajectory_cost.hpp"
+#include "trajswarm/core/random.hpp"
+#include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/problem/trajectory_cost.hpp"
 #include "workers/keyed_reader.hpp"
 
 namespace trajswarm::worker::test {

@@ -1,0 +1,36 @@
+#pragma once
+// What a plan uses when the request does not say: the evaluation budget, the search box, and the
+// planner's own parameter choices on top of each engine's defaults (docs/algorithms.md). Shared by
+// the in-process planner and PlanSession (so by the coordinator too).
+#include <cstdint>
+#include <string>
+
+#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/path/path_model.hpp"
+
+namespace trajswarm {
+
+// The evaluation budget used when none is given (the "at most 20,000 evaluations").
+constexpr std::uint64_t kDefaultPlanEvaluations = 20000;
+
+inline Budget default_plan_budget() {
+    Budget budget;
+    budget.max_evaluations = kDefaultPlanEvaluations;
+    return budget;
+}
+
+// The search box of the decision vector: the path model's bounds.
+Bounds search_bounds(const PathModel& path);
+
+// Planner defaults for an algorithm: the engine's defaults with the planner's own choices for this
+// problem on top (docs/algorithms.md): GA uses tournaments of 5 (engine default: 2).
+// Throws Error for an unknown algorithm.
+AlgorithmParameters planner_defaults(const std::string& algorithm);
+
+// The parameters a run uses: planner defaults, then `overrides`, then (PSO only, when
+// max_iterations is not overridden) max_iterations derived from the budget: the number of
+// iterations that fit in max_evaluations, or budget.max_iterations if that is smaller and set.
+AlgorithmParameters resolve_parameters(const std::string& algorithm,
+                                       const AlgorithmParameters& overrides, const Budget& budget);
+
+}  // namespace trajswarm

@@ -1,0 +1,43 @@
+#pragma once
+// Forward kinematics, geometric Jacobian and manipulability. The model is read-only; all results go
+// into a KinematicsData workspace sized once, so repeated calls allocate nothing.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "trajswarm/spatial/pose.hpp"
+#include "trajswarm/robot/robot_model.hpp"
+
+namespace trajswarm {
+
+struct KinematicsData {
+    explicit KinematicsData(const RobotModel& model);
+
+    // frames[i] (i = 1..dof) is the aligned frame of joint i after its rotation, in the base
+    // frame; frames[0] is the base (identity). See RobotModel for the aligned convention.
+    std::vector<Transform> frames;
+    Transform flange;
+    // Geometric Jacobian of the flange origin in the base frame: rows 0-2 linear, 3-5 angular.
+    Eigen::Matrix<double, 6, Eigen::Dynamic> jacobian;
+};
+
+// Computes data.frames and data.flange for joint vector q (model.dof() values).
+void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data);
+
+// Computes data.jacobian from data.frames/flange (call forward_kinematics first).
+void compute_jacobian(const RobotModel& model, KinematicsData& data);
+
+// sqrt(det(J J^T)) (= |det J| for 6 joints; sqrt(det(J^T J)) for fewer than 6).
+double manipulability(const KinematicsData& data);
+
+// The URDF frame of link i (0 = base, 1..dof moved links, dof + 1 = tip) after forward_kinematics.
+Transform link_frame(const RobotModel& model, const KinematicsData& data, int link_index);
+
+// World centre of collision sphere s of model.collision_spheres() after forward_kinematics.
+Eigen::Vector3d collision_sphere_centre(const RobotModel& model, const KinematicsData& data,
+                                        int sphere_index);
+
+// Convenience: flange transform for q (allocates a workspace; not for hot loops).
+Transform flange_transform(const RobotModel& model, const std::vector<double>& q);
+
+}  // namespace trajswarm

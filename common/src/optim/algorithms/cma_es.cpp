@@ -1,0 +1,569 @@
+#include "trajswarm/optim/algorithms/cma_es.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/core/random.hpp"
+
+namespace trajswarm {
+namespace {
+
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// Generations kept per run for tol_fun and stagnation (the stagnation window's upper bound).
+constexpr std::size_t kHistory = 20000;
+constexpr double kMaxLambda = 1e6;
+constexpr double kMaxCondition = 1e14;
+// sigma is a step in the unit box: far beyond it every sample is repaired onto a corner.
+constexpr double kMaxSigma = 1e6;
+constexpr double kMinSigma = 1e-300;
+
+void write_vector(ByteWriter& writer, const Eigen::VectorXd& v) {
+    writer.write_u64(static_cast<std::uint64_t>(v.size()));
+    for (Eigen::Index i = 0; i < v.size(); ++i) {
+        writer.write_f64(v(i));
+    }
+}
+
+void read_vector(ByteReader& reader, Eigen::VectorXd& v, Eigen::Index expected) {
+    const std::uint64_t size = reader.read_length(8);
+    if (size != static_cast<std::uint64_t>(expected)) {
+        throw Error("restore: cmaes snapshot vector of " + std::to_string(size) +
+                    " entries, expected " + std::to_string(expected));
+    }
+    v.resize(expected);
+    for (Eigen::Index i = 0; i < expected; ++i) {
+        v(i) = reader.read_f64();
+    }
+}
+
+void write_matrix(ByteWriter& writer, const Eigen::MatrixXd& m) {
+    writer.write_u64(static_cast<std::uint64_t>(m.rows()));
+    writer.write_u64(static_cast<std::uint64_t>(m.cols()));
+    for (Eigen::Index j = 0; j < m.cols(); ++j) {
+        for (Eigen::Index i = 0; i < m.rows(); ++i) {
+            writer.write_f64(m(i, j));
+        }
+    }
+}
+
+void read_matrix(ByteReader& reader, Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
+    const std::uint64_t r = reader.read_u64();
+    const std::uint64_t c = reader.read_u64();
+    if (r != static_cast<std::uint64_t>(rows) || c != static_cast<std::uint64_t>(cols)) {
+        throw Error("restore: cmaes snapshot matrix of the wrong shape");
+    }
+    m.resize(rows, cols);
+    for (Eigen::Index j = 0; j < cols; ++j) {
+        for (Eigen::Index i = 0; i < rows; ++i) {
+            m(i, j) = reader.read_f64();
+        }
+    }
+}
+
+}  // namespace
+
+const char* to_string(CmaRestartReason reason) {
+    switch (reason) {
+        case CmaRestartReason::none:
+            return "none";
+        case CmaRestartReason::tol_fun:
+            return "tol_fun";
+        case CmaRestartReason::tol_x:
+            return "tol_x";
+        case CmaRestartReason::no_effect_axis:
+            return "no_effect_axis";
+        case CmaRestartReason::no_effect_coord:
+            return "no_effect_coord";
+        case CmaRestartReason::condition:
+            return "condition";
+        case CmaRestartReason::stagnation:
+            return "stagnation";
+        case CmaRestartReason::numerical:
+            return "numerical";
+    }
+    return "unknown";
+}
+
+const std::vector<ParameterSpec>& CmaEs::parameter_specs() {
+    static const std::vector<ParameterSpec> specs = {
+        {"lambda", 0, 0, kMaxLambda, true, "candidates per generation; 0 = 4 + floor(3 ln n)"},
+        {"sigma0", 0.3, 1e-9, 1, false, "initial step, fraction of each coordinate's range"},
+        {"restarts", 1, 0, 1, true, "IPOP restarts with a growing population: 1 on, 0 off"},
+        {"population_growth", 2, 1, 10, false, "lambda factor at each restart"},
+        {"tol_fun", 1e-12, 0, 1e300, false, "restart when recent costs vary less than this"},
+        {"tol_x", 1e-12, 0, 1, false, "restart when the steps fall below this times sigma0"},
+    };
+    return specs;
+}
+
+CmaEs::CmaEs(const Bounds& bounds, std::uint64_t seed, const AlgorithmParameters& overrides)
+    : Optimizer("cmaes", bounds, seed, parameter_specs(), overrides),
+      first_lambda_(static_cast<std::size_t>(parameter("lambda"))),
+      sigma0_(parameter("sigma0")),
+      restarts_enabled_(parameter("restarts") != 0.0),
+      population_growth_(parameter("population_growth")),
+      tol_fun_(parameter("tol_fun")),
+      tol_x_(parameter("tol_x")) {
+    const std::size_t n = dimension();
+    if (first_lambda_ == 1) {
+        throw Error(
+            "parameter 'lambda' of algorithm 'cmaes' must be 0 (automatic) or at least 2, got 1");
+    }
+    if (first_lambda_ == 0) {
+        first_lambda_ =
+            4 + static_cast<std::size_t>(std::floor(3.0 * portable_log(static_cast<double>(n))));
+    }
+    range_.resize(n);
+    for (std::size_t d = 0; d < n; ++d) {
+        range_[d] = this->bounds().upper[d] - this->bounds().lower[d];
+    }
+    lambda_ = first_lambda_;
+    best_history_.assign(kHistory, 0.0);
+    median_history_.assign(kHistory, 0.0);
+    scratch_.assign(kHistory, 0.0);  // history medians; grown with lambda if needed
+    const Eigen::Index dim = static_cast<Eigen::Index>(n);
+    eigen_.resize(dim);
+    mean_.setZero(dim);
+    path_sigma_.setZero(dim);
+    path_c_.setZero(dim);
+    covariance_.setIdentity(dim, dim);
+    basis_.setIdentity(dim, dim);
+    axis_lengths_.setOnes(dim);
+    y_w_.setZero(dim);
+    z_w_.setZero(dim);
+    step_.setZero(dim);
+}
+
+// The tutorial's defaults (Table 1) for this lambda, with positive recombination weights only.
+void CmaEs::set_strategy_parameters(std::size_t lambda) {
+    const double n = static_cast<double>(dimension());
+    lambda_ = lambda;
+    mu_ = std::max<std::size_t>(1, lambda / 2);
+    weights_.resize(mu_);
+    const double log_half = portable_log((static_cast<double>(lambda) + 1.0) / 2.0);
+    double sum = 0.0;
+    for (std::size_t i = 0; i < mu_; ++i) {
+        weights_[i] = log_half - portable_log(static_cast<double>(i + 1));
+        sum += weights_[i];
+    }
+    double sum_squares = 0.0;
+    for (double& w : weights_) {
+        w /= sum;
+        sum_squares += w * w;
+    }
+    mu_eff_ = 1.0 / sum_squares;
+    c_sigma_ = (mu_eff_ + 2.0) / (n + mu_eff_ + 5.0);
+    d_sigma_ = 1.0 + 2.0 * std::max(0.0, std::sqrt((mu_eff_ - 1.0) / (n + 1.0)) - 1.0) + c_sigma_;
+    c_c_ = (4.0 + mu_eff_ / n) / (n + 4.0 + 2.0 * mu_eff_ / n);
+    c_1_ = 2.0 / ((n + 1.3) * (n + 1.3) + mu_eff_);
+    c_mu_ = std::min(1.0 - c_1_,
+                     2.0 * (mu_eff_ - 2.0 + 1.0 / mu_eff_) / ((n + 2.0) * (n + 2.0) + mu_eff_));
+    chi_n_ = std::sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
+    eigen_gap_ = 1.0 / (10.0 * n * (c_1_ + c_mu_));
+
+    const Eigen::Index dim = static_cast<Eigen::Index>(dimension());
+    z_.resize(dim, static_cast<Eigen::Index>(lambda));
+    y_.resize(dim, static_cast<Eigen::Index>(lambda));
+    repair_squared_.resize(lambda);
+    ranked_costs_.resize(lambda);
+    order_.resize(lambda);
+    if (scratch_.size() < lambda) {
+        scratch_.resize(lambda);
+    }
+}
+
+void CmaEs::start_run() {
+    set_strategy_parameters(lambda_);
+    const std::size_t n = dimension();
+    if (restarts_ == 0 && has_initial_guess()) {
+        const std::vector<double>& guess = initial_guess();
+        for (std::size_t d = 0; d < n; ++d) {
+            mean_(static_cast<Eigen::Index>(d)) =
+                range_[d] > 0.0 ? (guess[d] - bounds().lower[d]) / range_[d] : 0.5;
+        }
+    } else {
+        for (std::size_t d = 0; d < n; ++d) {
+            mean_(static_cast<Eigen::Index>(d)) = random().uniform();
+        }
+    }
+    sigma_ = sigma0_;
+    path_decay_ = 1.0;
+    path_sigma_.setZero();
+    path_c_.setZero();
+    covariance_.setIdentity();
+    basis_.setIdentity();
+    axis_lengths_.setOnes();
+    generation_ = 0;
+    eigen_generation_ = 0;
+    run_started_ = true;
+}
+
+void CmaEs::propose(std::vector<std::vector<double>>& points) {
+    if (!run_started_) {
+        start_run();
+    }
+    const std::size_t n = dimension();
+    const Eigen::Index dim = static_cast<Eigen::Index>(n);
+    const Bounds& box = bounds();
+    const bool guess_first = restarts_ == 0 && generation_ == 0 && has_initial_guess();
+    points.resize(lambda_);
+    for (std::size_t k = 0; k < lambda_; ++k) {
+        const Eigen::Index col = static_cast<Eigen::Index>(k);
+        double* z = z_.col(col).data();
+        if (k == 0 && guess_first) {
+            std::fill(z, z + n, 0.0);  // the mean itself: the initial guess
+        } else {
+            random().normals(z, n);
+        }
+        for (Eigen::Index d = 0; d < dim; ++d) {
+            step_(d) = axis_lengths_(d) * z[d];
+        }
+        std::vector<double>& x = points[k];
+        x.resize(n);
+        double repair = 0.0;
+        for (Eigen::Index i = 0; i < dim; ++i) {
+            double y = 0.0;
+            for (Eigen::Index j = 0; j < dim; ++j) {
+                y += basis_(i, j) * step_(j);
+            }
+            y_(i, col) = y;
+            const double u = mean_(i) + sigma_ * y;
+            double repaired = u;
+            if (!(u >= 0.0)) {  // also NaN
+                repaired = 0.0;
+            } else if (u > 1.0) {
+                repaired = 1.0;
+            }
+            repair += (u - repaired) * (u - repaired);
+            const std::size_t c = static_cast<std::size_t>(i);
+            const double value = box.lower[c] + repaired * range_[c];
+            x[c] = std::min(std::max(value, box.lower[c]), box.upper[c]);
+        }
+        repair_squared_[k] = repair;
+        if (k == 0 && guess_first) {
+            x = initial_guess();  // exactly, not through the normalisation's rounding
+        }
+    }
+}
+
+// Penalised costs of the repaired samples, and the ranking (ties: lower index).
+void CmaEs::rank(const std::vector<double>& costs) {
+    std::size_t finite = 0;
+    for (double cost : costs) {
+        if (std::isfinite(cost)) {
+            scratch_[finite++] = cost;
+        }
+    }
+    double gamma = 0.0;
+    if (finite > 0) {
+        const double best = *std::min_element(scratch_.begin(), scratch_.begin() + finite);
+        std::nth_element(scratch_.begin(), scratch_.begin() + finite / 2,
+                         scratch_.begin() + finite);
+        double spread = scratch_[finite / 2] - best;
+        if (!(spread > 0.0)) {
+            spread = std::fabs(best) > 0.0 ? std::fabs(best) : 1.0;
+        }
+        gamma = spread / (sigma_ * sigma_);
+    }
+    for (std::size_t k = 0; k < lambda_; ++k) {
+        double ranked = costs[k];
+        if (repair_squared_[k] > 0.0) {
+            ranked =
+                std::isfinite(repair_squared_[k]) ? ranked + gamma * repair_squared_[k] : kInfinity;
+        }
+        ranked_costs_[k] = std::isnan(ranked) ? kInfinity : ranked;
+        order_[k] = k;
+    }
+    std::sort(order_.begin(), order_.end(), [&](std::size_t a, std::size_t b) {
+        return ranked_costs_[a] < ranked_costs_[b] ||
+               (ranked_costs_[a] == ranked_costs_[b] && a < b);
+    });
+}
+
+void CmaEs::update_distribution() {
+    const Eigen::Index dim = static_cast<Eigen::Index>(dimension());
+    const double n = static_cast<double>(dimension());
+    y_w_.setZero();
+    z_w_.setZero();
+    for (std::size_t i = 0; i < mu_; ++i) {
+        const Eigen::Index col = static_cast<Eigen::Index>(order_[i]);
+        for (Eigen::Index d = 0; d < dim; ++d) {
+            y_w_(d) += weights_[i] * y_(d, col);
+            z_w_(d) += weights_[i] * z_(d, col);
+        }
+    }
+    for (Eigen::Index d = 0; d < dim; ++d) {
+        mean_(d) += sigma_ * y_w_(d);
+    }
+    // p_sigma with C^-1/2 y_w = B z_w (B, D those the samples were drawn with).
+    const double sigma_factor = std::sqrt(c_sigma_ * (2.0 - c_sigma_) * mu_eff_);
+    double path_sigma_squared = 0.0;
+    for (Eigen::Index i = 0; i < dim; ++i) {
+        double bz = 0.0;
+        for (Eigen::Index j = 0; j < dim; ++j) {
+            bz += basis_(i, j) * z_w_(j);
+        }
+        path_sigma_(i) = (1.0 - c_sigma_) * path_sigma_(i) + sigma_factor * bz;
+        path_sigma_squared += path_sigma_(i) * path_sigma_(i);
+    }
+    ++generation_;
+    path_decay_ *= (1.0 - c_sigma_) * (1.0 - c_sigma_);
+    const double path_sigma_norm = std::sqrt(path_sigma_squared);
+    const bool h_sigma =
+        path_sigma_norm / std::sqrt(1.0 - path_decay_) < (1.4 + 2.0 / (n + 1.0)) * chi_n_;
+    const double c_factor = h_sigma ? std::sqrt(c_c_ * (2.0 - c_c_) * mu_eff_) : 0.0;
+    for (Eigen::Index d = 0; d < dim; ++d) {
+        path_c_(d) = (1.0 - c_c_) * path_c_(d) + c_factor * y_w_(d);
+    }
+    // Rank-one and rank-mu updates, lower triangle computed and mirrored.
+    const double keep = 1.0 - c_1_ - c_mu_ + (h_sigma ? 0.0 : c_1_ * c_c_ * (2.0 - c_c_));
+    for (Eigen::Index j = 0; j < dim; ++j) {
+        for (Eigen::Index i = j; i < dim; ++i) {
+            double rank_mu = 0.0;
+            for (std::size_t k = 0; k < mu_; ++k) {
+                const Eigen::Index col = static_cast<Eigen::Index>(order_[k]);
+                rank_mu += weights_[k] * y_(i, col) * y_(j, col);
+            }
+            const double value =
+                keep * covariance_(i, j) + c_1_ * path_c_(i) * path_c_(j) + c_mu_ * rank_mu;
+            covariance_(i, j) = value;
+            covariance_(j, i) = value;
+        }
+    }
+    // Cumulative step-size adaptation, then the tutorial's flat-fitness escape.
+    sigma_ *= portable_exp((c_sigma_ / d_sigma_) * (path_sigma_norm / chi_n_ - 1.0));
+    const std::size_t flat_rank =
+        static_cast<std::size_t>(std::ceil(0.7 * static_cast<double>(lambda_))) - 1;
+    if (ranked_costs_[order_[0]] == ranked_costs_[order_[std::min(flat_rank, lambda_ - 1)]]) {
+        sigma_ *= portable_exp(0.2 + c_sigma_ / d_sigma_);
+    }
+    sigma_ = std::min(std::max(sigma_, kMinSigma), kMaxSigma);
+}
+
+void CmaEs::decompose() {
+    basis_ = eigen_.vectors();
+    for (Eigen::Index i = 0; i < axis_lengths_.size(); ++i) {
+        axis_lengths_(i) = std::sqrt(std::max(eigen_.values()(i), 0.0));
+    }
+    eigen_generation_ = generation_;
+}
+
+void CmaEs::record_generation(const std::vector<double>& costs) {
+    const std::size_t slot = static_cast<std::size_t>((generation_ - 1) % kHistory);
+    std::copy(costs.begin(), costs.end(), scratch_.begin());
+    const std::size_t middle = costs.size() / 2;
+    std::nth_element(scratch_.begin(), scratch_.begin() + middle, scratch_.begin() + costs.size());
+    median_history_[slot] = scratch_[middle];
+    best_history_[slot] = *std::min_element(costs.begin(), costs.end());
+}
+
+// Median of the `count` generations that end `from_back` generations before the current one.
+double CmaEs::history_median(const std::vector<double>& ring, std::uint64_t from_back,
+                             std::uint64_t count) const {
+    const std::uint64_t last = generation_ - from_back;  // 1-based generation number
+    for (std::uint64_t k = 0; k < count; ++k) {
+        scratch_[k] = ring[static_cast<std::size_t>((last - 1 - k) % kHistory)];
+    }
+    const std::size_t middle = static_cast<std::size_t>(count / 2);
+    std::nth_element(scratch_.begin(), scratch_.begin() + middle, scratch_.begin() + count);
+    return scratch_[middle];
+}
+
+bool CmaEs::stagnated() const {
+    const double n = static_cast<double>(dimension());
+    const double lambda = static_cast<double>(lambda_);
+    const std::uint64_t minimum = 120 + static_cast<std::uint64_t>(std::ceil(30.0 * n / lambda));
+    std::uint64_t window = static_cast<std::uint64_t>(std::ceil(0.2 * generation_));
+    window = std::min<std::uint64_t>(std::max(window, minimum), kHistory);
+    if (generation_ < window) {
+        return false;
+    }
+    const std::uint64_t part = std::max<std::uint64_t>(1, (3 * window) / 10);
+    const std::uint64_t old_from_back = window - part;
+    return history_median(best_history_, 0, part) >=
+               history_median(best_history_, old_from_back, part) &&
+           history_median(median_history_, 0, part) >=
+               history_median(median_history_, old_from_back, part);
+}
+
+CmaRestartReason CmaEs::stop_criterion() const {
+    const Eigen::Index dim = static_cast<Eigen::Index>(dimension());
+    const double n = static_cast<double>(dimension());
+    // tol_fun: the best costs of the recent generations, and this generation's range.
+    const std::uint64_t fun_window = std::min<std::uint64_t>(
+        10 + static_cast<std::uint64_t>(std::ceil(30.0 * n / static_cast<double>(lambda_))),
+        kHistory);
+    if (generation_ >= fun_window && current_range_ < tol_fun_) {
+        double low = kInfinity;
+        double high = -kInfinity;
+        for (std::uint64_t k = 0; k < fun_window; ++k) {
+            const double value =
+                best_history_[static_cast<std::size_t>((generation_ - 1 - k) % kHistory)];
+            low = std::min(low, value);
+            high = std::max(high, value);
+        }
+        if (high - low < tol_fun_) {
+            return CmaRestartReason::tol_fun;
+        }
+    }
+    bool small_steps = true;
+    bool coordinate_without_effect = false;
+    for (Eigen::Index d = 0; d < dim; ++d) {
+        const double deviation = sigma_ * std::sqrt(covariance_(d, d));
+        if (!(sigma_ * std::fabs(path_c_(d)) < tol_x_ * sigma0_ && deviation < tol_x_ * sigma0_)) {
+            small_steps = false;
+        }
+        if (mean_(d) + 0.2 * deviation == mean_(d)) {
+            coordinate_without_effect = true;
+        }
+    }
+    if (small_steps) {
+        return CmaRestartReason::tol_x;
+    }
+    const Eigen::Index axis = static_cast<Eigen::Index>(generation_ % dimension());
+    bool axis_without_effect = true;
+    for (Eigen::Index d = 0; d < dim; ++d) {
+        if (mean_(d) + 0.1 * sigma_ * axis_lengths_(axis) * basis_(d, axis) != mean_(d)) {
+            axis_without_effect = false;
+            break;
+        }
+    }
+    if (axis_without_effect) {
+        return CmaRestartReason::no_effect_axis;
+    }
+    if (coordinate_without_effect) {
+        return CmaRestartReason::no_effect_coord;
+    }
+    const double longest = axis_lengths_.maxCoeff();
+    const double shortest = axis_lengths_.minCoeff();
+    if (!(longest * longest <= kMaxCondition * shortest * shortest)) {
+        return CmaRestartReason::condition;
+    }
+    if (stagnated()) {
+        return CmaRestartReason::stagnation;
+    }
+    return CmaRestartReason::none;
+}
+
+double CmaEs::absorb(const std::vector<Candidate>&, const std::vector<double>& costs) {
+    rank(costs);
+    update_distribution();
+    record_generation(costs);
+    const auto [lowest, highest] = std::minmax_element(costs.begin(), costs.end());
+    current_range_ = *highest - *lowest;  // NaN or inf with infinite costs: no tol_fun
+    if (std::isnan(current_range_)) {
+        current_range_ = kInfinity;
+    }
+
+    CmaRestartReason reason = CmaRestartReason::none;
+    if (static_cast<double>(generation_ - eigen_generation_) > eigen_gap_) {
+        if (eigen_.compute(covariance_)) {
+            decompose();
+        } else {
+            reason = CmaRestartReason::numerical;
+        }
+    }
+    if (reason == CmaRestartReason::none && !std::isfinite(sigma_)) {
+        reason = CmaRestartReason::numerical;
+    }
+    if (reason == CmaRestartReason::none) {
+        reason = stop_criterion();
+    }
+    if (reason != CmaRestartReason::none) {
+        ++stops_detected_;
+        last_stop_reason_ = reason;
+        if (restarts_enabled_) {
+            ++restarts_;
+            lambda_ = static_cast<std::size_t>(std::min(
+                kMaxLambda, std::floor(static_cast<double>(lambda_) * population_growth_)));
+            run_started_ = false;
+        } else if (reason == CmaRestartReason::numerical) {
+            covariance_.setIdentity();
+            basis_.setIdentity();
+            axis_lengths_.setOnes();
+            path_c_.setZero();
+            path_sigma_.setZero();
+            eigen_generation_ = generation_;
+        }
+    }
+    return mean_of_finite(costs);
+}
+
+void CmaEs::save_state(ByteWriter& writer) const {
+    writer.write_u8(run_started_ ? 1 : 0);
+    writer.write_u64(restarts_);
+    writer.write_u64(stops_detected_);
+    writer.write_u8(static_cast<std::uint8_t>(last_stop_reason_));
+    writer.write_u64(lambda_);
+    writer.write_u64(generation_);
+    writer.write_u64(eigen_generation_);
+    writer.write_f64(sigma_);
+    writer.write_f64(path_decay_);
+    write_vector(writer, mean_);
+    write_vector(writer, path_sigma_);
+    write_vector(writer, path_c_);
+    write_matrix(writer, covariance_);
+    write_matrix(writer, basis_);
+    write_vector(writer, axis_lengths_);
+    if (run_started_) {
+        write_matrix(writer, z_);
+        write_matrix(writer, y_);
+        writer.write_f64_vector(repair_squared_);
+    }
+    const std::uint64_t kept = std::min<std::uint64_t>(generation_, kHistory);
+    writer.write_u64(kept);
+    for (std::uint64_t k = kept; k > 0; --k) {
+        const std::size_t slot = static_cast<std::size_t>((generation_ - k) % kHistory);
+        writer.write_f64(best_history_[slot]);
+        writer.write_f64(median_history_[slot]);
+    }
+}
+
+void CmaEs::load_state(ByteReader& reader) {
+    const Eigen::Index dim = static_cast<Eigen::Index>(dimension());
+    run_started_ = reader.read_u8() != 0;
+    restarts_ = reader.read_u64();
+    stops_detected_ = reader.read_u64();
+    const std::uint8_t reason = reader.read_u8();
+    if (reason > static_cast<std::uint8_t>(CmaRestartReason::numerical)) {
+        throw Error("restore: corrupt cmaes stop reason");
+    }
+    last_stop_reason_ = static_cast<CmaRestartReason>(reason);
+    const std::uint64_t lambda = reader.read_u64();
+    if (lambda < 2 || lambda > static_cast<std::uint64_t>(kMaxLambda)) {
+        throw Error("restore: corrupt cmaes population size " + std::to_string(lambda));
+    }
+    set_strategy_parameters(static_cast<std::size_t>(lambda));
+    generation_ = reader.read_u64();
+    eigen_generation_ = reader.read_u64();
+    sigma_ = reader.read_f64();
+    path_decay_ = reader.read_f64();
+    read_vector(reader, mean_, dim);
+    read_vector(reader, path_sigma_, dim);
+    read_vector(reader, path_c_, dim);
+    read_matrix(reader, covariance_, dim, dim);
+    read_matrix(reader, basis_, dim, dim);
+    read_vector(reader, axis_lengths_, dim);
+    if (run_started_) {
+        const Eigen::Index cols = static_cast<Eigen::Index>(lambda_);
+        read_matrix(reader, z_, dim, cols);
+        read_matrix(reader, y_, dim, cols);
+        repair_squared_ = reader.read_f64_vector();
+        if (repair_squared_.size() != lambda_) {
+            throw Error("restore: corrupt cmaes snapshot (repairs)");
+        }
+    }
+    const std::uint64_t kept = reader.read_length(16);
+    if (kept != std::min<std::uint64_t>(generation_, kHistory)) {
+        throw Error("restore: corrupt cmaes snapshot (history)");
+    }
+    for (std::uint64_t k = kept; k > 0; --k) {
+        const std::size_t slot = static_cast<std::size_t>((generation_ - k) % kHistory);
+        best_history_[slot] = reader.read_f64();
+        median_history_[slot] = reader.read_f64();
+    }
+}
+
+}  // namespace trajswarm

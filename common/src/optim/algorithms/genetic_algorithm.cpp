@@ -1,0 +1,289 @@
+#include "trajswarm/optim/algorithms/genetic_algorithm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "trajswarm/core/error.hpp"
+
+namespace trajswarm {
+
+const std::vector<ParameterSpec>& GeneticAlgorithm::parameter_specs() {
+    static const std::vector<ParameterSpec> specs = {
+        {"population", 40, 2, 1e6, true, "members per generation"},
+        {"elites", 2, 0, 1e6, true, "best members carried unchanged (< population)"},
+        {"selection", 0, 0, 2, true, "0 tournament, 1 roulette on rank, 2 roulette on cost"},
+        {"tournament_size", 2, 1, 1e6, true, "members per tournament (<= population)"},
+        {"crossover", 1, 0, 2, true, "0 arithmetic, 1 SBX, 2 BLX-alpha"},
+        {"crossover_probability", 0.9, 0, 1, false, "probability that a pair is crossed"},
+        {"sbx_eta", 15, 0, 1000, false, "SBX distribution index"},
+        {"blx_alpha", 0.5, 0, 10, false, "BLX-alpha interval extension"},
+        {"mutation_probability", 0.1, 0, 1, false, "per-gene mutation probability"},
+        {"mutation_sigma", 0.1, 0, 10, false, "mutation std-dev as a fraction of the range"},
+    };
+    return specs;
+}
+
+GeneticAlgorithm::GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed,
+                                   const AlgorithmParameters& overrides)
+    : Optimizer("ga", bounds, seed, parameter_specs(), overrides),
+      population_size_(static_cast<std::size_t>(parameter("population"))),
+      elite_count_(static_cast<std::size_t>(parameter("elites"))),
+      selection_(static_cast<GaSelection>(static_cast<int>(parameter("selection")))),
+      tournament_size_(static_cast<std::size_t>(parameter("tournament_size"))),
+      crossover_(static_cast<GaCrossover>(static_cast<int>(parameter("crossover")))),
+      crossover_probability_(parameter("crossover_probability")),
+      sbx_eta_(parameter("sbx_eta")),
+      blx_alpha_(parameter("blx_alpha")),
+      mutation_probability_(parameter("mutation_probability")),
+      mutation_sigma_(parameter("mutation_sigma")) {
+    if (elite_count_ >= population_size_) {
+        throw Error("parameter 'elites' of algorithm 'ga' (" + std::to_string(elite_count_) +
+                    ") must be less than 'population' (" + std::to_string(population_size_) + ")");
+    }
+    if (tournament_size_ > population_size_) {
+        throw Error("parameter 'tournament_size' of algorithm 'ga' (" +
+                    std::to_string(tournament_size_) + ") must not exceed 'population' (" +
+                    std::to_string(population_size_) + ")");
+    }
+}
+
+void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
+    const Bounds& box = bounds();
+    const std::size_t dim = dimension();
+    if (members_.empty()) {
+        elite_indices_.clear();
+        points.resize(population_size_);
+        for (std::size_t i = 0; i < population_size_; ++i) {
+            points[i].resize(dim);
+            for (std::size_t d = 0; d < dim; ++d) {
+                points[i][d] = random().uniform(box.lower[d], box.upper[d]);
+            }
+        }
+        // Replaces member 0 after the draws, so the rest of the population is the same as without
+        // a guess.
+        if (has_initial_guess()) {
+            points[0] = initial_guess();
+        }
+        return;
+    }
+
+    rank_order_.resize(population_size_);
+    std::iota(rank_order_.begin(), rank_order_.end(), std::size_t{0});
+    // By cost, ties by index: a stable sort's order without its temporary buffer. Costs are
+    // never NaN (told NaNs become +inf); a NaN from a corrupt snapshot sorts as +inf, so the
+    // order stays strict.
+    const auto rank_key = [&](std::size_t i) {
+        const double cost = member_costs_[i];
+        return std::isnan(cost) ? std::numeric_limits<double>::infinity() : cost;
+    };
+    std::sort(rank_order_.begin(), rank_order_.end(), [&](std::size_t a, std::size_t b) {
+        const double cost_a = rank_key(a);
+        const double cost_b = rank_key(b);
+        return cost_a < cost_b || (cost_a == cost_b && a < b);
+    });
+    elite_indices_.assign(rank_order_.begin(),
+                          rank_order_.begin() + static_cast<std::ptrdiff_t>(elite_count_));
+    prepare_selection();
+
+    const std::size_t child_count = population_size_ - elite_count_;
+    points.resize(child_count);
+    for (std::size_t made = 0; made < child_count; made += 2) {
+        const std::vector<double>& first = members_[select_parent()];
+        const std::vector<double>& second = members_[select_parent()];
+        std::vector<double>& child_a = points[made];
+        std::vector<double>& child_b = made + 1 < child_count ? points[made + 1] : spare_child_;
+        if (random().uniform() < crossover_probability_) {
+            cross(first, second, child_a, child_b);
+        } else {
+            child_a = first;
+            child_b = second;
+        }
+        mutate(child_a);
+        mutate(child_b);
+    }
+}
+
+double GeneticAlgorithm::absorb(const std::vector<Candidate>& batch,
+                                const std::vector<double>& costs) {
+    // Built in the spare buffers, which then swap with the current ones: no allocation once both
+    // hold a population.
+    const std::size_t count = elite_indices_.size() + batch.size();
+    next_members_.resize(count);
+    next_costs_.resize(count);
+    std::size_t next = 0;
+    for (std::size_t index : elite_indices_) {
+        next_members_[next].swap(members_[index]);  // members_ is replaced as a whole below
+        next_costs_[next] = member_costs_[index];
+        ++next;
+    }
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        next_members_[next] = batch[i].x;
+        next_costs_[next] = costs[i];
+        ++next;
+    }
+    members_.swap(next_members_);
+    member_costs_.swap(next_costs_);
+    elite_indices_.clear();
+    return mean_of_finite(member_costs_);
+}
+
+void GeneticAlgorithm::prepare_selection() {
+    if (selection_ == GaSelection::tournament) {
+        return;
+    }
+    const std::size_t n = population_size_;
+    std::vector<double>& weights = cumulative_weights_;
+    weights.assign(n, 0.0);
+    if (selection_ == GaSelection::roulette_rank) {
+        for (std::size_t rank = 0; rank < n; ++rank) {
+            weights[rank_order_[rank]] = static_cast<double>(n - rank);
+        }
+    } else {
+        double lowest = std::numeric_limits<double>::infinity();
+        double highest = -std::numeric_limits<double>::infinity();
+        for (double cost : member_costs_) {
+            if (std::isfinite(cost)) {
+                lowest = std::min(lowest, cost);
+                highest = std::max(highest, cost);
+            }
+        }
+        const double spread = highest - lowest;
+        const bool any_finite = lowest <= highest;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double cost = member_costs_[i];
+            if (!any_finite) {
+                weights[i] = 1.0;
+            } else if (!std::isfinite(cost)) {
+                weights[i] = 0.0;
+            } else if (!(spread > 0.0) || !std::isfinite(spread)) {
+                weights[i] = 1.0;
+            } else {
+                weights[i] = (highest - cost) + spread / static_cast<double>(n);
+            }
+        }
+    }
+    for (std::size_t i = 1; i < n; ++i) {
+        weights[i] += weights[i - 1];
+    }
+}
+
+std::size_t GeneticAlgorithm::select_parent() {
+    const std::size_t n = population_size_;
+    if (selection_ == GaSelection::tournament) {
+        std::size_t winner = static_cast<std::size_t>(random().below(n));
+        for (std::size_t k = 1; k < tournament_size_; ++k) {
+            const std::size_t challenger = static_cast<std::size_t>(random().below(n));
+            if (member_costs_[challenger] < member_costs_[winner]) {
+                winner = challenger;
+            }
+        }
+        return winner;
+    }
+    const double target = random().uniform() * cumulative_weights_.back();
+    const auto found =
+        std::upper_bound(cumulative_weights_.begin(), cumulative_weights_.end(), target);
+    return std::min(static_cast<std::size_t>(found - cumulative_weights_.begin()), n - 1);
+}
+
+void GeneticAlgorithm::cross(const std::vector<double>& first, const std::vector<double>& second,
+                             std::vector<double>& child_a, std::vector<double>& child_b) {
+    const Bounds& box = bounds();
+    const std::size_t dim = dimension();
+    child_a.resize(dim);
+    child_b.resize(dim);
+    switch (crossover_) {
+        case GaCrossover::arithmetic: {
+            const double weight = random().uniform();
+            for (std::size_t d = 0; d < dim; ++d) {
+                const double a = weight * first[d] + (1.0 - weight) * second[d];
+                const double b = (1.0 - weight) * first[d] + weight * second[d];
+                child_a[d] = std::min(std::max(a, box.lower[d]), box.upper[d]);
+                child_b[d] = std::min(std::max(b, box.lower[d]), box.upper[d]);
+            }
+            break;
+        }
+        case GaCrossover::sbx: {
+            const double exponent = 1.0 / (sbx_eta_ + 1.0);
+            for (std::size_t d = 0; d < dim; ++d) {
+                child_a[d] = first[d];
+                child_b[d] = second[d];
+                if (random().uniform() >= 0.5 || first[d] == second[d]) {
+                    continue;
+                }
+                const double u = random().uniform();
+                const double beta = u <= 0.5 ? portable_pow(2.0 * u, exponent)
+                                             : portable_pow(1.0 / (2.0 * (1.0 - u)), exponent);
+                const double a = 0.5 * ((1.0 + beta) * first[d] + (1.0 - beta) * second[d]);
+                const double b = 0.5 * ((1.0 - beta) * first[d] + (1.0 + beta) * second[d]);
+                child_a[d] = reflect_into_bounds(a, box.lower[d], box.upper[d]);
+                child_b[d] = reflect_into_bounds(b, box.lower[d], box.upper[d]);
+            }
+            break;
+        }
+        case GaCrossover::blx_alpha: {
+            for (std::size_t d = 0; d < dim; ++d) {
+                const double low = std::min(first[d], second[d]);
+                const double high = std::max(first[d], second[d]);
+                const double extension = blx_alpha_ * (high - low);
+                const double a = random().uniform(low - extension, high + extension);
+                const double b = random().uniform(low - extension, high + extension);
+                child_a[d] = reflect_into_bounds(a, box.lower[d], box.upper[d]);
+                child_b[d] = reflect_into_bounds(b, box.lower[d], box.upper[d]);
+            }
+            break;
+        }
+    }
+}
+
+void GeneticAlgorithm::mutate(std::vector<double>& genes) {
+    const Bounds& box = bounds();
+    for (std::size_t d = 0; d < genes.size(); ++d) {
+        if (random().uniform() >= mutation_probability_) {
+            continue;
+        }
+        const double range = box.upper[d] - box.lower[d];
+        const double moved = genes[d] + mutation_sigma_ * range * random().normal();
+        genes[d] = reflect_into_bounds(moved, box.lower[d], box.upper[d]);
+    }
+}
+
+void GeneticAlgorithm::save_state(ByteWriter& writer) const {
+    writer.write_u64(members_.size());
+    for (std::size_t i = 0; i < members_.size(); ++i) {
+        writer.write_f64_vector(members_[i]);
+        writer.write_f64(member_costs_[i]);
+    }
+    writer.write_u64(elite_indices_.size());
+    for (std::size_t index : elite_indices_) {
+        writer.write_u64(index);
+    }
+}
+
+void GeneticAlgorithm::load_state(ByteReader& reader) {
+    const std::uint64_t member_count = reader.read_length(16);
+    if (member_count != 0 && member_count != population_size_) {
+        throw Error("restore: ga snapshot holds " + std::to_string(member_count) +
+                    " members, expected " + std::to_string(population_size_));
+    }
+    members_.resize(member_count);
+    member_costs_.resize(member_count);
+    for (std::size_t i = 0; i < member_count; ++i) {
+        members_[i] = reader.read_f64_vector();
+        member_costs_[i] = reader.read_f64();
+        if (members_[i].size() != dimension()) {
+            throw Error("restore: ga member " + std::to_string(i) + " has the wrong dimension");
+        }
+    }
+    const std::uint64_t elite_count = reader.read_length(8);
+    elite_indices_.resize(elite_count);
+    for (std::size_t& index : elite_indices_) {
+        index = static_cast<std::size_t>(reader.read_u64());
+        if (index >= members_.size()) {
+            throw Error("restore: ga elite index out of range");
+        }
+    }
+}
+
+}  // namespace trajswarm

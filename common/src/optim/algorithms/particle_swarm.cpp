@@ -1,0 +1,188 @@
+#include "trajswarm/optim/algorithms/particle_swarm.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "trajswarm/core/error.hpp"
+
+namespace trajswarm {
+namespace {
+
+void write_rows(ByteWriter& writer, const std::vector<std::vector<double>>& rows) {
+    writer.write_u64(rows.size());
+    for (const std::vector<double>& row : rows) {
+        writer.write_f64_vector(row);
+    }
+}
+
+std::vector<std::vector<double>> read_rows(ByteReader& reader, std::size_t expected_rows,
+                                           std::size_t expected_columns) {
+    const std::uint64_t count = reader.read_length(8);
+    if (count != expected_rows) {
+        throw Error("restore: pso snapshot holds " + std::to_string(count) +
+                    " particles, expected " + std::to_string(expected_rows));
+    }
+    std::vector<std::vector<double>> rows(count);
+    for (std::vector<double>& row : rows) {
+        row = reader.read_f64_vector();
+        if (row.size() != expected_columns) {
+            throw Error("restore: pso particle of the wrong dimension");
+        }
+    }
+    return rows;
+}
+
+}  // namespace
+
+const std::vector<ParameterSpec>& ParticleSwarm::parameter_specs() {
+    static const std::vector<ParameterSpec> specs = {
+        {"swarm_size", 30, 1, 1e6, true, "particles"},
+        {"inertia_start", 0.9, 0, 2, false, "inertia weight at the first move"},
+        {"inertia_end", 0.4, 0, 2, false, "inertia weight from max_iterations on"},
+        {"max_iterations", 1000, 1, 1e9, true, "iterations over which the inertia decreases"},
+        {"c1", 1.8, 0, 10, false, "cognitive acceleration (towards the personal best)"},
+        {"c2", 1.8, 0, 10, false, "social acceleration (towards the neighbourhood best)"},
+        {"velocity_clamp", 0.2, 1e-9, 2, false, "max speed as a fraction of the range"},
+        {"topology", 0, 0, 1, true, "0 global best, 1 ring"},
+    };
+    return specs;
+}
+
+ParticleSwarm::ParticleSwarm(const Bounds& bounds, std::uint64_t seed,
+                             const AlgorithmParameters& overrides)
+    : Optimizer("pso", bounds, seed, parameter_specs(), overrides),
+      swarm_size_(static_cast<std::size_t>(parameter("swarm_size"))),
+      inertia_start_(parameter("inertia_start")),
+      inertia_end_(parameter("inertia_end")),
+      max_iterations_(parameter("max_iterations")),
+      c1_(parameter("c1")),
+      c2_(parameter("c2")),
+      topology_(static_cast<PsoTopology>(static_cast<int>(parameter("topology")))) {
+    const double clamp = parameter("velocity_clamp");
+    max_velocity_.resize(dimension());
+    for (std::size_t d = 0; d < dimension(); ++d) {
+        max_velocity_[d] = clamp * (this->bounds().upper[d] - this->bounds().lower[d]);
+    }
+}
+
+double ParticleSwarm::inertia() const {
+    const double progress = std::min(1.0, static_cast<double>(iteration()) / max_iterations_);
+    return inertia_start_ - (inertia_start_ - inertia_end_) * progress;
+}
+
+std::size_t ParticleSwarm::neighbourhood_best(std::size_t particle) const {
+    if (topology_ == PsoTopology::global_best) {
+        return static_cast<std::size_t>(
+            std::min_element(personal_best_costs_.begin(), personal_best_costs_.end()) -
+            personal_best_costs_.begin());
+    }
+    const std::size_t n = swarm_size_;
+    const std::size_t left = (particle + n - 1) % n;
+    const std::size_t right = (particle + 1) % n;
+    std::size_t best = std::min({left, particle, right});
+    for (std::size_t candidate : {left, particle, right}) {
+        const double cost = personal_best_costs_[candidate];
+        if (cost < personal_best_costs_[best] ||
+            (cost == personal_best_costs_[best] && candidate < best)) {
+            best = candidate;
+        }
+    }
+    return best;
+}
+
+void ParticleSwarm::propose(std::vector<std::vector<double>>& points) {
+    const Bounds& box = bounds();
+    const std::size_t dim = dimension();
+    if (!initialised_) {
+        positions_.assign(swarm_size_, std::vector<double>(dim));
+        velocities_.assign(swarm_size_, std::vector<double>(dim));
+        for (std::size_t i = 0; i < swarm_size_; ++i) {
+            for (std::size_t d = 0; d < dim; ++d) {
+                positions_[i][d] = random().uniform(box.lower[d], box.upper[d]);
+                velocities_[i][d] = random().uniform(-max_velocity_[d], max_velocity_[d]);
+            }
+        }
+        if (has_initial_guess()) {
+            positions_[0] = initial_guess();
+        }
+        personal_best_positions_ = positions_;
+        personal_best_costs_.assign(swarm_size_, std::numeric_limits<double>::infinity());
+        costs_.assign(swarm_size_, std::numeric_limits<double>::infinity());
+        initialised_ = true;
+        points = positions_;
+        return;
+    }
+
+    const double w = inertia();
+    // Personal bests do not change during the move, so the global best is one look-up.
+    const std::size_t global_best = neighbourhood_best(0);
+    for (std::size_t i = 0; i < swarm_size_; ++i) {
+        const std::size_t guide =
+            topology_ == PsoTopology::global_best ? global_best : neighbourhood_best(i);
+        const std::vector<double>& own_best = personal_best_positions_[i];
+        const std::vector<double>& guide_best = personal_best_positions_[guide];
+        std::vector<double>& x = positions_[i];
+        std::vector<double>& v = velocities_[i];
+        for (std::size_t d = 0; d < dim; ++d) {
+            const double r1 = random().uniform();
+            const double r2 = random().uniform();
+            double speed =
+                w * v[d] + c1_ * r1 * (own_best[d] - x[d]) + c2_ * r2 * (guide_best[d] - x[d]);
+            speed = std::min(std::max(speed, -max_velocity_[d]), max_velocity_[d]);
+            double moved = x[d] + speed;
+            if (moved < box.lower[d]) {
+                moved = box.lower[d];
+                speed = 0.0;
+            } else if (moved > box.upper[d]) {
+                moved = box.upper[d];
+                speed = 0.0;
+            }
+            x[d] = moved;
+            v[d] = speed;
+        }
+    }
+    points = positions_;
+}
+
+double ParticleSwarm::absorb(const std::vector<Candidate>& batch,
+                             const std::vector<double>& costs) {
+    for (std::size_t i = 0; i < batch.size(); ++i) {
+        costs_[i] = costs[i];
+        if (costs[i] < personal_best_costs_[i]) {
+            personal_best_costs_[i] = costs[i];
+            personal_best_positions_[i] = batch[i].x;
+        }
+    }
+    return mean_of_finite(costs_);
+}
+
+void ParticleSwarm::save_state(ByteWriter& writer) const {
+    writer.write_u8(initialised_ ? 1 : 0);
+    if (!initialised_) {
+        return;
+    }
+    write_rows(writer, positions_);
+    write_rows(writer, velocities_);
+    writer.write_f64_vector(costs_);
+    write_rows(writer, personal_best_positions_);
+    writer.write_f64_vector(personal_best_costs_);
+}
+
+void ParticleSwarm::load_state(ByteReader& reader) {
+    initialised_ = reader.read_u8() != 0;
+    if (!initialised_) {
+        return;
+    }
+    const std::size_t dim = dimension();
+    positions_ = read_rows(reader, swarm_size_, dim);
+    velocities_ = read_rows(reader, swarm_size_, dim);
+    costs_ = reader.read_f64_vector();
+    personal_best_positions_ = read_rows(reader, swarm_size_, dim);
+    personal_best_costs_ = reader.read_f64_vector();
+    if (costs_.size() != swarm_size_ || personal_best_costs_.size() != swarm_size_) {
+        throw Error("restore: pso snapshot costs do not match the swarm size");
+    }
+}
+
+}  // namespace trajswarm

@@ -1,0 +1,155 @@
+#include "trajswarm/optim/algorithms/simulated_annealing.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "trajswarm/core/error.hpp"
+
+namespace trajswarm {
+namespace {
+
+constexpr double kLn2 = 0.69314718055994530942;
+constexpr double kMinStep = 1e-15;
+constexpr double kMaxStep = 1.0;
+
+}  // namespace
+
+const std::vector<ParameterSpec>& SimulatedAnnealing::parameter_specs() {
+    static const std::vector<ParameterSpec> specs = {
+        {"neighbours", 16, 1, 1e6, true, "candidates per iteration"},
+        {"initial_temperature", 0, 0, 1e300, false, "T0; 0 = chosen from the first batch"},
+        {"cooling", 0.99, 0, 1, false, "geometric cooling factor per iteration"},
+        {"initial_step", 0.1, 1e-12, 1, false, "neighbourhood std-dev, fraction of the range"},
+        {"target_acceptance", 0.2, 0.001, 0.999, false, "acceptance ratio the step aims at"},
+        {"step_adaptation", 1.2, 1, 10, false, "step factor per iteration (1 = fixed step)"},
+    };
+    return specs;
+}
+
+SimulatedAnnealing::SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed,
+                                       const AlgorithmParameters& overrides)
+    : Optimizer("sa", bounds, seed, parameter_specs(), overrides),
+      neighbour_count_(static_cast<std::size_t>(parameter("neighbours"))),
+      cooling_(parameter("cooling")),
+      target_acceptance_(parameter("target_acceptance")),
+      step_adaptation_(parameter("step_adaptation")),
+      temperature_(parameter("initial_temperature")),
+      step_(parameter("initial_step")),
+      current_cost_(std::numeric_limits<double>::infinity()) {
+    temperature_chosen_ = temperature_ > 0.0;
+}
+
+void SimulatedAnnealing::propose(std::vector<std::vector<double>>& points) {
+    const Bounds& box = bounds();
+    const std::size_t dim = dimension();
+    if (!started_) {
+        points.resize(1);
+        if (has_initial_guess()) {
+            points[0] = initial_guess();
+        } else {
+            points[0].resize(dim);
+            for (std::size_t d = 0; d < dim; ++d) {
+                points[0][d] = random().uniform(box.lower[d], box.upper[d]);
+            }
+        }
+        return;
+    }
+    points.resize(neighbour_count_);
+    for (std::vector<double>& point : points) {
+        point.resize(dim);
+        random().normals(point.data(), dim);  // the steps' N(0, 1) draws, turned into the point
+        for (std::size_t d = 0; d < dim; ++d) {
+            const double range = box.upper[d] - box.lower[d];
+            const double moved = current_[d] + step_ * range * point[d];
+            point[d] = reflect_into_bounds(moved, box.lower[d], box.upper[d]);
+        }
+    }
+}
+
+void SimulatedAnnealing::choose_initial_temperature(const std::vector<double>& costs) {
+    double uphill_sum = 0.0;
+    std::size_t uphill_count = 0;
+    double absolute_sum = 0.0;
+    std::size_t finite_count = 0;
+    for (double cost : costs) {
+        const double delta = cost - current_cost_;
+        if (!std::isfinite(delta)) {
+            continue;
+        }
+        absolute_sum += std::fabs(delta);
+        ++finite_count;
+        if (delta > 0.0) {
+            uphill_sum += delta;
+            ++uphill_count;
+        }
+    }
+    double mean_delta = 0.0;
+    if (uphill_count > 0) {
+        mean_delta = uphill_sum / static_cast<double>(uphill_count);
+    } else if (finite_count > 0) {
+        mean_delta = absolute_sum / static_cast<double>(finite_count);
+    }
+    temperature_ = mean_delta > 0.0 ? mean_delta / kLn2 : 1.0;
+    temperature_chosen_ = true;
+}
+
+double SimulatedAnnealing::absorb(const std::vector<Candidate>& batch,
+                                  const std::vector<double>& costs) {
+    if (!started_) {
+        current_ = batch.front().x;
+        current_cost_ = costs.front();
+        started_ = true;
+        return mean_of_finite(costs);
+    }
+    if (!temperature_chosen_) {
+        choose_initial_temperature(costs);
+    }
+    std::size_t chosen = batch.size();
+    std::size_t acceptable = 0;
+    for (std::size_t j = 0; j < batch.size(); ++j) {
+        const double u = random().uniform();
+        const double delta = costs[j] - current_cost_;
+        const bool accepted = costs[j] <= current_cost_ ||
+                              (temperature_ > 0.0 && delta < -temperature_ * portable_log(u));
+        if (!accepted) {
+            continue;
+        }
+        ++acceptable;
+        if (chosen == batch.size() || costs[j] < costs[chosen]) {
+            chosen = j;
+        }
+    }
+    if (chosen < batch.size()) {
+        current_ = batch[chosen].x;
+        current_cost_ = costs[chosen];
+    }
+    const double ratio = static_cast<double>(acceptable) / static_cast<double>(batch.size());
+    step_ = ratio > target_acceptance_ ? step_ * step_adaptation_ : step_ / step_adaptation_;
+    step_ = std::min(std::max(step_, kMinStep), kMaxStep);
+    temperature_ *= cooling_;
+    return mean_of_finite(costs);
+}
+
+void SimulatedAnnealing::save_state(ByteWriter& writer) const {
+    writer.write_u8(started_ ? 1 : 0);
+    writer.write_u8(temperature_chosen_ ? 1 : 0);
+    writer.write_f64(temperature_);
+    writer.write_f64(step_);
+    writer.write_f64_vector(current_);
+    writer.write_f64(current_cost_);
+}
+
+void SimulatedAnnealing::load_state(ByteReader& reader) {
+    started_ = reader.read_u8() != 0;
+    temperature_chosen_ = reader.read_u8() != 0;
+    temperature_ = reader.read_f64();
+    step_ = reader.read_f64();
+    current_ = reader.read_f64_vector();
+    current_cost_ = reader.read_f64();
+    if (started_ && current_.size() != dimension()) {
+        throw Error("restore: sa current point has the wrong dimension");
+    }
+}
+
+}  // namespace trajswarm

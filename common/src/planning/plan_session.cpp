@@ -1,0 +1,310 @@
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/plan_session.hpp"
+
+#include <cmath>
+#include <limits>
+#include <utility>
+
+#include "trajswarm/core/byte_stream.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/plan_defaults.hpp"
+
+namespace trajswarm {
+namespace {
+
+constexpr std::uint64_t kSessionMagic = 0x3153534e414c5054ULL;  // "TPLANSS1"
+constexpr std::uint64_t kSessionVersion = 1;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+bool has_stop_rule(const Budget& budget) {
+    return budget.max_evaluations > 0 || budget.max_iterations > 0 ||
+           (budget.max_wall_seconds > 0 && std::isfinite(budget.max_wall_seconds)) ||
+           budget.stall_iterations > 0;
+}
+
+double cost_of(const CostBreakdown& result) {
+    return std::isnan(result.total) ? kInfinity : result.total;
+}
+
+void write_breakdown(ByteWriter& writer, const CostBreakdown& b) {
+    writer.write_f64(b.total);
+    writer.write_f64(b.execution_time);
+    writer.write_f64(b.joint_distance);
+    writer.write_f64(b.cartesian_length);
+    writer.write_f64(b.singularity);
+    writer.write_f64(b.obstacle);
+    writer.write_u64(static_cast<std::uint64_t>(b.unreachable_samples));
+    writer.write_u64(static_cast<std::uint64_t>(b.joint_limit_samples));
+    writer.write_u64(static_cast<std::uint64_t>(b.colliding_samples));
+    writer.write_u64(static_cast<std::uint64_t>(b.uncertified_segments));
+    writer.write_f64(b.penalty);
+    writer.write_f64(b.min_clearance);
+    writer.write_f64(b.min_manipulability);
+    writer.write_u8(b.feasible ? 1 : 0);
+}
+
+CostBreakdown read_breakdown(ByteReader& reader) {
+    CostBreakdown b;
+    b.total = reader.read_f64();
+    b.execution_time = reader.read_f64();
+    b.joint_distance = reader.read_f64();
+    b.cartesian_length = reader.read_f64();
+    b.singularity = reader.read_f64();
+    b.obstacle = reader.read_f64();
+    b.unreachable_samples = static_cast<int>(reader.read_u64());
+    b.joint_limit_samples = static_cast<int>(reader.read_u64());
+    b.colliding_samples = static_cast<int>(reader.read_u64());
+    b.uncertified_segments = static_cast<int>(reader.read_u64());
+    b.penalty = reader.read_f64();
+    b.min_clearance = reader.read_f64();
+    b.min_manipulability = reader.read_f64();
+    b.feasible = reader.read_u8() != 0;
+    return b;
+}
+
+}  // namespace
+
+PlanSession::PlanSession(const PlanSessionSpec& spec) : spec_(spec) {
+    validate_budget(spec_.budget);
+    if (!has_stop_rule(spec_.budget)) {
+        throw Error(
+            "plan: the budget sets no limit (max_evaluations, max_iterations, "
+            "max_wall_seconds or stall_iterations)");
+    }
+    const AlgorithmParameters parameters =
+        resolve_parameters(spec_.algorithm, spec_.parameters, spec_.budget);
+    optimizer_ = make_optimizer(spec_.algorithm, spec_.bounds, spec_.seed, parameters);
+    if (!spec_.initial_guess.empty()) {
+        optimizer_->set_initial_guess(spec_.initial_guess);
+    }
+    start_next_iteration();
+    if (stop_reason_ == StopReason::max_evaluations) {
+        throw Error("plan: max_evaluations (" + std::to_string(spec_.budget.max_evaluations) +
+                    ") is smaller than the first batch of " + spec_.algorithm + " (" +
+                    std::to_string(optimizer_->ask().size()) + " candidates)");
+    }
+}
+
+PlanSession::~PlanSession() = default;
+
+// Asks for the next iteration and applies the budget rule to it. Also used after restore: ask()
+// hands out the same pending batch again until it is told.
+void PlanSession::start_next_iteration() {
+    told_.clear();
+    batch_ = optimizer_->ask();
+    const std::uint64_t max_evaluations = spec_.budget.max_evaluations;
+    if (batch_.empty()) {
+        stop_reason_ = StopReason::finished;
+    } else if (max_evaluations > 0 && optimizer_->evaluations() + batch_.size() > max_evaluations) {
+        stop_reason_ = StopReason::max_evaluations;
+    }
+    if (stopped()) {
+        batch_.clear();
+    }
+}
+
+std::vector<Candidate> PlanSession::pending() const {
+    std::vector<Candidate> out;
+    out.reserve(batch_.size() - told_.size());
+    for (const Candidate& candidate : batch_) {
+        if (told_.count(candidate.id) == 0) {
+            out.push_back(candidate);
+        }
+    }
+    return out;
+}
+
+bool PlanSession::tell(const std::vector<std::uint64_t>& ids,
+                       const std::vector<CostBreakdown>& results, double elapsed_seconds) {
+    if (ids.size() != results.size()) {
+        throw Error("PlanSession::tell: " + std::to_string(ids.size()) + " ids but " +
+                    std::to_string(results.size()) + " results");
+    }
+    if (stopped()) {
+        return false;
+    }
+    const std::uint64_t next_id = batch_.back().id + 1;  // ids are handed out in order
+    for (std::uint64_t id : ids) {
+        if (id >= next_id) {
+            throw Error("PlanSession::tell: unknown candidate id " + std::to_string(id) +
+                        " (never handed out)");
+        }
+    }
+    const std::uint64_t first = batch_.front().id;
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+        if (ids[k] >= first) {
+            told_.emplace(ids[k], results[k]);  // a repeated id keeps the first result
+        }
+    }
+    elapsed_seconds_ = elapsed_seconds;
+    if (told_.size() < batch_.size()) {
+        return false;
+    }
+    complete_iteration(elapsed_seconds);
+    return true;
+}
+
+void PlanSession::complete_iteration(double elapsed_seconds) {
+    // Track the best breakdown and the first feasible candidate exactly as the optimiser ranks:
+    // candidate-id order, strict improvement, NaN as +inf.
+    const std::uint64_t evaluations_before = optimizer_->evaluations();
+    double best_cost = optimizer_->best().cost;
+    bool has_point = !optimizer_->best().x.empty();
+    std::vector<std::uint64_t> ids;
+    std::vector<double> costs;
+    ids.reserve(batch_.size());
+    costs.reserve(batch_.size());
+    std::size_t position = 0;
+    for (const auto& [id, result] : told_) {  // std::map: id order
+        const double cost = cost_of(result);
+        if (cost < best_cost || !has_point) {
+            if (cost < best_cost) {
+                best_cost = cost;
+            }
+            best_breakdown_ = result;
+            has_best_ = true;
+            has_point = true;
+        }
+        if (first_feasible_ < 0 && result.feasible) {
+            first_feasible_ = static_cast<std::int64_t>(evaluations_before + position + 1);
+        }
+        ids.push_back(id);
+        costs.push_back(result.total);
+        ++position;
+    }
+    optimizer_->tell(ids, costs);
+    start_next_iteration();
+    const StopReason rule = check_stop(spec_.budget, *optimizer_, elapsed_seconds);
+    if (rule != StopReason::none) {
+        stop_reason_ = rule;  // the runner checks these before the budget and an empty ask
+        batch_.clear();
+        told_.clear();
+    }
+}
+
+StopReason PlanSession::check_wall_time(double elapsed_seconds) {
+    if (stopped()) {
+        return stop_reason_;
+    }
+    elapsed_seconds_ = elapsed_seconds;
+    const double limit = spec_.budget.max_wall_seconds;
+    if (limit > 0.0 && std::isfinite(limit) && elapsed_seconds >= limit) {
+        stop_reason_ = StopReason::max_wall_seconds;
+        batch_.clear();
+        told_.clear();
+    }
+    return stop_reason_;
+}
+
+void PlanSession::cancel() {
+    if (!stopped()) {
+        stop_reason_ = StopReason::cancelled;
+        batch_.clear();
+        told_.clear();
+    }
+}
+
+std::vector<std::uint8_t> PlanSession::serialize() const {
+    ByteWriter writer;
+    write_snapshot(writer);
+    return writer.release();
+}
+
+void PlanSession::write_snapshot(ByteWriter& writer) const {
+    writer.write_u64(kSessionMagic);
+    writer.write_u64(kSessionVersion);
+    writer.write_string(spec_.algorithm);
+    writer.write_u64(spec_.seed);
+    writer.write_u64(spec_.parameters.size());
+    for (const auto& [name, value] : spec_.parameters) {
+        writer.write_string(name);
+        writer.write_f64(value);
+    }
+    writer.write_u64(spec_.budget.max_evaluations);
+    writer.write_u64(spec_.budget.max_iterations);
+    writer.write_f64(spec_.budget.max_wall_seconds);
+    writer.write_f64(spec_.budget.target_cost);
+    writer.write_u64(spec_.budget.stall_iterations);
+    writer.write_f64_vector(spec_.bounds.lower);
+    writer.write_f64_vector(spec_.bounds.upper);
+    writer.write_f64_vector(spec_.initial_guess);
+
+    const std::size_t engine = writer.begin_section();  // read back by read_string()
+    optimizer_->write_snapshot(writer);
+    writer.end_section(engine);
+    writer.write_u64(static_cast<std::uint64_t>(stop_reason_));
+    writer.write_u8(has_best_ ? 1 : 0);
+    write_breakdown(writer, best_breakdown_);
+    writer.write_u64(static_cast<std::uint64_t>(first_feasible_));
+    writer.write_f64(elapsed_seconds_);
+    writer.write_u64(told_.size());
+    for (const auto& [id, result] : told_) {
+        writer.write_u64(id);
+        write_breakdown(writer, result);
+    }
+}
+
+std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t>& bytes) {
+    ByteReader reader(bytes);
+    if (reader.read_u64() != kSessionMagic) {
+        throw Error("restore: not a trajswarm plan session snapshot");
+    }
+    const std::uint64_t version = reader.read_u64();
+    if (version != kSessionVersion) {
+        throw Error("restore: unsupported plan session version " + std::to_string(version));
+    }
+    std::unique_ptr<PlanSession> session(new PlanSession(Restoring{}));
+    PlanSession& s = *session;
+    s.spec_.algorithm = reader.read_string();
+    s.spec_.seed = reader.read_u64();
+    const std::uint64_t parameter_count = reader.read_length(16);
+    for (std::uint64_t i = 0; i < parameter_count; ++i) {
+        std::string name = reader.read_string();
+        s.spec_.parameters[name] = reader.read_f64();
+    }
+    s.spec_.budget.max_evaluations = reader.read_u64();
+    s.spec_.budget.max_iterations = reader.read_u64();
+    s.spec_.budget.max_wall_seconds = reader.read_f64();
+    s.spec_.budget.target_cost = reader.read_f64();
+    s.spec_.budget.stall_iterations = reader.read_u64();
+    s.spec_.bounds.lower = reader.read_f64_vector();
+    s.spec_.bounds.upper = reader.read_f64_vector();
+    s.spec_.initial_guess = reader.read_f64_vector();
+    validate_budget(s.spec_.budget);
+
+    const std::string engine = reader.read_string();
+    s.optimizer_ = Optimizer::restore(std::vector<std::uint8_t>(engine.begin(), engine.end()));
+    const std::uint64_t reason = reader.read_u64();
+    if (reason > static_cast<std::uint64_t>(StopReason::finished)) {
+        throw Error("restore: corrupt plan session (stop reason " + std::to_string(reason) + ")");
+    }
+    s.has_best_ = reader.read_u8() != 0;
+    s.best_breakdown_ = read_breakdown(reader);
+    s.first_feasible_ = static_cast<std::int64_t>(reader.read_u64());
+    s.elapsed_seconds_ = reader.read_f64();
+    std::map<std::uint64_t, CostBreakdown> told;
+    const std::uint64_t told_count = reader.read_length(113);
+    for (std::uint64_t i = 0; i < told_count; ++i) {
+        const std::uint64_t id = reader.read_u64();
+        told.emplace(id, read_breakdown(reader));
+    }
+    reader.expect_end();
+
+    s.stop_reason_ = static_cast<StopReason>(reason);
+    if (!s.stopped()) {
+        s.batch_ = s.optimizer_->ask();
+        if (s.batch_.empty()) {
+            throw Error("restore: corrupt plan session (running, but nothing to evaluate)");
+        }
+        for (const auto& [id, result] : told) {
+            if (id < s.batch_.front().id || id > s.batch_.back().id) {
+                throw Error("restore: corrupt plan session (result for candidate " +
+                            std::to_string(id) + " outside the pending iteration)");
+            }
+        }
+        s.told_ = std::move(told);
+    }
+    return session;
+}
+
+}  // namespace trajswarm
