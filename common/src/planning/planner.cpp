@@ -1,17 +1,14 @@
 #include "trajswarm/planning/planner.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
-#include <condition_variable>
 #include <exception>
 #include <memory>
-#include <mutex>
-#include <thread>
 #include <utility>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/planning/batch_evaluator.hpp"
 #include "trajswarm/planning/plan_session.hpp"
 
 namespace trajswarm {
@@ -43,131 +40,6 @@ double seconds_between(Clock::time_point from, Clock::time_point to) {
     return std::chrono::duration<double>(to - from).count();
 }
 
-// Evaluates one iteration's candidates on a fixed pool of threads (the calling thread is one of
-// them): an atomic index hands the candidates out, every thread owns a CostWorkspace, so each
-// result depends only on its x and the pool allocates nothing per candidate.
-class EvaluationPool {
-  public:
-    EvaluationPool(const CostModel& model, std::size_t threads) : model_(model), clocks_(threads) {
-        workspaces_.reserve(threads);
-        for (std::size_t t = 0; t < threads; ++t) {
-            workspaces_.push_back(std::make_unique<CostWorkspace>(model));
-        }
-        workers_.reserve(threads - 1);
-        for (std::size_t t = 1; t < threads; ++t) {
-            workers_.emplace_back([this, t] { worker_loop(t); });
-        }
-    }
-
-    ~EvaluationPool() {
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            shutting_down_ = true;
-        }
-        start_.notify_all();
-        for (std::thread& worker : workers_) {
-            worker.join();
-        }
-    }
-
-    EvaluationPool(const EvaluationPool&) = delete;
-    EvaluationPool& operator=(const EvaluationPool&) = delete;
-
-    std::size_t thread_count() const { return workspaces_.size(); }
-
-    // results[i] = evaluate(model, candidates[i].x); rethrows the first exception of a thread.
-    void evaluate(const std::vector<Candidate>& candidates, std::vector<CostBreakdown>& results) {
-        results.resize(candidates.size());
-        {
-            std::lock_guard<std::mutex> lock(mutex_);
-            candidates_ = &candidates;
-            results_ = results.data();
-            failure_ = nullptr;
-            next_.store(0, std::memory_order_relaxed);
-            busy_ = workers_.size();
-            ++generation_;
-        }
-        start_.notify_all();
-        work(0);
-        std::unique_lock<std::mutex> lock(mutex_);
-        done_.wait(lock, [this] { return busy_ == 0; });
-        if (failure_) {
-            std::rethrow_exception(failure_);
-        }
-    }
-
-    double evaluation_seconds() const {
-        double total = 0.0;
-        for (const ThreadClock& clock : clocks_) {
-            total += clock.seconds;
-        }
-        return total;
-    }
-
-  private:
-    void worker_loop(std::size_t thread) {
-        std::uint64_t seen = 0;
-        for (;;) {
-            {
-                std::unique_lock<std::mutex> lock(mutex_);
-                start_.wait(lock, [&] { return shutting_down_ || generation_ != seen; });
-                if (shutting_down_) {
-                    return;
-                }
-                seen = generation_;
-            }
-            work(thread);
-            std::lock_guard<std::mutex> lock(mutex_);
-            if (--busy_ == 0) {
-                done_.notify_one();
-            }
-        }
-    }
-
-    void work(std::size_t thread) {
-        CostWorkspace& workspace = *workspaces_[thread];
-        const std::vector<Candidate>& candidates = *candidates_;
-        double& seconds = clocks_[thread].seconds;
-        for (;;) {
-            const std::size_t index = next_.fetch_add(1, std::memory_order_relaxed);
-            if (index >= candidates.size()) {
-                return;
-            }
-            const Clock::time_point started = Clock::now();
-            try {
-                results_[index] =
-                    trajswarm::evaluate(model_, candidates[index].x.data(), workspace);
-            } catch (...) {
-                std::lock_guard<std::mutex> lock(mutex_);
-                if (!failure_) {
-                    failure_ = std::current_exception();
-                }
-                next_.store(candidates.size(), std::memory_order_relaxed);
-            }
-            seconds += seconds_between(started, Clock::now());
-        }
-    }
-
-    struct alignas(64) ThreadClock {  // one cache line per thread
-        double seconds = 0.0;
-    };
-
-    const CostModel& model_;
-    std::vector<std::unique_ptr<CostWorkspace>> workspaces_;
-    std::vector<ThreadClock> clocks_;
-    std::vector<std::thread> workers_;
-    std::mutex mutex_;
-    std::condition_variable start_;
-    std::condition_variable done_;
-    std::uint64_t generation_ = 0;
-    std::size_t busy_ = 0;
-    bool shutting_down_ = false;
-    const std::vector<Candidate>* candidates_ = nullptr;  // written under the mutex
-    CostBreakdown* results_ = nullptr;
-    std::exception_ptr failure_;
-    std::atomic<std::size_t> next_{0};
-};
-
 }  // namespace
 
 PlanResult plan(const CostModel& model, const PlanOptions& options,
@@ -189,13 +61,26 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
     }
     PlanSession session(spec);
 
-    EvaluationPool pool(model, options.threads);
+    // One CostWorkspace per thread of the pool: each result depends only on its x.
+    BatchEvaluator pool(options.threads);
+    std::vector<std::unique_ptr<CostWorkspace>> workspaces;
+    for (std::size_t t = 0; t < pool.thread_count(); ++t) {
+        workspaces.push_back(std::make_unique<CostWorkspace>(model));
+    }
     const Clock::time_point started = Clock::now();
     std::vector<CostBreakdown> results;
     std::vector<std::uint64_t> ids;
+    const std::vector<Candidate>* batch_in_flight = nullptr;
+    auto evaluate_candidate = [&](std::size_t thread, std::size_t index) {
+        results[index] = evaluate(model, (*batch_in_flight)[index].x.data(), *workspaces[thread]);
+    };
     while (!session.stopped()) {
         const std::vector<Candidate>& batch = session.iteration_candidates();
-        pool.evaluate(batch, results);
+        results.resize(batch.size());
+        batch_in_flight = &batch;
+        if (const std::exception_ptr failure = pool.run(batch.size(), evaluate_candidate)) {
+            std::rethrow_exception(failure);
+        }
         ids.resize(batch.size());
         for (std::size_t i = 0; i < batch.size(); ++i) {
             ids[i] = batch[i].id;
@@ -227,7 +112,7 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
     result.evaluations = optimizer.evaluations();
     result.evaluations_to_first_feasible = session.evaluations_to_first_feasible();
     result.wall_seconds = seconds_between(started, Clock::now());
-    result.evaluation_seconds = pool.evaluation_seconds();
+    result.evaluation_seconds = pool.busy_seconds();
     result.history = optimizer.history();
     result.x = optimizer.best().x;
     result.best_cost = optimizer.best().cost;

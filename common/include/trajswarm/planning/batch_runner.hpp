@@ -1,7 +1,7 @@
 #pragma once
-// In-process driver of an ask/tell Optimizer on a fixed pool of threads: the only place in the core
-// that owns threads. Loop: check budget and cancel flag -> ask -> evaluate the batch on the pool ->
-// tell -> progress callback.
+// In-process driver of an ask/tell Optimizer on BatchEvaluator's pool of threads, for evaluators
+// other than the scenario's cost (tests, benchmarks against pagmo). Loop: check budget and cancel
+// flag -> ask -> evaluate the batch on the pool -> tell -> progress callback.
 //
 // Determinism: each thread has its own evaluator (and so its own workspace), candidates are
 // handed out dynamically but every cost depends only on its x, and the optimiser processes costs
@@ -22,6 +22,8 @@
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
+
+class BatchEvaluator;
 
 class CandidateEvaluator {
   public:
@@ -71,8 +73,7 @@ class BatchRunner {
                   const ProgressCallback& progress = nullptr, std::atomic<bool>* cancel = nullptr);
 
   private:
-    struct Pool;
-    std::unique_ptr<Pool> pool_;
+    std::unique_ptr<BatchEvaluator> pool_;
 };
 
 }  // namespace trajswarm
