@@ -1,4 +1,3 @@
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/plan_session.hpp"
 
 #include <cmath>
@@ -7,7 +6,9 @@
 
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/plan_defaults.hpp"
+#include "trajswarm/problem/cost_breakdown_fields.hpp"
 
 namespace trajswarm {
 namespace {
@@ -26,39 +27,30 @@ double cost_of(const CostBreakdown& result) {
     return std::isnan(result.total) ? kInfinity : result.total;
 }
 
+// Doubles as f64, counts as u64, the flag as u8, in the field list's order.
+struct BreakdownWriter {
+    ByteWriter& writer;
+    void operator()(const char*, double value) const { writer.write_f64(value); }
+    void operator()(const char*, int value) const {
+        writer.write_u64(static_cast<std::uint64_t>(value));
+    }
+    void operator()(const char*, bool value) const { writer.write_u8(value ? 1 : 0); }
+};
+
+struct BreakdownReader {
+    ByteReader& reader;
+    void operator()(const char*, double& value) const { value = reader.read_f64(); }
+    void operator()(const char*, int& value) const { value = static_cast<int>(reader.read_u64()); }
+    void operator()(const char*, bool& value) const { value = reader.read_u8() != 0; }
+};
+
 void write_breakdown(ByteWriter& writer, const CostBreakdown& b) {
-    writer.write_f64(b.total);
-    writer.write_f64(b.execution_time);
-    writer.write_f64(b.joint_distance);
-    writer.write_f64(b.cartesian_length);
-    writer.write_f64(b.singularity);
-    writer.write_f64(b.obstacle);
-    writer.write_u64(static_cast<std::uint64_t>(b.unreachable_samples));
-    writer.write_u64(static_cast<std::uint64_t>(b.joint_limit_samples));
-    writer.write_u64(static_cast<std::uint64_t>(b.colliding_samples));
-    writer.write_u64(static_cast<std::uint64_t>(b.uncertified_segments));
-    writer.write_f64(b.penalty);
-    writer.write_f64(b.min_clearance);
-    writer.write_f64(b.min_manipulability);
-    writer.write_u8(b.feasible ? 1 : 0);
+    visit_cost_breakdown_fields(b, BreakdownWriter{writer});
 }
 
 CostBreakdown read_breakdown(ByteReader& reader) {
     CostBreakdown b;
-    b.total = reader.read_f64();
-    b.execution_time = reader.read_f64();
-    b.joint_distance = reader.read_f64();
-    b.cartesian_length = reader.read_f64();
-    b.singularity = reader.read_f64();
-    b.obstacle = reader.read_f64();
-    b.unreachable_samples = static_cast<int>(reader.read_u64());
-    b.joint_limit_samples = static_cast<int>(reader.read_u64());
-    b.colliding_samples = static_cast<int>(reader.read_u64());
-    b.uncertified_segments = static_cast<int>(reader.read_u64());
-    b.penalty = reader.read_f64();
-    b.min_clearance = reader.read_f64();
-    b.min_manipulability = reader.read_f64();
-    b.feasible = reader.read_u8() != 0;
+    visit_cost_breakdown_fields(b, BreakdownReader{reader});
     return b;
 }
 
