@@ -57,6 +57,11 @@ add_test(NAME test_check_trajectory
     ${TRAJSWARM_DEPLOY_DIR})
 set_tests_properties(test_check_trajectory PROPERTIES TIMEOUT 300)
 
+# The architecture as the build should keep it: each core folder includes only the folders below
+# it, third-party headers only where their concern is, no include cycle, no source over 600 lines.
+add_test(NAME layering
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/support/check_layering.py ${PROJECT_SOURCE_DIR})
+
 # The reduced demo starts DDS processes (domain 231) and plans nine requests.
 if(TEST cli_test_demo)
   set_tests_properties(cli_test_demo PROPERTIES LABELS dds TIMEOUT 600)
