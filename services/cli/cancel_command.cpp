@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "coordinator/wire.hpp"
 #include "plan_client.hpp"
+#include "protocol/wire.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
 

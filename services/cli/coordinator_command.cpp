@@ -2,23 +2,23 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
-#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/coordinator.hpp"
-#include "coordinator/shutdown_signal.hpp"
 #include "cpu_affinity.hpp"
 #include "plan_client.hpp"
+#include "support/shutdown_signal.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -32,8 +32,9 @@ constexpr std::chrono::milliseconds kOtherCoordinatorWait{1500};
 // Notes every other participant named "coordinator" that discovery reports (Fast DDS's thread).
 class CoordinatorSpotter : public eprosima::fastdds::dds::DomainParticipantListener {
   public:
-    void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    void on_participant_discovery(
+        eprosima::fastdds::dds::DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
         if (info.status !=
                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
             info.info.m_participantName.to_string() != kCoordinatorParticipantName) {

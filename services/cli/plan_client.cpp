@@ -10,12 +10,12 @@
 #include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
-#include "coordinator/request_validation.hpp"
-#include "coordinator/wire.hpp"
+#include "protocol/request_validation.hpp"
+#include "protocol/wire.hpp"
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/core/error.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -165,8 +165,7 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
         if (received) {
             const trajswarm_idl::PlanStatus* status = &received->sample;
             if (status->request_id() == request.request_id && coordinator_id &&
-                *coordinator_id != received->sender &&
-                seconds_since(coordinator_heard) > 3.0) {
+                *coordinator_id != received->sender && seconds_since(coordinator_heard) > 3.0) {
                 spdlog::info("plan: the coordinator {} is silent; following {}",
                              dds::to_string(*coordinator_id), dds::to_string(received->sender));
                 coordinator_id = received->sender;
@@ -175,10 +174,10 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                 *coordinator_id != received->sender) {
                 aside = *received;
                 if (++foreign_statuses <= 3) {
-                    spdlog::warn("plan: ignored a status for our request from {} (the coordinator "
-                                 "that answered is {})",
-                                 dds::to_string(received->sender),
-                                 dds::to_string(*coordinator_id));
+                    spdlog::warn(
+                        "plan: ignored a status for our request from {} (the coordinator "
+                        "that answered is {})",
+                        dds::to_string(received->sender), dds::to_string(*coordinator_id));
                 }
             } else if (status->request_id() == request.request_id) {
                 if (!coordinator_id) {

@@ -10,7 +10,7 @@
 #include <trajswarm_idl/trajswarm.h>
 #include <CLI/CLI.hpp>
 
-#include "coordinator/plan_request.hpp"
+#include "protocol/plan_request.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/settings.hpp"
 #include "trajswarm/planning/planner.hpp"

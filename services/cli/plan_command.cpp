@@ -16,13 +16,13 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "coordinator/shutdown_signal.hpp"
-#include "coordinator/wire.hpp"
 #include "cpu_affinity.hpp"
 #include "plan_client.hpp"
+#include "protocol/wire.hpp"
 #include "result_files.hpp"
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "support/shutdown_signal.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
 #include "trajswarm/problem/trajectory_export.hpp"

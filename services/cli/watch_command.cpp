@@ -15,9 +15,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "coordinator/shutdown_signal.hpp"
-#include "coordinator/wire.hpp"
 #include "plan_client.hpp"
+#include "protocol/wire.hpp"
+#include "support/shutdown_signal.hpp"
 #include "trajswarm/dds/reader.hpp"
 
 namespace trajswarm::cli {

@@ -173,8 +173,10 @@ double BatchScheduler::deadline_seconds(std::size_t candidates) const {
                                                       static_cast<double>(candidates));
 }
 
-const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now, bool own_overdue,
-                                          bool others_shares) {
+const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
+                                          DispatchPass pass) {
+    const bool others_shares = pass != DispatchPass::kOwnShare;
+    const bool own_overdue = pass == DispatchPass::kAnyOverdue;
     WorkBatch* chosen = nullptr;
     // Never-sent batches first, in id order: the worker's own, then anyone's, then another's.
     int chosen_rank = 3;

@@ -43,6 +43,15 @@ struct WorkBatch {
     int attempts = 0;
 };
 
+// The passes of a dispatch round, narrowest first: every worker takes its own share first, then
+// may take another's unsent share (a worker that left or gets no batches now), and only at last a
+// batch it let pass its deadline itself. Other workers' overdue batches are open in every pass.
+enum class DispatchPass {
+    kOwnShare,      // never-sent batches for this worker or for anyone; others' overdue batches
+    kOthersShares,  // ... and never-sent batches intended for another worker
+    kAnyOverdue,    // ... and the batches this worker itself let pass their deadline
+};
+
 class BatchScheduler {
   public:
     explicit BatchScheduler(SchedulerConfig config = {});
@@ -66,14 +75,13 @@ class BatchScheduler {
     // The batch size start_iteration uses for `candidates` and `worker_threads`.
     std::size_t batch_size_for(std::size_t candidates, std::size_t worker_threads) const;
 
-    // The next batch to send to `worker` at time `now`: a never-sent batch (one intended for it
-    // first, then one for anyone, then one intended for another worker), else one whose
-    // deadline passed (preferably held by another worker; with `own_overdue` false, never one
-    // `worker` itself let pass its deadline). nullptr if none.
-    // With `others_shares` false, never a never-sent batch intended for another worker (the
-    // coordinator first lets every worker take its own share).
-    const WorkBatch* dispatch(const std::string& worker, double now, bool own_overdue = true,
-                              bool others_shares = true);
+    // The next batch to send to `worker` at time `now`, as far as `pass` allows (nullptr if
+    // none): a never-sent batch (one intended for it first, then one for anyone, then, from
+    // kOthersShares on, one intended for another worker), else one whose deadline passed
+    // (preferably held by another worker; one `worker` itself let pass its deadline only in
+    // kAnyOverdue).
+    const WorkBatch* dispatch(const std::string& worker, double now,
+                              DispatchPass pass = DispatchPass::kAnyOverdue);
 
     // Records an answer from `worker` (empty: the batch's holder), with `worker_threads`
     // evaluation threads, whose evaluation took `evaluation_seconds`. Returns false (and changes

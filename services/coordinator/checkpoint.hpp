@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "plan_request.hpp"
+#include "protocol/plan_request.hpp"
 
 namespace trajswarm::coordinator {
 

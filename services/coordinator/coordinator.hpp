@@ -11,7 +11,7 @@
 #include <string>
 
 #include "batch_scheduler.hpp"
-#include "request_validation.hpp"
+#include "protocol/request_validation.hpp"
 #include "trajswarm/dds/participant.hpp"
 
 namespace trajswarm::coordinator {

@@ -1,4 +1,4 @@
-#include "plan_request.hpp"
+#include "protocol/plan_request.hpp"
 
 namespace trajswarm::coordinator {
 

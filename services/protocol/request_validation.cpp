@@ -1,13 +1,13 @@
-#include "request_validation.hpp"
+#include "protocol/request_validation.hpp"
 
 #include <cmath>
 #include <limits>
 #include <set>
 #include <sstream>
 
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/core/document_limits.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
 
@@ -56,8 +56,8 @@ const char* batch_size_parameter(const std::string& algorithm) {
         return "neighbours";
     if (algorithm == "cmaes")
         return "lambda";  // of the first run; IPOP restarts grow it
-    throw Error("unknown optimization algorithm '" + algorithm + "' (known: " +
-                available_algorithm_list() + ")");
+    throw Error("unknown optimization algorithm '" + algorithm +
+                "' (known: " + available_algorithm_list() + ")");
 }
 
 Budget request_budget(const PlanRequestData& request, const RequestLimits& limits) {
@@ -151,9 +151,8 @@ ValidatedRequest validate_request(const PlanRequestData& request, const RequestL
                     " bytes exceeds the coordinator's " +
                     std::to_string(limits.max_checkpoint_bytes));
     }
-    if (population >= 1.0 &&
-        static_cast<double>(budget.max_evaluations) / population >
-            static_cast<double>(limits.max_iterations_recorded)) {
+    if (population >= 1.0 && static_cast<double>(budget.max_evaluations) / population >
+                                 static_cast<double>(limits.max_iterations_recorded)) {
         throw Error("quota: " + std::to_string(budget.max_evaluations) + " evaluations at " +
                     batch_name + " " + number(population) + " would record more than " +
                     std::to_string(limits.max_iterations_recorded) + " iterations");

@@ -8,7 +8,7 @@
 #include <memory>
 #include <string>
 
-#include "plan_request.hpp"
+#include "protocol/plan_request.hpp"
 #include "trajswarm/planning/plan_session.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 

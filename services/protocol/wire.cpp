@@ -1,4 +1,4 @@
-#include "wire.hpp"
+#include "protocol/wire.hpp"
 
 #include "trajswarm/core/error.hpp"
 

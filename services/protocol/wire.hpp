@@ -7,7 +7,7 @@
 
 #include <trajswarm_idl/trajswarm.h>
 
-#include "plan_request.hpp"
+#include "protocol/plan_request.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 #include "trajswarm/planning/plan_session.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"

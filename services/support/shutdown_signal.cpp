@@ -1,4 +1,4 @@
-#include "shutdown_signal.hpp"
+#include "support/shutdown_signal.hpp"
 
 #include <pthread.h>
 

@@ -18,9 +18,9 @@
 #include <string>
 #include <thread>
 
-#include "coordinator/plan_request.hpp"
-#include "coordinator/wire.hpp"
 #include "coordinator_test_support.hpp"
+#include "protocol/plan_request.hpp"
+#include "protocol/wire.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"

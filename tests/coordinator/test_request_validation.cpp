@@ -14,7 +14,7 @@
 #include <limits>
 
 #include "coordinator/checkpoint.hpp"
-#include "coordinator/request_validation.hpp"
+#include "protocol/request_validation.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
@@ -122,8 +122,8 @@ TEST(RequestValidation, DeepDocumentsAreRefusedBeforeAnyParser) {
 
     // Comments, declarations and quoted '>' do not count as nesting.
     request = valid_request();
-    request.robot_urdf = replace(request.robot_urdf, "<robot",
-                                 "<!-- <a><a><a> --><!DOCTYPE robot><robot");
+    request.robot_urdf =
+        replace(request.robot_urdf, "<robot", "<!-- <a><a><a> --><!DOCTYPE robot><robot");
     EXPECT_EQ(reason(request), "");
 }
 
@@ -136,8 +136,10 @@ TEST(RequestValidation, QuotasOnWorkCheckpointAndHistory) {
     RequestLimits limits;
     EXPECT_EQ(reason(request, limits), "");  // 4096 x 33 x 64 = 8.6 million
     limits.max_work_per_iteration = 1'000'000;
-    EXPECT_EQ(reason(request, limits).rfind("quota: work per iteration 8650752 (population 4096 "
-                                            "x dimension 33 x samples 64)", 0),
+    EXPECT_EQ(reason(request, limits)
+                  .rfind("quota: work per iteration 8650752 (population 4096 "
+                         "x dimension 33 x samples 64)",
+                         0),
               0u)
         << reason(request, limits);
     limits = RequestLimits();
@@ -147,8 +149,10 @@ TEST(RequestValidation, QuotasOnWorkCheckpointAndHistory) {
     limits = RequestLimits();
     request.parameter_values = {8};
     request.max_evaluations = 8'000'016;
-    EXPECT_EQ(reason(request, limits).rfind("quota: 8000016 evaluations at population 8 would "
-                                            "record more than 1000000 iterations", 0),
+    EXPECT_EQ(reason(request, limits)
+                  .rfind("quota: 8000016 evaluations at population 8 would "
+                         "record more than 1000000 iterations",
+                         0),
               0u)
         << reason(request, limits);
 }

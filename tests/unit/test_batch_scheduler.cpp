@@ -188,8 +188,9 @@ TEST(BatchScheduler, OverdueBatchIsNotOfferedBackToItsHolderWhenAskedNotTo) {
     const WorkBatch lost = *s.dispatch("deaf", 0.0);
     const WorkBatch answered = *s.dispatch("good", 0.0);
     EXPECT_TRUE(s.record(answered.batch_id, answered.candidate_ids, costs_for(answered), 0.1));
-    EXPECT_EQ(s.dispatch("deaf", 5.0, false), nullptr);  // its own overdue batch only
-    const WorkBatch* taken = s.dispatch("good", 5.0, false);
+    EXPECT_EQ(s.dispatch("deaf", 5.0, DispatchPass::kOthersShares),
+              nullptr);  // its own overdue batch only
+    const WorkBatch* taken = s.dispatch("good", 5.0, DispatchPass::kOthersShares);
     ASSERT_NE(taken, nullptr);
     EXPECT_EQ(taken->batch_id, lost.batch_id);
     EXPECT_EQ(taken->overdue_holder, "deaf");
@@ -234,12 +235,12 @@ std::map<std::string, std::size_t> run_iteration(
     s.start_iteration(iteration, candidates(64, 1000 * iteration), s.next_batch_id(), workers);
     std::map<std::string, std::size_t> taken;
     std::vector<std::uint64_t> all_ids;
-    for (const bool others_shares : {false, true}) {
+    for (const DispatchPass pass : {DispatchPass::kOwnShare, DispatchPass::kAnyOverdue}) {
         bool sent = true;
         while (sent) {
             sent = false;
             for (const WorkerSlot& w : workers) {
-                const WorkBatch* b = s.dispatch(w.worker, 0.0, true, others_shares);
+                const WorkBatch* b = s.dispatch(w.worker, 0.0, pass);
                 if (b == nullptr)
                     continue;
                 sent = true;
@@ -372,9 +373,9 @@ TEST(BatchScheduler, EveryWorkerKeepsACandidateAndOthersTakeUnsentShares) {
 
     // Asked not to take another's share, it gets nothing more.
     s.start_iteration(4, candidates(64, 4000), s.next_batch_id(), two);
-    ASSERT_NE(s.dispatch("fast", 0.0, true, false), nullptr);
-    EXPECT_EQ(s.dispatch("fast", 0.0, true, false), nullptr);
-    EXPECT_NE(s.dispatch("crawling", 0.0, true, false), nullptr);
+    ASSERT_NE(s.dispatch("fast", 0.0, DispatchPass::kOwnShare), nullptr);
+    EXPECT_EQ(s.dispatch("fast", 0.0, DispatchPass::kOwnShare), nullptr);
+    EXPECT_NE(s.dispatch("crawling", 0.0, DispatchPass::kOwnShare), nullptr);
 
     // Fewer candidates than workers: the first workers get one each.
     s.start_iteration(5, candidates(1, 5000), s.next_batch_id(), two);
