@@ -1,12 +1,6 @@
 #!/usr/bin/env bash
 # `trajswarm evaluate`: JSON contract on the shipped scenarios, --x files, exit codes.
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 for s in free one_obstacle two_obstacles; do
     "$cli" evaluate --scenario "$deploy/scenarios/$s.yaml" --initial > "$tmp/$s.json"

@@ -4,13 +4,7 @@
 # within 1e-6 rad; the KRL timing adds up to the trajectory's; csv is a byte copy; an infeasible
 # result is refused without --force; bad input exits 2.
 # Usage: test_export_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 "$cli" plan --in-process --scenario "$deploy/scenarios/two_obstacles.yaml" --algorithm pso \
     --seed 3 --max-evaluations 1500 --threads 1 --out "$tmp/result" >/dev/null 2>"$tmp/err" \

@@ -5,13 +5,7 @@
 # new PNGs (arm, jerk, tool speed, seeds), the spread-over-seeds table, and `plot --animate`'s GIF
 # (exists, as many frames as stated).
 # Usage: test_plot_arm_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 scenario="$deploy/scenarios/two_obstacles.yaml"
 
 for run in ga:1 ga:2 sa:1; do

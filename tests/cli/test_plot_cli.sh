@@ -3,13 +3,7 @@
 # markdown table checked against result.json), the plot library's readers against the shipped
 # files, and the exit-2 cases. Results come from `trajswarm plan` with a small budget; if this
 # build has no plan command, from a synthetic result written here to the files' format.
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 scenario="$deploy/scenarios/two_obstacles.yaml"
 
 # A synthetic result in the documented format: a path from the start over the obstacles to the

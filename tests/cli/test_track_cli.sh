@@ -4,13 +4,7 @@
 # gains beat the hand-set baseline on the criterion with model mismatch and sensor noise on; a
 # perfect model without noise tracks to 1e-6 rad. Then `plot --tracking`, and bad input refused
 # with exit 2.
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 for scenario in free one_obstacle two_obstacles; do
     dir="$tmp/$scenario"

@@ -15,6 +15,7 @@
 #    request id the example generated.
 # Usage: test_submit_and_watch.sh TRAJSWARM EXAMPLE DEPLOY_DIR
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 cli="$1"
 example="$2"
 deploy="$3"
@@ -38,24 +39,10 @@ cleanup() {
     local status=$?
     trap - EXIT
     trap '' INT TERM  # a second signal must not cut the cleanup short
-    local pid
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for _ in $(seq 100); do
-        local left=0
-        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && left=1; done
-        [ "$left" = 0 ] && break
-        sleep 0.1
-    done
-    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    stop_processes "${pids[@]}"
     fastdds shm clean >/dev/null 2>&1 || true
     if [ "$status" != 0 ]; then
-        local log
-        for log in "$tmp"/*.log "$tmp"/*.out; do
-            [ -e "$log" ] || continue
-            echo "---- $(basename "$log") (last 25 lines)" >&2
-            tail -n 25 "$log" >&2
-        done
+        show_logs 25 "$tmp"/*.log "$tmp"/*.out
     fi
     rm -rf "$tmp"
     exit "$status"

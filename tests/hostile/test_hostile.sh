@@ -11,6 +11,7 @@
 #  - what the attack itself must show (below, per attack).
 # Usage: test_hostile.sh ATTACK DOMAIN TRAJSWARM HOSTILE DEPLOY_DIR
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 attack="$1"
 domain="$2"
 cli="$3"
@@ -38,24 +39,10 @@ cleanup() {
     local status=$?
     trap - EXIT
     trap '' INT TERM
-    local pid
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for _ in $(seq 100); do
-        local left=0
-        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && left=1; done
-        [ "$left" = 0 ] && break
-        sleep 0.1
-    done
-    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    stop_processes "${pids[@]}"
     bash "$deploy/dds/clean_shm.sh" "$domain" >/dev/null 2>&1 || true
     if [ "$status" != 0 ]; then
-        local log
-        for log in "$tmp"/*.log "$tmp"/*.out; do
-            [ -e "$log" ] || continue
-            echo "---- $(basename "$log") (last 30 lines)" >&2
-            tail -n 30 "$log" >&2
-        done
+        show_logs 30 "$tmp"/*.log "$tmp"/*.out
     fi
     rm -rf "$tmp"
     exit "$status"

@@ -17,6 +17,7 @@
 # Exit 77 (ctest: skipped) when network namespaces cannot be created, with the reason.
 # Usage: test_lan_namespaces.sh TRAJSWARM DEPLOY_DIR
 set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 cli="$1"
 deploy="$2"
 readonly skip_code=77
@@ -78,12 +79,7 @@ cleanup() {
     done
     fastdds shm clean >/dev/null 2>&1 || true
     if [ "$status" != 0 ] && [ "$status" != "$skip_code" ]; then
-        local log
-        for log in "$tmp"/*.log; do
-            [ -e "$log" ] || continue
-            echo "---- $(basename "$log") (last 20 lines)" >&2
-            tail -n 20 "$log" >&2
-        done
+        show_logs 20 "$tmp"/*.log
     fi
     rm -rf "$tmp"
     exit "$status"
