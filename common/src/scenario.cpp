@@ -581,7 +581,7 @@ Scenario build_scenario(const ScenarioSources& sources) {
         reader.fail_plain("the document must be a mapping of the top-level keys");
     reader.check_keys(root, "",
                       {"name", "description", "robot", "tool", "start", "goal", "vias", "path",
-                       "weights", "penalties", "obstacles"});
+                       "weights", "penalties", "obstacles", "enforce_torque_limits"});
 
     Scenario scenario;
     scenario.sources = sources;
@@ -616,6 +616,24 @@ Scenario build_scenario(const ScenarioSources& sources) {
                                        scenario.tool.name);
         } catch (const Error& e) {
             reader.fail("tool", e.what(), tool);
+        }
+    }
+    if (const YAML::Node enforce = root["enforce_torque_limits"]) {
+        const std::string value =
+            enforce.IsScalar() && enforce.Tag() != "!" ? enforce.Scalar() : std::string();
+        if (value != "true" && value != "false") {
+            reader.fail("enforce_torque_limits",
+                        "expected true or false, got " +
+                            (value.empty() ? std::string("something else") : "'" + value + "'"),
+                        enforce);
+        }
+        scenario.enforce_torque_limits = value == "true";
+        if (scenario.enforce_torque_limits && !scenario.robot.has_torque_limits()) {
+            reader.fail("enforce_torque_limits",
+                        "the robot has no torque limit on every joint (`torque_limits:` in the "
+                        "robot.limits file, or <limit effort> in the URDF; a DDS request does not "
+                        "carry the limits file's torque limits)",
+                        enforce);
         }
     }
     std::unique_ptr<InverseKinematics> ik;

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "trajswarm/kinematics.hpp"
+#include "trajswarm/torque_time_scale.hpp"
 #include "trajswarm/trajectory_export.hpp"
 
 namespace trajswarm {
@@ -315,6 +316,53 @@ TrajectoryVerdict check_trajectory(const CostModel& model, const std::vector<Tra
         if (v.uncertified_segments > 0) {
             v.reasons.push_back(std::to_string(v.uncertified_segments) +
                                 " segment(s) between rows could not be shown collision-free");
+        }
+    }
+    // Torques, when the scenario makes them a feasibility condition.
+    if (const DynamicsModel* dynamics = model.torque_dynamics()) {
+        v.torque_checked = true;
+        DynamicsData data(*dynamics);
+        const auto& torque_limits = dynamics->torque_limits();
+        int first_over = -1, first_static = -1;
+        TorqueScaleDemand over, at_static;
+        for (std::size_t i = 0; i < rows.size(); ++i) {
+            const TorqueScaleDemand d = torque_scale_demand(
+                *dynamics, rows[i].q.data(), rows[i].qd.data(), rows[i].qdd.data(), data);
+            v.max_torque_ratio = std::max(v.max_torque_ratio, d.peak_ratio);
+            if (d.peak_ratio > 1.0 + options.limit_tolerance) {
+                ++v.rows_over_torque_limits;
+                if (first_over < 0) {
+                    first_over = static_cast<int>(i);
+                    over = d;
+                }
+            }
+            if (d.static_joint >= 0) {
+                ++v.static_torque_rows;
+                if (first_static < 0) {
+                    first_static = static_cast<int>(i);
+                    at_static = d;
+                }
+            }
+        }
+        if (first_static >= 0) {
+            const int j = at_static.static_joint;
+            v.reasons.push_back(
+                std::to_string(v.static_torque_rows) +
+                " row(s) where gravity alone exceeds a torque limit, no time scaling helps; " +
+                "first: row " + std::to_string(first_static) +
+                format(" (t = %.3f s), joint ", rows[static_cast<std::size_t>(first_static)].t) +
+                joint_names[j] +
+                format(" holds %.1f N m at rest, limit %.1f N m", std::abs(at_static.static_torque),
+                       torque_limits[static_cast<std::size_t>(j)]));
+        } else if (first_over >= 0) {
+            const int j = over.peak_joint;
+            v.reasons.push_back(
+                std::to_string(v.rows_over_torque_limits) +
+                " row(s) over the torque limits; first: row " + std::to_string(first_over) +
+                format(" (t = %.3f s), joint ", rows[static_cast<std::size_t>(first_over)].t) +
+                joint_names[j] +
+                format(" at %.4f x its limit of %.1f N m", over.peak_ratio,
+                       torque_limits[static_cast<std::size_t>(j)]));
         }
     }
     v.feasible = v.reasons.empty();

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "trajswarm/error.hpp"
+#include "trajswarm/torque_time_scale.hpp"
 
 namespace trajswarm {
 
@@ -28,6 +29,8 @@ CostModel::CostModel(const Scenario& scenario)
         velocity_limits_.push_back(l.velocity);
         acceleration_limits_.push_back(l.acceleration);
     }
+    if (scenario_.enforce_torque_limits)
+        torque_dynamics_.emplace(scenario_.robot, tip_payload(scenario_));
 }
 
 CostWorkspace::CostWorkspace(const CostModel& model)
@@ -41,7 +44,10 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       sphere_centres(model.robot().collision_spheres().size()),
       previous_sphere_centres(model.robot().collision_spheres().size()),
       pair_distances(model.robot().collision_spheres().size() * model.obstacle_queries().size()),
-      previous_pair_distances(pair_distances.size()) {}
+      previous_pair_distances(pair_distances.size()) {
+    if (model.torque_dynamics() != nullptr)
+        torque_data.emplace(*model.torque_dynamics());
+}
 
 // Clearance of every robot sphere to every obstacle at the configuration in `kinematics` (after
 // forward_kinematics). Adds the obstacle penalty terms; sets `colliding` on any penetration.
@@ -217,12 +223,23 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     out.penalty = pen.unreachable * out.unreachable_samples +
                   pen.joint_limit * out.joint_limit_samples +
                   pen.collision * (out.colliding_samples + out.uncertified_segments);
+    // Torque limits (torque_time_scale.hpp), only in scenarios that enforce them: the other
+    // scenarios' costs are untouched, bit for bit.
+    if (model.torque_dynamics_ && std::isfinite(out.execution_time)) {
+        const PathTorqueScale torque =
+            path_torque_scale(*model.torque_dynamics_, ws.timing, *ws.torque_data);
+        out.torque_time_scale = torque.time_scale;
+        out.torque_static_samples = torque.static_samples;
+        out.execution_time *= torque.time_scale;
+        out.penalty += pen.joint_limit * torque.static_samples;
+    }
     const CostWeights& w = sc.weights;
     out.total = w.execution_time * out.execution_time + w.joint_distance * out.joint_distance +
                 w.cartesian_length * out.cartesian_length + w.singularity * out.singularity +
                 w.obstacle * out.obstacle + out.penalty;
     out.feasible = out.unreachable_samples == 0 && out.joint_limit_samples == 0 &&
-                   out.colliding_samples == 0 && std::isfinite(out.total);
+                   out.colliding_samples == 0 && out.torque_static_samples == 0 &&
+                   std::isfinite(out.total);
     return out;
 }
 

@@ -8,6 +8,7 @@
 #include "trajswarm/fcl_distance.hpp"
 #include "trajswarm/kinematics.hpp"
 #include "trajswarm/time_parameterization.hpp"
+#include "trajswarm/torque_time_scale.hpp"
 
 namespace trajswarm {
 namespace {
@@ -17,6 +18,8 @@ constexpr int kMaxScalingRounds = 100;
 // than this, up to 2^kMaxRefinementDoublings times the configured refinement.
 constexpr double kRefineAboveTimeScale = 1.02;
 constexpr int kMaxRefinementDoublings = 4;
+// With torque limits enforced, the rows are slowed for the torques up to this time scale in all.
+constexpr double kMaxTorqueTimeScale = 20.0;
 
 void validate_options(const ExportOptions& o) {
     if (o.density_factor < 1) {
@@ -146,6 +149,34 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
     }
     out.rate_hz = options.rate_hz;
     KinematicsData kinematics(robot);
+    TimeParameterizationWorkspace timing;
+    double base_duration = 0.0;
+    // Rows of the timed path slowed by at least lambda_min (a whole number of row periods), with
+    // their largest ratios to the velocity and acceleration limits.
+    auto sample_scaled_rows = [&](double lambda_min, int round) {
+        const double periods = lambda_min * base_duration * options.rate_hz;
+        const int n_intervals = static_cast<int>(std::ceil(periods));
+        const double lambda =
+            n_intervals > 0 ? n_intervals / (base_duration * options.rate_hz) : 1.0;
+        sample_rows(robot, timing, lambda, n_intervals, options.rate_hz, kinematics, out.rows);
+        double velocity_ratio = 0.0, acceleration_ratio = 0.0;
+        for (const TrajectoryRow& row : out.rows) {
+            for (int j = 0; j < 6; ++j) {
+                velocity_ratio = std::max(velocity_ratio, std::abs(row.qd[j]) / vmax[j]);
+                acceleration_ratio = std::max(acceleration_ratio, std::abs(row.qdd[j]) / amax[j]);
+            }
+        }
+        out.time_scale = lambda;
+        out.duration = n_intervals / options.rate_hz;
+        out.max_velocity_ratio = velocity_ratio;
+        out.max_acceleration_ratio = acceleration_ratio;
+        out.scaling_rounds = round;
+    };
+    // The growth of lambda that the velocity and acceleration ratios ask for (1: within).
+    auto kinematic_growth = [&]() {
+        return std::max(1.0,
+                        std::max(out.max_velocity_ratio, std::sqrt(out.max_acceleration_ratio)));
+    };
     for (int doubling = 0;; ++doubling) {
         const int refinement = options.timing_refinement << doubling;
         // Steps 2-3: the certificate samples are every refinement-th dense sample.
@@ -174,7 +205,6 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
         certify(model, out);
 
         // Step 4.
-        TimeParameterizationWorkspace timing(6, timing_samples);
         out.dense_duration = time_parameterize_checked(timing_joints, vmax, amax, timing,
                                                        AccelerationCheck::kAtBothSegmentEnds);
         if (!std::isfinite(out.dense_duration)) {
@@ -182,50 +212,66 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
         }
 
         // Step 5: grow lambda until every row is within the limits.
-        const double base_duration = out.dense_duration;
-        if (base_duration > 0.0 && cost.execution_time > 0.0 &&
-            base_duration / cost.execution_time > kTimeRatioWarning) {
+        base_duration = out.dense_duration;
+        // The cost's time includes its torque time scale (1 unless torque limits are enforced).
+        const double cost_time = cost.execution_time / cost.torque_time_scale;
+        if (base_duration > 0.0 && cost_time > 0.0 &&
+            base_duration / cost_time > kTimeRatioWarning) {
             char buffer[200];
             std::snprintf(
                 buffer, sizeof buffer,
                 "the dense path's minimum time %.3f s is %.2f x the cost's %.3f s: the path "
                 "has features between the cost's samples (more path.samples helps)",
-                base_duration, base_duration / cost.execution_time, cost.execution_time);
+                base_duration, base_duration / cost_time, cost_time);
             out.warnings.push_back(buffer);
         }
         double lambda_min = 1.0;
         for (int round = 1;; ++round) {
-            const double periods = lambda_min * base_duration * options.rate_hz;
-            // A whole number of periods, at least lambda_min * T.
-            const int n_intervals = static_cast<int>(std::ceil(periods));
-            const double lambda =
-                n_intervals > 0 ? n_intervals / (base_duration * options.rate_hz) : 1.0;
-            sample_rows(robot, timing, lambda, n_intervals, options.rate_hz, kinematics, out.rows);
-            double velocity_ratio = 0.0, acceleration_ratio = 0.0;
-            for (const TrajectoryRow& row : out.rows) {
-                for (int j = 0; j < 6; ++j) {
-                    velocity_ratio = std::max(velocity_ratio, std::abs(row.qd[j]) / vmax[j]);
-                    acceleration_ratio =
-                        std::max(acceleration_ratio, std::abs(row.qdd[j]) / amax[j]);
-                }
-            }
-            out.time_scale = lambda;
-            out.duration = n_intervals / options.rate_hz;
-            out.max_velocity_ratio = velocity_ratio;
-            out.max_acceleration_ratio = acceleration_ratio;
-            out.scaling_rounds = round;
-            if (velocity_ratio <= 1.0 && acceleration_ratio <= 1.0) {
+            sample_scaled_rows(lambda_min, round);
+            const double growth = kinematic_growth();
+            if (out.max_velocity_ratio <= 1.0 && out.max_acceleration_ratio <= 1.0) {
                 break;
             }
             if (round == kMaxScalingRounds) {
                 throw Error("export: rows still exceed the limits after " +
                             std::to_string(kMaxScalingRounds) + " rescalings");
             }
-            const double growth = std::max(velocity_ratio, std::sqrt(acceleration_ratio));
-            lambda_min = lambda * std::max(1.0, growth) * (1.0 + options.safety_margin);
+            lambda_min = out.time_scale * growth * (1.0 + options.safety_margin);
         }
         if (out.time_scale <= kRefineAboveTimeScale || doubling == kMaxRefinementDoublings)
             break;
+    }
+    out.kinematic_time_scale = out.time_scale;
+
+    // Step 5b, with `enforce_torque_limits`: keep slowing until every row's torque is within its
+    // limit (torque_time_scale.hpp). Rows where gravity alone exceeds a limit cannot be helped and
+    // are left to the verdict; so is a slowing beyond kMaxTorqueTimeScale.
+    if (const DynamicsModel* dynamics = model.torque_dynamics()) {
+        DynamicsData data(*dynamics);
+        for (int round = 1;; ++round) {
+            double scale_squared = 1.0;
+            for (const TrajectoryRow& row : out.rows) {
+                scale_squared =
+                    std::max(scale_squared, torque_scale_demand(*dynamics, row.q.data(),
+                                                                row.qd.data(), row.qdd.data(), data)
+                                                .time_scale_squared);
+            }
+            const double growth = std::max(kinematic_growth(), std::sqrt(scale_squared));
+            if (growth <= 1.0)
+                break;
+            const double lambda_min = out.time_scale * growth * (1.0 + options.safety_margin);
+            if (round == kMaxScalingRounds || lambda_min > kMaxTorqueTimeScale) {
+                char buffer[200];
+                std::snprintf(buffer, sizeof buffer,
+                              "the torque limits would need the rows slowed beyond %.3f x; left "
+                              "at %.3f x",
+                              round == kMaxScalingRounds ? lambda_min : kMaxTorqueTimeScale,
+                              out.time_scale);
+                out.warnings.push_back(buffer);
+                break;
+            }
+            sample_scaled_rows(lambda_min, out.scaling_rounds + 1);
+        }
     }
     out.rows_within_joint_limits = true;
     for (const TrajectoryRow& row : out.rows) {
@@ -234,13 +280,13 @@ ExportedTrajectory export_trajectory(const CostModel& model, const std::vector<d
 
     // Step 7.
     out.verdict = check_trajectory(model, out.rows, options.rate_hz, out.dense.all_reachable);
-    if (out.time_scale > kTimeScaleWarning) {
+    if (out.kinematic_time_scale > kTimeScaleWarning) {
         char buffer[200];
         std::snprintf(buffer, sizeof buffer,
                       "time scale %.3f: the rows had to be slowed by %.0f%% to respect the "
                       "limits between the dense samples (the path has sharp features; more "
                       "path.samples or a smoother path helps)",
-                      out.time_scale, 100.0 * (out.time_scale - 1.0));
+                      out.kinematic_time_scale, 100.0 * (out.kinematic_time_scale - 1.0));
         out.warnings.push_back(buffer);
     }
     return out;

@@ -133,7 +133,11 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
                     {"clearance_obstacle", v.clearance_obstacle},
                     {"colliding_rows", v.colliding_rows},
                     {"bisected_segments", v.bisected_segments},
-                    {"uncertified_segments", v.uncertified_segments}};
+                    {"uncertified_segments", v.uncertified_segments},
+                    {"torque_checked", v.torque_checked},
+                    {"max_torque_ratio", v.max_torque_ratio},
+                    {"rows_over_torque_limits", v.rows_over_torque_limits},
+                    {"static_torque_rows", v.static_torque_rows}};
 
     // The optimisation's view (the scenario's cost at its samples; its own "feasible" is the
     // samples' and ranks candidates, nothing more)...
@@ -167,6 +171,8 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
                        {"rows", t.rows.size()},
                        {"dense_duration_s", t.dense_duration},
                        {"time_scale", t.time_scale},
+                       {"kinematic_time_scale", t.kinematic_time_scale},
+                       {"cost_torque_time_scale", r.cost.torque_time_scale},
                        {"exported_duration_s", t.duration},
                        {"cost_execution_time_s", number(r.cost.execution_time)},
                        {"time_ratio", number(t.time_ratio())},
@@ -180,6 +186,7 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
         const TrajectoryTorques torques = trajectory_torques(dynamics, t.rows);
         j["torques"] = {{"file", kTorqueFile},
                         {"payload_kg", tip_payload(scenario).mass},
+                        {"enforced", scenario.enforce_torque_limits},
                         {"peak_nm", torques.peak_abs},
                         {"peak_ratio", torques.peak_ratio},
                         {"max_ratio", torques.max_ratio},

@@ -82,6 +82,10 @@ struct Scenario {
     std::vector<Obstacle> obstacles;
     bool has_tool = false;
     ToolSpec tool;  // mounted on `robot` already when has_tool
+    // `enforce_torque_limits: true`: the joint torques (with the tool's payload) are a feasibility
+    // condition of the cost, the export's time scaling and the verdict (torque_time_scale.hpp).
+    // Needs torque limits on every joint. Default false: torques are reported only.
+    bool enforce_torque_limits = false;
     // Things that are legal but probably not what the user wants (an imposed pose inside an
     // obstacle's clearance margin...), one sentence each, naming the pose and the numbers.
     std::vector<std::string> warnings;

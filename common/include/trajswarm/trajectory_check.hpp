@@ -17,7 +17,10 @@
 //    j's axis (the sum of the link offsets in between), and its signed distance f to a convex
 //    obstacle is 1-Lipschitz, so along the segment f >= (f_a + f_b - L) / 2. A segment where that
 //    bound is not positive for some pair is bisected (forward kinematics at the midpoint) until
-//    it is, a colliding configuration is found, or the depth limit is reached (uncertified).
+//    it is, a colliding configuration is found, or the depth limit is reached (uncertified);
+//  * with the scenario's `enforce_torque_limits: true`, every row's joint torques (inverse
+//    dynamics with the tool's payload) are within the torque limits. A row where gravity alone
+//    exceeds a limit is named as such: no time scaling can help there.
 #include <limits>
 #include <string>
 #include <vector>
@@ -63,6 +66,12 @@ struct TrajectoryVerdict {
     int colliding_rows = 0;        // rows (or bisection points) with a penetration
     int uncertified_segments = 0;  // row segments not shown clear at the depth limit
     int bisected_segments = 0;     // row segments the bound alone did not certify
+
+    // Torques (only when the scenario enforces torque limits; torque_time_scale.hpp).
+    bool torque_checked = false;
+    double max_torque_ratio = 0.0;    // |tau_j| / limit_j over rows and joints
+    int rows_over_torque_limits = 0;  // rows where some |tau_j| exceeds its limit
+    int static_torque_rows = 0;       // of those, rows where gravity alone exceeds a limit
 };
 
 // Checks rows sampled at rate_hz (row i at t = i / rate_hz) against the model's robot, limits,

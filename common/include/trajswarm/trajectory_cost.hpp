@@ -3,9 +3,12 @@
 // -> minimum-time parameterisation -> five criteria plus hard-violation penalties. A pure,
 // deterministic function of (scenario, x): the model is immutable and shared; each thread owns a
 // CostWorkspace, and evaluate() allocates nothing. See docs/cost.md.
+#include <optional>
 #include <vector>
 
 #include <Eigen/Core>
+
+#include "trajswarm/dynamics.hpp"
 
 #include "trajswarm/inverse_kinematics.hpp"
 #include "trajswarm/kinematics.hpp"
@@ -41,6 +44,12 @@ struct CostBreakdown {
     double min_clearance = 0;       // m, over samples, robot spheres and obstacles (+inf if none)
     double min_manipulability = 0;  // over samples
     bool feasible = false;          // every sample reachable within limits, no collision
+    // Torque limits as a feasibility condition (scenario `enforce_torque_limits: true` only):
+    // execution_time includes torque_time_scale, the uniform slowing that brings every sample's
+    // torque within its limit; a sample where gravity alone exceeds a limit is counted (and
+    // penalised like a joint-limit sample). 1 and 0 when the scenario does not enforce them.
+    double torque_time_scale = 1;
+    int torque_static_samples = 0;
 };
 
 class CostWorkspace;
@@ -62,6 +71,11 @@ class CostModel {
     // 1 for every (robot sphere, obstacle) pair that is checked, 0 where the obstacle allows the
     // sphere's link to touch it; sphere-major (spheres x obstacles).
     const std::vector<unsigned char>& active_pairs() const { return active_pairs_; }
+    // The robot's dynamics with the tool's payload when the scenario enforces torque limits,
+    // else nullptr.
+    const DynamicsModel* torque_dynamics() const {
+        return torque_dynamics_ ? &*torque_dynamics_ : nullptr;
+    }
 
   private:
     friend class CostWorkspace;
@@ -72,6 +86,7 @@ class CostModel {
     std::vector<ObstacleQuery> obstacles_;
     std::vector<unsigned char> active_pairs_;
     std::vector<double> velocity_limits_, acceleration_limits_;
+    std::optional<DynamicsModel> torque_dynamics_;
 };
 
 // Per-thread buffers; after evaluate() they hold the evaluated trajectory (for writing files).
@@ -88,6 +103,7 @@ class CostWorkspace {
     // Collision spheres' centres and sphere-obstacle distances at the current and previous sample.
     std::vector<Eigen::Vector3d> sphere_centres, previous_sphere_centres;
     std::vector<double> pair_distances, previous_pair_distances;
+    std::optional<DynamicsData> torque_data;  // when the model has torque_dynamics()
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one

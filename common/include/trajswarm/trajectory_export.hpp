@@ -27,6 +27,9 @@
 //     1 + safety_margin), and rounded up so that the duration is a whole number of row periods:
 //     the last row is the end of the path. Changing lambda moves the rows along the path, so this
 //     repeats until every row is within every limit (lambda only grows).
+//     With `enforce_torque_limits: true` lambda then keeps growing until every row's torque (RNEA
+//     with the tool's payload) is within its limit (torque_time_scale.hpp): gravity does not
+//     scale, so rows where it alone exceeds a limit stay as they are and the verdict says so.
 //  6. Each row's tool pose (the TCP's, with a tool) is the forward kinematics of that row's joints.
 //  7. The verdict (check_trajectory) and the warnings (time scale above kTimeScaleWarning, dense
 //     time above kTimeRatioWarning times the cost's).
@@ -92,7 +95,10 @@ struct ExportedTrajectory {
     int timing_failed_samples = 0;  // unreachable or out-of-limits dense path samples
     double dense_duration = 0.0;    // minimum time of the dense path samples (s)
     double time_scale = 1.0;        // lambda >= 1
-    double duration = 0.0;          // of the rows: lambda * dense_duration (s)
+    // lambda for the velocity and acceleration limits alone; time_scale / kinematic_time_scale is
+    // the further slowing for the torque limits (1 unless the scenario enforces them).
+    double kinematic_time_scale = 1.0;
+    double duration = 0.0;  // of the rows: lambda * dense_duration (s)
     double rate_hz = 0.0;
     int scaling_rounds = 0;  // row samplings until every row was within the limits
     std::vector<TrajectoryRow> rows;
