@@ -31,8 +31,9 @@
 //     with the tool's payload) is within its limit (torque_time_scale.hpp): gravity does not
 //     scale, so rows where it alone exceeds a limit stay as they are and the verdict says so.
 //  6. Each row's tool pose (the TCP's, with a tool) is the forward kinematics of that row's joints.
-//  7. The verdict (check_trajectory) and the warnings (time scale above kTimeScaleWarning, dense
-//     time above kTimeRatioWarning times the cost's).
+//  7. The verdict (check_trajectory) and the warnings (kinematic time scale above
+//     kTimeScaleWarning, dense time above kTimeRatioWarning times the cost's, torque slowing
+//     capped).
 #include <array>
 #include <cstddef>
 #include <limits>
