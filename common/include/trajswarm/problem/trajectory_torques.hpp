@@ -6,8 +6,8 @@
 #include <ostream>
 #include <vector>
 
-#include "trajswarm/robot/dynamics.hpp"
 #include "trajswarm/problem/trajectory_export.hpp"
+#include "trajswarm/robot/dynamics.hpp"
 
 namespace trajswarm {
 
