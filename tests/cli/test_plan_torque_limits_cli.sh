@@ -4,13 +4,7 @@
 # for the torques (result.json: time_scale above kinematic_time_scale, torques within the limits,
 # verdict.torque_checked); with joint 2 unable to hold the arm, plan exits 3 and result.json's
 # infeasible_reasons names gravity, the joint and the time.
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 write_case() {  # name, torque_limits
     mkdir -p "$tmp/$1"
