@@ -76,6 +76,7 @@ struct CoordinatorArguments {
     double best_interval = 0.25;
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
+    double client_grace = 30.0;
     std::string cpus;
     bool cpus_given = false;
 };
@@ -92,6 +93,9 @@ int run_coordinator(const CoordinatorArguments& a) {
     }
     if (!(a.worker_timeout > 0)) {
         throw UsageError("--worker-timeout: must be positive");
+    }
+    if (!(a.client_grace >= 0) || !std::isfinite(a.client_grace)) {
+        throw UsageError("--client-grace-seconds: must be a finite number >= 0");
     }
     if (!(a.no_worker_timeout >= 0)) {
         throw UsageError("--no-worker-timeout: must be >= 0");
@@ -112,6 +116,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     config.best_interval_seconds = a.best_interval;
     config.worker_timeout_seconds = a.worker_timeout;
     config.no_worker_timeout_seconds = a.no_worker_timeout;
+    config.client_grace_seconds = a.client_grace;
     auto participant = make_cli_participant(a.dds, kCoordinatorParticipantName);
     // One coordinator per domain: two would both accept every request and the workers would do
     // the work twice. A second one refuses to start (exit 1) and says which one it saw.
@@ -172,6 +177,11 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
         ->capture_default_str();
     sub->add_option("--no-worker-timeout", a->no_worker_timeout,
                     "fail a request that waited this long for a worker (0: wait for ever)")
+        ->capture_default_str();
+    sub->add_option("--client-grace-seconds", a->client_grace,
+                    "cancel a running request this long after its client is gone (its "
+                    "participant's request writer left; a dead client is noticed after its DDS "
+                    "lease, 10 s with the shipped profiles); 0: requests outlive their clients")
         ->capture_default_str();
     CLI::Option* cpus =
         sub->add_option("--cpus", a->cpus,

@@ -60,7 +60,9 @@ Coordinator::Impl::Impl(const CoordinatorConfig& c, dds::ParticipantHandle p)
       request_reader(participant, [this] { doorbell.ring(); }),
       cancel_reader(participant, [this] { doorbell.ring(); }),
       evaluation_reader(participant, [this] { doorbell.ring(); }),
-      worker_reader(participant, [this] { doorbell.ring(); }) {}
+      worker_reader(participant, [this] { doorbell.ring(); }) {
+    request_reader.track_writers();
+}
 
 trajswarm_idl::Problem Coordinator::Impl::problem_of(const RequestRecord& r) const {
     trajswarm_idl::Problem p;
@@ -421,7 +423,41 @@ void Coordinator::Impl::tick() {
         }
         publisher.refresh_status(r);
     }
+    cancel_orphans(t);
     retire_finished(t);
+}
+
+// A submitting participant whose request writer left may be gone for good (it exited or died):
+// its running requests are cancelled once client_grace_seconds have passed without the writer
+// matching again (cancel_orphans, from the tick).
+void Coordinator::Impl::on_request_writers(const std::vector<dds::WriterMatchEvent>& events) {
+    for (const dds::WriterMatchEvent& event : events) {
+        if (event.matched) {
+            clients_gone_at.erase(event.participant);
+        } else if (config.client_grace_seconds > 0 && active_of(event.participant) > 0) {
+            clients_gone_at.emplace(event.participant, clock.now());
+        }
+    }
+}
+
+void Coordinator::Impl::cancel_orphans(double t) {
+    for (auto it = clients_gone_at.begin(); it != clients_gone_at.end();) {
+        if (t - it->second < config.client_grace_seconds) {
+            ++it;
+            continue;
+        }
+        const dds::ParticipantId gone = it->first;
+        it = clients_gone_at.erase(it);
+        const std::vector<std::string> ids = running;
+        for (const std::string& id : ids) {
+            RequestRecord& r = requests.at(id);
+            if (r.active() && r.submitter == gone) {
+                cancel(r, "cancelled: its client is gone (participant " + dds::to_string(gone) +
+                              " left " + std::to_string(config.client_grace_seconds) +
+                              " s ago or more)");
+            }
+        }
+    }
 }
 
 // Finished requests' status, best and progress instances are retired (unregistered) after the
@@ -472,6 +508,7 @@ void Coordinator::Impl::run(const std::atomic<bool>& stop) {
         for (const auto& cancel : cancel_reader.take_all_received()) {
             on_cancel(cancel.sample, cancel.sender);
         }
+        on_request_writers(request_reader.take_writer_events());
         if (clock.now() - last_tick >= kTickSeconds) {
             last_tick = clock.now();
             tick();

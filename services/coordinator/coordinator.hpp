@@ -38,6 +38,10 @@ struct CoordinatorConfig {
     double best_interval_seconds = 0.25;
     // A request waiting for workers longer than this fails; 0: it waits for ever.
     double no_worker_timeout_seconds = 0.0;
+    // A running request whose client is gone (the PlanRequest writer of the participant that
+    // submitted it unmatched: it exited, or died and its lease expired) is cancelled after this
+    // long, unless that participant's writer matches again; 0: requests outlive their clients.
+    double client_grace_seconds = 30.0;
     // Status, best and progress instances of finished requests are disposed after this long.
     double retention_seconds = 600.0;
     // ...and the oldest first whenever more finished requests than this are kept: every keyed

@@ -43,6 +43,8 @@ struct Coordinator::Impl {
     void complete_iteration(RequestRecord& r);
     void tick();
     void retire_finished(double t);
+    void on_request_writers(const std::vector<dds::WriterMatchEvent>& events);
+    void cancel_orphans(double t);
     void run(const std::atomic<bool>& stop);
     std::size_t active_of(const dds::ParticipantId& who) const;
     trajswarm_idl::Problem problem_of(const RequestRecord& r) const;
@@ -71,6 +73,8 @@ struct Coordinator::Impl {
     // Cancels that arrived before their request, with their sender (bounded).
     std::map<std::string, dds::ParticipantId> cancelled_early;
     std::deque<std::string> finished_order;  // finished requests, oldest first (retirement)
+    // Submitting participants whose PlanRequest writer unmatched, and when (client_grace_seconds).
+    std::map<dds::ParticipantId, double> clients_gone_at;
 };
 
 }  // namespace trajswarm::coordinator

@@ -29,7 +29,8 @@ target_link_libraries(trajswarm_hostile PRIVATE fastrtps fastcdr Threads::Thread
 # Generated code is not ours to keep warning-free.
 set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w")
 
-set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision second_coordinator)
+set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision
+  second_coordinator vanished_client)
 set(HOSTILE_DOMAIN 190)
 foreach(attack ${HOSTILE_ATTACKS})
   add_test(NAME hostile_${attack}

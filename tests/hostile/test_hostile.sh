@@ -98,7 +98,7 @@ PY
 
 declare -A proc
 "$cli" coordinator --domain "$domain" --profile "$profile" --state-dir "$tmp/state" \
-    >"$tmp/coordinator.out" 2>"$tmp/coordinator.log" &
+    --client-grace-seconds 2 >"$tmp/coordinator.out" 2>"$tmp/coordinator.log" &
 proc[coordinator]=$!
 pids+=($!)
 for w in 1 2; do
@@ -189,6 +189,28 @@ second_coordinator)
     [ "$code" = 1 ] || fail "the second coordinator exited $code, expected 1 (refusing to start)"
     grep -q "another coordinator (participant .*) is serving DDS domain $domain; refusing to start" \
         "$tmp/second.log" || fail "the second coordinator did not say why it refused"
+    alive
+    ;;
+vanished_client)
+    # A client killed (SIGKILL) while its long request runs: once its participant's lease has
+    # expired (10 s with the loopback profile) and the coordinator's grace (2 s here) has passed,
+    # the request is cancelled and its work stops; the next client is served.
+    bound_mb=200
+    "$cli" plan --scenario "$scenario" --algorithm ga --seed 7 --max-evaluations 10000000 \
+        --domain "$domain" --profile "$profile" --request-id vanishing --out "$tmp/vanishing" \
+        >"$tmp/vanishing.out" 2>"$tmp/vanishing.log" &
+    vpid=$!
+    pids+=($vpid)
+    wait_for_log "$tmp/coordinator.log" "request 'vanishing' of client .* accepted" 30
+    sleep 1
+    kill -KILL "$vpid"
+    wait "$vpid" 2>/dev/null || true
+    killed_at=$(date +%s)
+    wait_for_log "$tmp/coordinator.log" "request 'vanishing' cancelled: its client is gone" 40
+    took=$(($(date +%s) - killed_at))
+    echo "the request of the killed client was cancelled ${took} s after the kill"
+    grep -q "request 'vanishing' CANCELLED" "$tmp/coordinator.log" ||
+        fail "the vanished client's request did not end CANCELLED"
     alive
     ;;
 oversize)

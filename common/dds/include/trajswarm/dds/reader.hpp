@@ -4,9 +4,10 @@
 // its own threads (writing from inside on_data_available stalls reliable writers).
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <chrono>
-#include <cstdint>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -42,6 +43,13 @@ inline ParticipantId participant_id(const eprosima::fastdds::dds::DomainParticip
     std::copy_n(prefix, id.size(), id.begin());
     return id;
 }
+
+// A remote writer of the topic matched or unmatched (it left, or its participant did: after the
+// participant's lease when it died), with the participant it belongs to.
+struct WriterMatchEvent {
+    ParticipantId participant{};
+    bool matched = false;
+};
 
 // A sample and the participant whose writer sent it.
 template <typename T>
@@ -131,6 +139,11 @@ class Reader {
         return listener_.matched.wait_for(count, timeout);
     }
     std::size_t matched_writers() const { return listener_.matched.count(); }
+    // From now on, keep the writers matched and unmatched for take_writer_events() (off by
+    // default: a reader whose owner never takes them would keep every one).
+    void track_writers() { listener_.track_writers.store(true); }
+    // Writers matched and unmatched since the last call, in the order seen; does not wait.
+    std::vector<WriterMatchEvent> take_writer_events() { return listener_.writer_events.drain(); }
 
     eprosima::fastdds::dds::DataReader& data_reader() { return *reader_; }
 
@@ -160,8 +173,18 @@ class Reader {
             eprosima::fastdds::dds::DataReader*,
             const eprosima::fastdds::dds::SubscriptionMatchedStatus& status) override {
             matched.update(status.current_count);
+            if (status.current_count_change != 0 && track_writers.load()) {
+                WriterMatchEvent event;
+                event.matched = status.current_count_change > 0;
+                const eprosima::fastrtps::rtps::octet* writer_guid =
+                    status.last_publication_handle.value;
+                std::copy_n(writer_guid, event.participant.size(), event.participant.begin());
+                writer_events.push(event);
+            }
         }
         SampleQueue<Received<T>> queue;
+        SampleQueue<WriterMatchEvent> writer_events;
+        std::atomic<bool> track_writers{false};
         MatchCounter matched;
         std::function<void()> on_arrival;
     };
