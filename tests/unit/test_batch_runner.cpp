@@ -11,27 +11,18 @@
 #include <thread>
 #include <vector>
 
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
-#include "trajswarm/planning/batch_runner.hpp"
+#include "test_functions.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
 
 namespace trajswarm {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using test::box;
+using test::rastrigin;
 
-double rastrigin(const std::vector<double>& x) {
-    double sum = 10.0 * static_cast<double>(x.size());
-    for (double v : x) {
-        sum += v * v - 10.0 * std::cos(2.0 * kPi * v);
-    }
-    return sum;
-}
-
-Bounds box(std::size_t dimension, double low, double high) {
-    return Bounds{std::vector<double>(dimension, low), std::vector<double>(dimension, high)};
-}
 
 // Rastrigin through a per-evaluator workspace, as a real evaluator would hold one; the workspace
 // must not leak state between candidates.

@@ -17,44 +17,24 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "test_functions.hpp"
 #include "test_support.hpp"
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/algorithms/cma_es.hpp"
-#include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 #include "trajswarm/planning/planner.hpp"
-#include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
 
 namespace trajswarm {
 namespace {
 
+using test::box;
+using test::rastrigin;
+using test::rosenbrock;
+using test::sphere;
+
 using CostFunction = std::function<double(const std::vector<double>&)>;
-constexpr double kPi = 3.14159265358979323846;
-
-double sphere(const std::vector<double>& x) {
-    double sum = 0.0;
-    for (double v : x) {
-        sum += v * v;
-    }
-    return sum;
-}
-
-double rosenbrock(const std::vector<double>& x) {
-    double sum = 0.0;
-    for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-        const double valley = x[i + 1] - x[i] * x[i];
-        sum += 100.0 * valley * valley + (1.0 - x[i]) * (1.0 - x[i]);
-    }
-    return sum;
-}
-
-double rastrigin(const std::vector<double>& x) {
-    double sum = 10.0 * static_cast<double>(x.size());
-    for (double v : x) {
-        sum += v * v - 10.0 * std::cos(2.0 * kPi * v);
-    }
-    return sum;
-}
 
 // f(x) = sum_i 1e6^((i - 1) / (n - 1)) (R x)_i^2 with a fixed random rotation R (condition 1e6).
 class RotatedEllipsoid {
@@ -84,10 +64,6 @@ class RotatedEllipsoid {
     Eigen::VectorXd scale_;
     Eigen::VectorXd rotated_;
 };
-
-Bounds box(std::size_t dimension, double low, double high) {
-    return Bounds{std::vector<double>(dimension, low), std::vector<double>(dimension, high)};
-}
 
 bool within(const std::vector<double>& x, const Bounds& bounds) {
     for (std::size_t d = 0; d < x.size(); ++d) {

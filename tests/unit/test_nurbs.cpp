@@ -15,10 +15,14 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "test_assertions.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/path/nurbs.hpp"
 
 namespace {
+
+using trajswarm::test::scientific;
+using trajswarm::test::throws_error_containing;
 
 using Eigen::Vector3d;
 using trajswarm::Error;
@@ -139,26 +143,6 @@ Reference random_reference(int degree, std::mt19937& rng) {
 
 NurbsCurve make_curve(const Reference& ref) {
     return NurbsCurve(ref.degree, ref.knots, ref.points, ref.weights);
-}
-
-std::string scientific(double value) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3e", value);
-    return text;
-}
-
-// Runs f and returns true if it threw Error whose message contains needle.
-template <typename F>
-bool throws_error_containing(F f, const std::string& needle) {
-    try {
-        f();
-    } catch (const Error& e) {
-        if (std::string(e.what()).find(needle) != std::string::npos)
-            return true;
-        ADD_FAILURE() << "message '" << e.what() << "' does not mention '" << needle << "'";
-        return false;
-    }
-    return false;
 }
 
 // ---- Tests -------------------------------------------------------------------------------------

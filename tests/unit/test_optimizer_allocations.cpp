@@ -10,19 +10,14 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "test_functions.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 namespace {
 
-double sphere(const std::vector<double>& x) {
-    double sum = 0.0;
-    for (double v : x) {
-        sum += v * v;
-    }
-    return sum;
-}
+using test::sphere;
 
 struct Counts {
     long ask = 0;

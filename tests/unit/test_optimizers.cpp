@@ -10,49 +10,25 @@
 #include <string>
 #include <vector>
 
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "test_functions.hpp"
 #include "trajswarm/core/error.hpp"
-#include "trajswarm/optim/algorithms/genetic_algorithm.hpp"
-#include "trajswarm/optim/optimizer.hpp"
-#include "trajswarm/optim/algorithms/particle_swarm.hpp"
 #include "trajswarm/core/random.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/algorithms/genetic_algorithm.hpp"
+#include "trajswarm/optim/algorithms/particle_swarm.hpp"
 #include "trajswarm/optim/algorithms/simulated_annealing.hpp"
+#include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 namespace {
 
+using test::box;
+using test::rastrigin;
+using test::rosenbrock;
+using test::sphere;
+
 using CostFunction = std::function<double(const std::vector<double>&)>;
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kPi = 3.14159265358979323846;
-
-double sphere(const std::vector<double>& x) {
-    double sum = 0.0;
-    for (double v : x) {
-        sum += v * v;
-    }
-    return sum;
-}
-
-double rosenbrock(const std::vector<double>& x) {
-    double sum = 0.0;
-    for (std::size_t i = 0; i + 1 < x.size(); ++i) {
-        const double valley = x[i + 1] - x[i] * x[i];
-        sum += 100.0 * valley * valley + (1.0 - x[i]) * (1.0 - x[i]);
-    }
-    return sum;
-}
-
-double rastrigin(const std::vector<double>& x) {
-    double sum = 10.0 * static_cast<double>(x.size());
-    for (double v : x) {
-        sum += v * v - 10.0 * std::cos(2.0 * kPi * v);
-    }
-    return sum;
-}
-
-Bounds box(std::size_t dimension, double low, double high) {
-    return Bounds{std::vector<double>(dimension, low), std::vector<double>(dimension, high)};
-}
 
 bool bitwise_equal(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;

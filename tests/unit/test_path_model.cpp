@@ -15,12 +15,16 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
+#include "test_assertions.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/path/nurbs.hpp"
 #include "trajswarm/path/path_model.hpp"
 #include "trajswarm/spatial/pose.hpp"
 
 namespace {
+
+using trajswarm::test::scientific;
+using trajswarm::test::throws_error_containing;
 
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
@@ -81,26 +85,6 @@ double distance_to_polyline(const Vector3d& p, const PathSpec& spec) {
 
 double quaternion_distance_up_to_sign(const Quaterniond& a, const Quaterniond& b) {
     return std::min((a.coeffs() - b.coeffs()).norm(), (a.coeffs() + b.coeffs()).norm());
-}
-
-std::string scientific(double value) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.3e", value);
-    return text;
-}
-
-template <typename F>
-bool throws_error_containing(F f, const std::string& needle) {
-    try {
-        f();
-    } catch (const Error& e) {
-        if (std::string(e.what()).find(needle) != std::string::npos)
-            return true;
-        ADD_FAILURE() << "message '" << e.what() << "' does not mention '" << needle << "'";
-        return false;
-    }
-    ADD_FAILURE() << "no Error thrown (expected one mentioning '" << needle << "')";
-    return false;
 }
 
 // ---- Layout ------------------------------------------------------------------------------------
