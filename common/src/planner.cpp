@@ -278,6 +278,9 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
                     : 0.0;
             progress(report);
         }
+        if (options.stop != nullptr && options.stop->load()) {
+            session.cancel();
+        }
     }
 
     const Optimizer& optimizer = session.optimizer();

@@ -4,6 +4,7 @@
 // options. Feasibility over seeds: test_planner_feasibility_*.cpp.
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
 
@@ -135,6 +136,28 @@ TEST(Planner, ReportedCostIsTheScenarioCostOfTheBestVector) {
     // Resolved parameters are reported in the documented order.
     ASSERT_FALSE(r.parameters.empty());
     EXPECT_EQ(r.parameters.front().first, "swarm_size");
+}
+
+TEST(Planner, StopFlagEndsTheRunWithTheBestOfTheCompletedIterations) {
+    const CostModel& model = one_obstacle_model();
+    std::atomic<bool> stop{false};
+    PlanOptions o = small_run("ga", 3, 2);
+    o.stop = &stop;
+    std::vector<double> reported;  // the best after every iteration, as a progress display sees it
+    const PlanResult r = plan(model, o, [&](const RunProgress& p) {
+        reported.push_back(p.best_cost);
+        if (p.iteration == 4)
+            stop.store(true);
+    });
+    EXPECT_EQ(r.stop_reason, StopReason::cancelled);
+    EXPECT_EQ(r.iterations, 4u);
+    ASSERT_EQ(reported.size(), 4u);
+    ASSERT_EQ(r.history.size(), 4u);
+    EXPECT_LT(r.evaluations, o.budget.max_evaluations);
+    // Nothing found is lost: the result is the last best reported, bit for bit.
+    EXPECT_TRUE(same_bits(r.best_cost, reported.back()));
+    EXPECT_TRUE(same_bits(r.cost.total, reported.back()));
+    ASSERT_FALSE(r.x.empty());
 }
 
 TEST(Planner, PsoInertiaScheduleFollowsTheBudget) {

@@ -46,6 +46,9 @@ struct PlanOptions {
     Budget budget = default_plan_budget();
     std::size_t threads = 1;
     bool use_initial_guess = true;  // seed the engine with the path model's initial guess
+    // Checked after every iteration: once set, the run stops with StopReason::cancelled and
+    // returns the best of the completed iterations (a caller's SIGINT, say). Not owned.
+    const std::atomic<bool>* stop = nullptr;
 };
 
 // The outcome of a run, as plain data: also what a distributed run reports, so that the files
