@@ -26,6 +26,8 @@ class ShutdownSignal {
 
   private:
     sigset_t previous_mask_;
+    struct sigaction previous_int_ {};
+    struct sigaction previous_term_ {};
     std::atomic<bool> requested_{false};
     std::atomic<bool> closing_{false};
     std::atomic<int> signal_{0};
