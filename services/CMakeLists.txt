@@ -26,3 +26,9 @@ add_dependencies(trajswarm trajswarm_git_commit)
 target_compile_definitions(trajswarm PRIVATE TRAJSWARM_VERSION="${PROJECT_VERSION}")
 target_link_libraries(trajswarm PRIVATE trajswarm_coordinator trajswarm_service_core trajswarm_worker trajswarm_core CLI11::CLI11
   nlohmann_json::nlohmann_json spdlog::spdlog yaml-cpp Threads::Threads)
+
+# `cmake --install build --prefix P`: the tool in P/bin and the robot models in
+# P/share/trajswarm/robots, where `robot: {model: NAME}` looks beside the executable.
+install(TARGETS trajswarm RUNTIME DESTINATION bin)
+install(DIRECTORY ${TRAJSWARM_DEPLOY_DIR}/robots/ DESTINATION share/trajswarm/robots
+  PATTERN "*.py" EXCLUDE)

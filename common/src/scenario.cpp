@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <initializer_list>
 #include <limits>
@@ -500,7 +501,49 @@ Payload tip_payload(const Scenario& scenario) {
     return p;
 }
 
-ScenarioSources read_scenario_sources(const std::string& path) {
+RobotModelFiles find_robot_model(const std::string& name,
+                                 const std::vector<std::string>& search_path) {
+    const bool plain = !name.empty() && name != "." && name != ".." &&
+                       std::all_of(name.begin(), name.end(), [](unsigned char c) {
+                           return std::isalnum(c) || c == '_' || c == '-' || c == '.';
+                       });
+    if (!plain) {
+        throw Error("'" + name +
+                    "' is not a model name (letters, digits, '_', '-', '.'; to give a file, use "
+                    "robot.urdf)");
+    }
+    auto exists = [](const std::string& file) { return std::ifstream(file).good(); };
+    std::set<std::string> known;
+    std::string searched;
+    for (const std::string& directory : search_path) {
+        const std::string folder = directory + "/" + name + "/";
+        if (exists(folder + name + ".urdf")) {
+            RobotModelFiles files;
+            files.urdf = folder + name + ".urdf";
+            if (exists(folder + name + "_limits.yaml"))
+                files.limits = folder + name + "_limits.yaml";
+            return files;
+        }
+        searched += (searched.empty() ? "" : ", ") + directory;
+        std::error_code error;
+        for (std::filesystem::directory_iterator it(directory, error), end; !error && it != end;
+             it.increment(error)) {
+            const std::string candidate = it->path().filename().string();
+            if (exists(it->path().string() + "/" + candidate + ".urdf"))
+                known.insert(candidate);
+        }
+    }
+    std::string list;
+    for (const std::string& k : known)
+        list += (list.empty() ? "" : ", ") + k;
+    throw Error("no robot model '" + name + "' (looked for " + name + "/" + name +
+                ".urdf in: " + (searched.empty() ? "no directory" : searched) +
+                "; known models: " + (list.empty() ? "none" : list) +
+                "; more directories: TRAJSWARM_ROBOT_PATH, colon-separated)");
+}
+
+ScenarioSources read_scenario_sources(const std::string& path,
+                                      const std::vector<std::string>& robot_search_path) {
     const Reader reader(path);
     auto read_text = [&](const std::string& file, const std::string& field) {
         std::ifstream in(file, std::ios::binary);
@@ -535,11 +578,30 @@ ScenarioSources read_scenario_sources(const std::string& path) {
         return !file.empty() && file[0] == '/' ? file : folder + file;
     };
 
-    const std::string urdf = reader.name(reader.required(robot, "robot", "urdf"), "robot.urdf");
-    sources.urdf_xml = read_text(resolve(urdf), "robot.urdf");
+    // The robot: a URDF file (relative to the scenario's folder) or a model found by name.
+    std::string limits_file;
+    if (const YAML::Node model = robot["model"]) {
+        if (robot["urdf"])
+            reader.fail("robot",
+                        "give either 'model' (a robot found by name) or 'urdf' (a file), "
+                        "not both");
+        RobotModelFiles files;
+        try {
+            files = find_robot_model(reader.name(model, "robot.model"), robot_search_path);
+        } catch (const Error& e) {
+            reader.fail("robot.model", e.what(), model);
+        }
+        sources.urdf_xml = read_text(files.urdf, "robot.model");
+        limits_file = files.limits;
+    } else {
+        const std::string urdf = reader.name(reader.required(robot, "robot", "urdf"), "robot.urdf");
+        sources.urdf_xml = read_text(resolve(urdf), "robot.urdf");
+    }
+    if (const YAML::Node limits = robot["limits"])
+        limits_file = resolve(reader.name(limits, "robot.limits"));
 
-    if (const YAML::Node limits = robot["limits"]) {
-        const std::string file = resolve(reader.name(limits, "robot.limits"));
+    if (!limits_file.empty()) {
+        const std::string file = limits_file;
         const std::string text = read_text(file, "robot.limits");
         const std::string field = "robot.limits ('" + file + "')";
         YAML::Node limits_root;
@@ -592,7 +654,9 @@ Scenario build_scenario(const ScenarioSources& sources) {
     // Robot: the file paths were resolved by read_scenario_sources; only the chain ends matter.
     if (const YAML::Node robot = root["robot"]) {
         reader.expect_map(robot, "robot");
-        reader.check_keys(robot, "robot", {"urdf", "limits", "base_link", "tip_link"});
+        reader.check_keys(robot, "robot", {"model", "urdf", "limits", "base_link", "tip_link"});
+        if (const YAML::Node model = robot["model"])
+            reader.text(model, "robot.model");
         if (const YAML::Node urdf = robot["urdf"])
             reader.text(urdf, "robot.urdf");
         if (const YAML::Node limits = robot["limits"])

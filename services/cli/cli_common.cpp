@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 #include "trajswarm/dds/settings.hpp"
 
@@ -82,6 +83,34 @@ std::string version_string() {
     if (*trajswarm_git_commit != '\0')
         text += std::string(" (commit ") + trajswarm_git_commit + ")";
     return text;
+}
+
+std::vector<std::string> robot_search_path() {
+    std::vector<std::string> path;
+    if (const char* value = std::getenv(kRobotPathEnvironment)) {
+        std::string text = value;
+        std::size_t start = 0;
+        while (start <= text.size()) {
+            const std::size_t colon = text.find(':', start);
+            const std::string entry =
+                text.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+            if (!entry.empty())
+                path.push_back(entry);
+            if (colon == std::string::npos)
+                break;
+            start = colon + 1;
+        }
+    }
+    std::error_code error;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+    if (!error) {
+        const std::filesystem::path installed =
+            exe.parent_path().parent_path() / "share" / "trajswarm" / "robots";
+        if (std::filesystem::is_directory(installed, error))
+            path.push_back(installed.string());
+    }
+    path.push_back(std::string(TRAJSWARM_DEPLOY_DIR) + "/robots");
+    return path;
 }
 
 std::string default_robot_urdf() {

@@ -37,6 +37,12 @@ void apply_domain_environment(CLI::App& app, int argc, const char* const* argv);
 // binary was built from ("-dirty" with uncommitted changes; no commit outside a git checkout).
 std::string version_string();
 
+// Where `robot: {model: NAME}` in a scenario is looked up, in order: the directories of
+// $TRAJSWARM_ROBOT_PATH (colon-separated), the robots installed beside the executable
+// (<exe dir>/../share/trajswarm/robots), and the source tree's deploy/robots it was built from.
+constexpr const char* kRobotPathEnvironment = "TRAJSWARM_ROBOT_PATH";
+std::vector<std::string> robot_search_path();
+
 std::string default_robot_urdf();
 std::string default_robot_limits();
 

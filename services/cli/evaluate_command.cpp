@@ -48,7 +48,7 @@ std::vector<double> read_decision_vector(const std::string& path) {
 }
 
 int run_evaluate(const EvaluateOptions& o) {
-    const Scenario scenario = load_scenario(o.scenario);
+    const Scenario scenario = load_scenario(o.scenario, robot_search_path());
     const CostModel model(scenario);
     CostWorkspace workspace(model);
     std::vector<double> x;

@@ -280,7 +280,7 @@ int run_export(const ExportOptions& o) {
         if (!scenario)
             throw UsageError("export: cannot find the scenario '" + recorded +
                              "' (give --scenario FILE, or --urdf FILE for the robot)");
-        robot = load_scenario(*scenario).robot;
+        robot = load_scenario(*scenario, robot_search_path()).robot;
         if (kuka_map.empty() && o.format == "krl") {
             if (robot->name() != "kuka_kr15")
                 throw UsageError("export: robot '" + robot->name() +

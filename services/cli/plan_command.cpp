@@ -206,7 +206,7 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
 }
 
 int run_in_process(const PlanRequest& request) {
-    const Scenario scenario = load_scenario(request.scenario_file);
+    const Scenario scenario = load_scenario(request.scenario_file, robot_search_path());
     prepare_output_directory(request.out);
     const CostModel model(scenario);
     const PlanOptions& o = request.options;
@@ -243,7 +243,8 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     }
     dds_settings(a.dds);  // a bad --domain fails before anything is read
     // The coordinator validates the same way; checking first fails fast on a local typo.
-    const ScenarioSources sources = read_scenario_sources(request.scenario_file);
+    const ScenarioSources sources =
+        read_scenario_sources(request.scenario_file, robot_search_path());
     const Scenario scenario = build_scenario(sources);
     prepare_output_directory(request.out);
     const CostModel model(scenario);

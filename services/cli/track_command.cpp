@@ -178,7 +178,7 @@ int run_track(TrackArguments a) {
 
     const std::string scenario_file =
         a.scenario.empty() ? scenario_from_result(a.result_dir) : a.scenario;
-    const Scenario scenario = load_scenario(scenario_file);
+    const Scenario scenario = load_scenario(scenario_file, robot_search_path());
     if (scenario.has_tool && a.payload_from_scenario) {
         // The scenario's tool says what the arm carries; the --payload-* options override it.
         payload = tip_payload(scenario);

@@ -93,9 +93,26 @@ constexpr int kMinScenarioSamples = 2;
 constexpr int kMaxScenarioSamples = 100000;
 constexpr int kMaxScenarioFreeControlPoints = 1000;
 
-// Reads a scenario file and the robot files it names (paths relative to the scenario's folder).
-// Throws Error naming the file and the problem.
-ScenarioSources read_scenario_sources(const std::string& path);
+// The files of a robot model found by name: <dir>/<name>/<name>.urdf and, if present,
+// <dir>/<name>/<name>_limits.yaml (empty otherwise).
+struct RobotModelFiles {
+    std::string urdf;
+    std::string limits;
+};
+
+// The first directory of `search_path` that holds <name>/<name>.urdf. Throws Error listing the
+// directories searched and the models they hold when none does, or when `name` is not a plain
+// name (no '/').
+RobotModelFiles find_robot_model(const std::string& name,
+                                 const std::vector<std::string>& search_path);
+
+// Reads a scenario file and the robot files it names: `robot.urdf` and `robot.limits` relative to
+// the scenario's folder, or `robot.model` looked up in `robot_search_path` (find_robot_model; an
+// explicit `robot.limits` wins over the model's). Throws Error naming the file and the problem.
+// The core reads no environment: callers pass the search path (the CLI: TRAJSWARM_ROBOT_PATH,
+// the installed and the source tree's robots).
+ScenarioSources read_scenario_sources(const std::string& path,
+                                      const std::vector<std::string>& robot_search_path = {});
 
 // Parses and validates: unknown keys, missing fields, NaN/inf, zero-norm quaternions, imposed poses
 // unreachable on the start branch (named), obstacles intersecting the robot at the start
@@ -103,8 +120,9 @@ ScenarioSources read_scenario_sources(const std::string& path);
 // naming the field or the pose. Reads nothing from disk: only `sources`.
 Scenario build_scenario(const ScenarioSources& sources);
 
-inline Scenario load_scenario(const std::string& path) {
-    return build_scenario(read_scenario_sources(path));
+inline Scenario load_scenario(const std::string& path,
+                              const std::vector<std::string>& robot_search_path = {}) {
+    return build_scenario(read_scenario_sources(path, robot_search_path));
 }
 
 }  // namespace trajswarm
