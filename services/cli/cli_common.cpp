@@ -47,6 +47,42 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t count
     return values;
 }
 
+double parse_duration(const std::string& text, const std::string& what) {
+    double unit = 1.0;
+    std::string number = text;
+    if (!number.empty()) {
+        switch (number.back()) {
+            case 's':
+                unit = 1.0;
+                number.pop_back();
+                break;
+            case 'm':
+                unit = 60.0;
+                number.pop_back();
+                break;
+            case 'h':
+                unit = 3600.0;
+                number.pop_back();
+                break;
+            case 'd':
+                unit = 86400.0;
+                number.pop_back();
+                break;
+            default:
+                break;
+        }
+    }
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(number.c_str(), &end);
+    if (number.empty() || end != number.c_str() + number.size() || errno == ERANGE ||
+        !std::isfinite(value) || value < 0.0 || number.front() == ' ') {
+        throw UsageError(what + ": '" + text +
+                         "' is not a duration (a number >= 0 with s, m, h or d, e.g. 90, 30m, 1d)");
+    }
+    return value * unit;
+}
+
 void apply_domain_environment(CLI::App& app, int argc, const char* const* argv) {
     const char* value = std::getenv(kDomainEnvironment);
     if (value != nullptr && *value != '\0') {

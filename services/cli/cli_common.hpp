@@ -25,6 +25,10 @@ class UsageError : public std::runtime_error {
 std::vector<double> parse_number_list(const std::string& text, std::size_t count,
                                       const std::string& what);
 
+// A duration: a non-negative finite number with an optional unit s, m, h or d ("90", "30m",
+// "1d"); returns seconds. Throws UsageError naming `what`.
+double parse_duration(const std::string& text, const std::string& what);
+
 // The environment variable that gives every DDS subcommand its default --domain.
 constexpr const char* kDomainEnvironment = "TRAJSWARM_DOMAIN";
 

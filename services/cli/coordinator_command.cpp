@@ -2,16 +2,16 @@
 
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <sstream>
-#include <thread>
-#include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
-#include <spdlog/spdlog.h>
 
 #include "cli_common.hpp"
 #include "coordinator/checkpoint.hpp"
@@ -32,8 +32,9 @@ constexpr std::chrono::milliseconds kOtherCoordinatorWait{1500};
 // Notes every other participant named "coordinator" that discovery reports (Fast DDS's thread).
 class CoordinatorSpotter : public eprosima::fastdds::dds::DomainParticipantListener {
   public:
-    void on_participant_discovery(eprosima::fastdds::dds::DomainParticipant*,
-                                  eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    void on_participant_discovery(
+        eprosima::fastdds::dds::DomainParticipant*,
+        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
         if (info.status !=
                 eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
             info.info.m_participantName.to_string() != kCoordinatorParticipantName) {
@@ -75,6 +76,7 @@ struct CoordinatorArguments {
     double best_interval = 0.25;
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
+    std::string keep_finished = "1d";
     std::string cpus;
     bool cpus_given = false;
 };
@@ -95,6 +97,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     if (!(a.no_worker_timeout >= 0)) {
         throw UsageError("--no-worker-timeout: must be >= 0");
     }
+    const double keep_finished = parse_duration(a.keep_finished, "--keep-finished");
     if (a.cpus_given) {
         const std::vector<int> cpus = parse_cpu_list(a.cpus, "--cpus");
         pin_process_to_cpus(cpus, "--cpus");  // before DDS starts its threads
@@ -111,6 +114,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     config.best_interval_seconds = a.best_interval;
     config.worker_timeout_seconds = a.worker_timeout;
     config.no_worker_timeout_seconds = a.no_worker_timeout;
+    config.keep_finished_seconds = keep_finished;
     auto participant = make_cli_participant(a.dds, kCoordinatorParticipantName);
     // One coordinator per domain: two would both accept every request and the workers would do
     // the work twice. A second one refuses to start (exit 1) and says which one it saw.
@@ -171,6 +175,11 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
         ->capture_default_str();
     sub->add_option("--no-worker-timeout", a->no_worker_timeout,
                     "fail a request that waited this long for a worker (0: wait for ever)")
+        ->capture_default_str();
+    sub->add_option("--keep-finished", a->keep_finished,
+                    "remove a finished request's checkpoint record from the state directory once "
+                    "it is this old (a number with s, m, h or d; plain: seconds; 0: keep for "
+                    "ever); until then a re-delivered request is answered, not run again")
         ->capture_default_str();
     CLI::Option* cpus =
         sub->add_option("--cpus", a->cpus,

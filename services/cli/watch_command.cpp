@@ -109,6 +109,24 @@ Json best_json(const trajswarm_idl::BestTrajectory& b) {
     j["degree"] = b.degree();
     j["control_points"] = b.weights().size();
     j["decision"] = b.decision();
+    // The timed joint samples, one row [q1..q6] (rad) per time, ready to plot; the tool path's
+    // positions (m) alongside.
+    j["times"] = b.times();
+    const std::size_t rows = b.times().size();
+    Json joints = Json::array();
+    Json positions = Json::array();
+    if (b.joints().size() == 6 * rows) {
+        for (std::size_t i = 0; i < rows; ++i)
+            joints.push_back(
+                std::vector<double>(b.joints().begin() + 6 * i, b.joints().begin() + 6 * (i + 1)));
+    }
+    if (b.positions().size() == 3 * rows) {
+        for (std::size_t i = 0; i < rows; ++i)
+            positions.push_back(std::vector<double>(b.positions().begin() + 3 * i,
+                                                    b.positions().begin() + 3 * (i + 1)));
+    }
+    j["joints"] = joints;
+    j["positions"] = positions;
     return j;
 }
 

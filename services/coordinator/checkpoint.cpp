@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -300,6 +301,20 @@ void CheckpointStore::remove(const std::string& request_id) const {
     fs::remove(path_for(request_id, 0), error);
     fs::remove(path_for(request_id, 1), error);
     slots_.erase(request_id);
+}
+
+double CheckpointStore::age_seconds(const std::string& request_id) const {
+    double age = -1.0;
+    for (int slot = 0; slot < 2; ++slot) {
+        std::error_code error;
+        const fs::file_time_type written = fs::last_write_time(path_for(request_id, slot), error);
+        if (error)
+            continue;
+        const double seconds =
+            std::chrono::duration<double>(fs::file_time_type::clock::now() - written).count();
+        age = age < 0.0 ? seconds : std::min(age, seconds);
+    }
+    return std::max(age, 0.0);
 }
 
 CheckpointStore::Loaded CheckpointStore::load_all() const {

@@ -9,7 +9,8 @@
 //
 // A finished request keeps its file with `finished` set and the final state: a request that is
 // re-delivered after a restart is recognised (and answered with its final status) instead of
-// being run again. Those records stay until removed by hand.
+// being run again. The coordinator removes those records once they are older than its
+// --keep-finished (default a day; CoordinatorConfig::keep_finished_seconds).
 #include <cstdint>
 #include <map>
 #include <string>
@@ -61,6 +62,9 @@ class CheckpointStore {
     // sequence continues from what load_all() found). Throws Error on I/O failure.
     void save(const Checkpoint& checkpoint) const;
     void remove(const std::string& request_id) const;
+    // Seconds since the request's newest slot file was last written (a finished record is
+    // written once, at the end); 0 if it has no file.
+    double age_seconds(const std::string& request_id) const;
 
     struct Loaded {
         std::vector<Checkpoint> checkpoints;

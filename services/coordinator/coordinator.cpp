@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <deque>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <map>
 #include <memory>
@@ -547,6 +547,7 @@ struct Coordinator::Impl {
             spdlog::warn("request '{}': problem not disposed: {}", r.data.request_id, e.what());
         }
         save_checkpoint(r);
+        finished_records.emplace_back(now(), r.data.request_id);
         running.erase(std::remove(running.begin(), running.end(), r.data.request_id),
                       running.end());
         r.finished_at = now();
@@ -959,6 +960,25 @@ struct Coordinator::Impl {
             }
         }
         retire_finished(t);
+        remove_old_records(t);
+    }
+
+    // Finished records older than --keep-finished leave the state directory (the request stays
+    // known in memory until the coordinator stops).
+    void remove_old_records(double t) {
+        if (config.keep_finished_seconds <= 0)
+            return;
+        while (!finished_records.empty() &&
+               t - finished_records.front().first > config.keep_finished_seconds) {
+            const std::string id = finished_records.front().second;
+            finished_records.pop_front();
+            const auto it = requests.find(id);
+            if (it != requests.end() && it->second.active())
+                continue;  // not finished any more (cannot happen: ids are never reused)
+            store.remove(id);
+            spdlog::info("request '{}': finished record removed (--keep-finished {:g} s)", id,
+                         config.keep_finished_seconds);
+        }
     }
 
     // Finished requests' status, best and progress instances are retired (unregistered) after
@@ -1007,6 +1027,18 @@ struct Coordinator::Impl {
             const std::string id = c.request.request_id;
             if (id.empty() || requests.count(id) != 0) {
                 continue;
+            }
+            if (c.finished) {
+                const double age = store.age_seconds(id);
+                if (config.keep_finished_seconds > 0 && age > config.keep_finished_seconds) {
+                    spdlog::info(
+                        "request '{}': finished record removed ({:.0f} s old; "
+                        "--keep-finished {:g} s)",
+                        id, age, config.keep_finished_seconds);
+                    store.remove(id);
+                    continue;
+                }
+                finished_records.emplace_back(now() - age, id);
             }
             Request& r = requests[id];
             r.data = std::move(c.request);
@@ -1065,6 +1097,7 @@ struct Coordinator::Impl {
 
     void run(const std::atomic<bool>& stop) {
         resume_checkpoints();
+        std::sort(finished_records.begin(), finished_records.end());  // oldest first
         spdlog::info("coordinator serving (state directory '{}', {} request(s) resumed)",
                      store.directory(), running.size());
         double last_tick = -kInfinity;
@@ -1125,7 +1158,9 @@ struct Coordinator::Impl {
     std::size_t next_request = 0;             // round-robin position in `running`
     // Cancels that arrived before their request, with their sender (at most kMaxEarlyCancels).
     std::map<std::string, dds::ParticipantId> cancelled_early;
-    std::deque<std::string> finished_order;   // finished requests, oldest first (retirement)
+    std::deque<std::string> finished_order;  // finished requests, oldest first (retirement)
+    // Finished requests with a record on disk, with when they finished (now()), oldest first.
+    std::deque<std::pair<double, std::string>> finished_records;
     // The participant each live worker id is bound to (at its first heartbeat): heartbeats and
     // answers under that id from any other participant are ignored.
     std::map<std::string, dds::ParticipantId> worker_owner;

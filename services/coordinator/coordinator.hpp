@@ -40,6 +40,9 @@ struct CoordinatorConfig {
     double no_worker_timeout_seconds = 0.0;
     // Status, best and progress instances of finished requests are disposed after this long.
     double retention_seconds = 600.0;
+    // Finished requests' checkpoint records (kept so that a re-delivered request is answered,
+    // not run again) are removed once older than this; 0: kept for ever.
+    double keep_finished_seconds = 86400.0;
     // ...and the oldest first whenever more finished requests than this are kept: every keyed
     // writer holds at most 1024 instances (docs/protocol.md, "Instance hygiene").
     std::size_t max_retained_requests = 256;
