@@ -14,6 +14,14 @@ constexpr int kUsageExitCode = 2;
 // `plan` finished and wrote its files, but the exported trajectory is not feasible
 // (result.json: "feasible": false and "infeasible_reasons").
 constexpr int kInfeasibleExitCode = 3;
+// `plan` was stopped before its budget ran out (SIGINT/SIGTERM, --timeout, --max-wall-seconds, a
+// cancel, no worker left) and wrote the best trajectory found so far (result.json: stop_reason
+// says why, feasible whether it is).
+constexpr int kStoppedEarlyExitCode = 4;
+// Distributed `plan` gave up before anything was evaluated: no coordinator answered within
+// --coordinator-wait, no worker joined within --worker-wait, or --timeout came first. Nothing
+// is written.
+constexpr int kNothingToPlanWithExitCode = 5;
 
 // Thrown for bad command-line input; main() prints the message and exits with kUsageExitCode.
 class UsageError : public std::runtime_error {

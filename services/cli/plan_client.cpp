@@ -119,6 +119,7 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     auto participant = make_cli_participant(options.dds, "plan-client");
     dds::Reader<trajswarm_idl::PlanStatus> statuses(participant);
     dds::Reader<trajswarm_idl::Progress> progress(participant);
+    dds::Reader<trajswarm_idl::BestTrajectory> bests(participant);
     dds::Writer<trajswarm_idl::PlanRequest> requests(participant);
     dds::Writer<trajswarm_idl::CancelRequest> cancels(participant);
 
@@ -128,12 +129,16 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                  options.dds.domain);
 
     SubmitOutcome outcome;
+    outcome.status.request_id(request.request_id);
     ProgressLine line;
     const Clock::time_point start = Clock::now();
     Clock::time_point cancel_sent;
     bool cancelling = false;
     bool heard = false;
-    bool warned = false;
+    double next_wait_note = 5.0;  // s: the next "still waiting" line
+    bool waiting_for_workers = false;
+    Clock::time_point waiting_for_workers_since;
+    double next_worker_note = 5.0;
     trajswarm_idl::PlanState last_state = trajswarm_idl::RECEIVED;
     // The participant that answered first for our request: the coordinator. Statuses and
     // progress for our id from anyone else are ignored (a forged SUCCEEDED ended the client
@@ -165,8 +170,7 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
         if (received) {
             const trajswarm_idl::PlanStatus* status = &received->sample;
             if (status->request_id() == request.request_id && coordinator_id &&
-                *coordinator_id != received->sender &&
-                seconds_since(coordinator_heard) > 3.0) {
+                *coordinator_id != received->sender && seconds_since(coordinator_heard) > 3.0) {
                 spdlog::info("plan: the coordinator {} is silent; following {}",
                              dds::to_string(*coordinator_id), dds::to_string(received->sender));
                 coordinator_id = received->sender;
@@ -175,10 +179,10 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                 *coordinator_id != received->sender) {
                 aside = *received;
                 if (++foreign_statuses <= 3) {
-                    spdlog::warn("plan: ignored a status for our request from {} (the coordinator "
-                                 "that answered is {})",
-                                 dds::to_string(received->sender),
-                                 dds::to_string(*coordinator_id));
+                    spdlog::warn(
+                        "plan: ignored a status for our request from {} (the coordinator "
+                        "that answered is {})",
+                        dds::to_string(received->sender), dds::to_string(*coordinator_id));
                 }
             } else if (status->request_id() == request.request_id) {
                 if (!coordinator_id) {
@@ -218,35 +222,89 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
             if (p.sample.request_id() == request.request_id && coordinator_id &&
                 *coordinator_id == p.sender) {
                 line.show(p.sample);
+                outcome.last_progress = p.sample;
+            }
+        }
+        for (auto& b : bests.take_all_received()) {
+            if (b.sample.request_id() == request.request_id && coordinator_id &&
+                *coordinator_id == b.sender) {
+                outcome.best = std::move(b.sample);
             }
         }
         const double waited = seconds_since(start);
-        if (!heard && !warned && waited > 5.0) {
-            warned = true;
-            spdlog::warn("plan: no coordinator has answered yet on domain {} (still waiting)",
-                         options.dds.domain);
+        if (!heard && options.coordinator_wait_seconds <= 0 && waited > next_wait_note) {
+            next_wait_note += 5.0;
+            line.finish();
+            spdlog::warn(
+                "plan: no coordinator has answered on domain {} for {:.0f} s (waiting "
+                "for ever: --coordinator-wait 0)",
+                options.dds.domain, waited);
+        } else if (!heard && waited > next_wait_note) {
+            next_wait_note += 5.0;
+            line.finish();
+            spdlog::warn(
+                "plan: no coordinator has answered on domain {} for {:.0f} s (giving up "
+                "after {:g} s: --coordinator-wait)",
+                options.dds.domain, waited, options.coordinator_wait_seconds);
+        }
+        if (last_state == trajswarm_idl::WAITING_FOR_WORKERS && !cancelling) {
+            if (!waiting_for_workers) {
+                waiting_for_workers = true;
+                waiting_for_workers_since = Clock::now();
+                next_worker_note = 5.0;
+            }
+            const double without = seconds_since(waiting_for_workers_since);
+            if (without > next_worker_note) {
+                next_worker_note += 5.0;
+                line.finish();
+                if (options.worker_wait_seconds > 0) {
+                    spdlog::warn(
+                        "plan: request '{}' has waited {:.0f} s for a worker (giving up "
+                        "after {:g} s: --worker-wait)",
+                        request.request_id, without, options.worker_wait_seconds);
+                } else {
+                    spdlog::warn(
+                        "plan: request '{}' has waited {:.0f} s for a worker (waiting "
+                        "for ever: --worker-wait 0)",
+                        request.request_id, without);
+                }
+            }
+            if (options.worker_wait_seconds > 0 && without > options.worker_wait_seconds) {
+                outcome.client_stop = ClientStop::no_workers;
+                send_cancel("no worker joined within --worker-wait");
+            }
+        } else {
+            waiting_for_workers = false;
         }
         const bool interrupted = interrupt.load();
         const bool timed_out = options.timeout_seconds > 0 && waited > options.timeout_seconds;
-        if (!heard && (interrupted || timed_out)) {
+        const bool no_coordinator = !heard && options.coordinator_wait_seconds > 0 &&
+                                    waited > options.coordinator_wait_seconds;
+        if (!heard && (interrupted || timed_out || no_coordinator)) {
             // Nobody to cancel: the request is withdrawn (disposed) below.
-            outcome.interrupted = interrupted;
-            outcome.timed_out = timed_out;
+            outcome.client_stop = interrupted ? ClientStop::interrupted
+                                  : timed_out ? ClientStop::timeout
+                                              : ClientStop::no_coordinator;
             outcome.status.request_id(request.request_id);
             outcome.status.state(trajswarm_idl::FAILED);
-            outcome.status.reason(interrupted ? "interrupted before any coordinator answered"
-                                              : "no coordinator answered within the timeout");
+            outcome.status.reason(
+                interrupted
+                    ? "interrupted before any coordinator answered"
+                    : "no coordinator answered on domain " + std::to_string(options.dds.domain) +
+                          " within " + (timed_out ? "the --timeout" : "the --coordinator-wait") +
+                          " (is a coordinator running on this domain?)");
             break;
         }
         if (!cancelling && interrupted) {
-            outcome.interrupted = true;
+            outcome.client_stop = ClientStop::interrupted;
             send_cancel("interrupted");
         }
         if (!cancelling && timed_out) {
-            outcome.timed_out = true;
+            outcome.client_stop = ClientStop::timeout;
             send_cancel("timeout");
         }
         if (cancelling && seconds_since(cancel_sent) > 10.0) {
+            outcome.cancel_unanswered = true;
             outcome.status.request_id(request.request_id);
             outcome.status.state(trajswarm_idl::FAILED);
             outcome.status.reason("no answer from the coordinator to the cancel");
@@ -304,6 +362,31 @@ PlanResult plan_result_from_status(const CostModel& model,
         CostWorkspace workspace(model);
         result.cost = evaluate_checked(model, result.x, workspace);
     }
+    return result;
+}
+
+PlanResult plan_result_from_best(const CostModel& model,
+                                 const coordinator::PlanRequestData& request,
+                                 const trajswarm_idl::BestTrajectory& best) {
+    PlanResult result;
+    result.algorithm = request.algorithm;
+    result.seed = request.seed;
+    for (std::size_t i = 0;
+         i < request.parameter_names.size() && i < request.parameter_values.size(); ++i) {
+        result.parameters.emplace_back(request.parameter_names[i], request.parameter_values[i]);
+    }
+    result.budget = coordinator::request_budget(request, coordinator::RequestLimits{});
+    result.x = best.decision();
+    result.stop_reason = StopReason::cancelled;
+    result.iterations = best.iteration();
+    result.evaluations = best.evaluations();
+    result.best_cost = best.cost();
+    if (static_cast<int>(result.x.size()) != model.dimension()) {
+        throw Error("best trajectory: decision of " + std::to_string(result.x.size()) +
+                    " values for a model of dimension " + std::to_string(model.dimension()));
+    }
+    CostWorkspace workspace(model);
+    result.cost = evaluate_checked(model, result.x, workspace);
     return result;
 }
 

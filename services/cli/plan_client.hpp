@@ -5,6 +5,7 @@
 // in-process run returns.
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include <trajswarm_idl/trajswarm.h>
@@ -32,21 +33,45 @@ dds::ParticipantHandle make_cli_participant(const DdsOptions& options, const std
 // "<role>-<host>-<pid>-<16 random hex digits>": unique per process and call.
 std::string fresh_id(const std::string& role);
 
+// How long `plan` waits for a coordinator to answer, and for a worker to join a request that
+// waits for workers, unless told otherwise (--coordinator-wait, --worker-wait; 0: for ever).
+constexpr double kDefaultCoordinatorWaitSeconds = 30.0;
+constexpr double kDefaultWorkerWaitSeconds = 60.0;
+
 struct SubmitOptions {
     DdsOptions dds;
     double timeout_seconds = 0.0;  // give up (and cancel) after this long; 0: wait for ever
+    // No status from any coordinator for this long: give up (the request is withdrawn).
+    double coordinator_wait_seconds = kDefaultCoordinatorWaitSeconds;
+    // The request in WAITING_FOR_WORKERS for this long without a break: cancel it.
+    double worker_wait_seconds = kDefaultWorkerWaitSeconds;
+};
+
+// Why the client ended a request that had not ended by itself.
+enum class ClientStop {
+    none,
+    interrupted,     // SIGINT/SIGTERM
+    timeout,         // --timeout
+    no_coordinator,  // nobody answered within coordinator_wait_seconds
+    no_workers,      // waited for workers longer than worker_wait_seconds
 };
 
 struct SubmitOutcome {
-    trajswarm_idl::PlanStatus status;  // the terminal status (state, reason, summary)
-    bool timed_out = false;
-    bool interrupted = false;  // SIGINT/SIGTERM: a cancel was sent
+    trajswarm_idl::PlanStatus status;           // the terminal status (state, reason, summary)
+    ClientStop client_stop = ClientStop::none;  // set when this client cancelled or gave up
+    bool cancel_unanswered = false;             // the cancel was sent but never confirmed
+    // The last best trajectory and progress the followed coordinator published for the request
+    // (the fallback when the terminal status never came).
+    std::optional<trajswarm_idl::BestTrajectory> best;
+    std::optional<trajswarm_idl::Progress> last_progress;
 };
 
 // Publishes `request` and follows it until a terminal status for this client: progress on stderr
-// (a line rewritten in place on a terminal, a log line every few seconds otherwise). A status of
+// (a line rewritten in place on a terminal, a log line every few seconds otherwise), a log line
+// every 5 s while no coordinator has answered or the request waits for workers. A status of
 // this request id owned by another client means the id is taken: reported as REJECTED. On
-// `interrupt` or timeout it sends a CancelRequest and waits up to 10 s for CANCELLED.
+// `interrupt`, timeout or a wait running out it sends a CancelRequest and waits up to 10 s for
+// CANCELLED.
 SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                               const SubmitOptions& options, const std::atomic<bool>& interrupt);
 
@@ -57,5 +82,11 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
 PlanResult plan_result_from_status(const CostModel& model,
                                    const coordinator::PlanRequestData& request,
                                    const trajswarm_idl::PlanStatus& status);
+
+// The same from the last BestTrajectory streamed for the request (when the coordinator never sent
+// its terminal status): decision, iteration and evaluation counts; no history, no timings.
+PlanResult plan_result_from_best(const CostModel& model,
+                                 const coordinator::PlanRequestData& request,
+                                 const trajswarm_idl::BestTrajectory& best);
 
 }  // namespace trajswarm::cli

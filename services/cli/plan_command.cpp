@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <thread>
 
 #include <spdlog/spdlog.h>
@@ -41,10 +42,13 @@ struct PlanArguments {
     std::vector<std::string> parameters;
     std::string out = ".";
     bool no_initial_guess = false;
+    double max_wall_seconds = 0.0;  // the optimisation's wall-time budget; 0: none
+    double timeout = 0.0;           // s, the whole command (DDS: waits too); 0: none
     // Distributed mode only.
     DdsOptions dds;
-    std::string request_id;  // empty: a fresh one
-    double timeout = 0.0;    // s; 0: wait for ever
+    std::string request_id;                                    // empty: a fresh one
+    double coordinator_wait = kDefaultCoordinatorWaitSeconds;  // 0: for ever
+    double worker_wait = kDefaultWorkerWaitSeconds;            // 0: for ever
 };
 
 // What both modes run: validated options, independent of where the candidates are evaluated.
@@ -116,15 +120,27 @@ PlanRequest parse_request(const PlanArguments& a) {
         o.parameters[name] = value;
     }
     o.use_initial_guess = !a.no_initial_guess;
+    if (!(a.max_wall_seconds >= 0.0) || !std::isfinite(a.max_wall_seconds)) {
+        throw UsageError(
+            "--max-wall-seconds: must be a finite number of seconds >= 0 (0: no "
+            "limit)");
+    }
+    o.budget.max_wall_seconds = a.max_wall_seconds;
+    if (!(a.timeout >= 0.0) || !std::isfinite(a.timeout)) {
+        throw UsageError("--timeout: must be a finite number of seconds >= 0 (0: none)");
+    }
     return request;
 }
 
-// A carriage-return line on a terminal; otherwise a log line every few seconds.
+// A carriage-return line on a terminal; otherwise a log line every few seconds. The last
+// iteration's line is always shown at the end, with the best cost in full (17 digits): what was
+// reported last is what result.json holds.
 class ProgressReporter {
   public:
     ProgressReporter() : terminal_(isatty(STDERR_FILENO) != 0) {}
 
     void report(const RunProgress& p) {
+        last_ = p;
         const double interval = terminal_ ? 0.1 : 5.0;
         if (p.elapsed_seconds - last_report_ < interval) {
             return;
@@ -148,18 +164,33 @@ class ProgressReporter {
             std::fputc('\n', stderr);
             line_open_ = false;
         }
+        if (last_) {
+            spdlog::info("plan: last iteration {}: best {:.17g} after {} evaluations",
+                         last_->iteration, last_->best_cost, last_->evaluations);
+        }
     }
 
   private:
     bool terminal_;
     bool line_open_ = false;
     double last_report_ = 0.0;
+    std::optional<RunProgress> last_;
+};
+
+// What result.json's stop_reason says and the exit status it gives: the optimiser's own reason,
+// or why the run was stopped before its budget (the best so far is written all the same).
+struct StopOutcome {
+    std::string stop_reason;  // empty: to_string(result.stop_reason)
+    bool early = false;       // exit kStoppedEarlyExitCode
 };
 
 // The three files and the one-line JSON summary on stdout: the same for both modes. Returns the
 // exit status: 0 when the exported trajectory is feasible, kInfeasibleExitCode otherwise.
 int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRequest& request,
-                  const PlanResult& result, const std::string& request_id) {
+                  const PlanResult& result, const std::string& request_id,
+                  const StopOutcome& stop = StopOutcome{}) {
+    const std::string stop_reason =
+        stop.stop_reason.empty() ? std::string(to_string(result.stop_reason)) : stop.stop_reason;
     const ExportedTrajectory trajectory = export_trajectory(model, result.x);
     spdlog::info(
         "plan: dense re-check on {} samples: min clearance {:.6g} m, {}; {} rows at {} Hz "
@@ -167,7 +198,8 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
         trajectory.dense.samples, trajectory.dense.certified_min_clearance,
         trajectory.dense.all_reachable ? "all reachable" : "NOT all reachable",
         trajectory.rows.size(), trajectory.rate_hz, trajectory.duration, trajectory.time_scale);
-    write_result_files(request.out, scenario, request.scenario_file, result, trajectory);
+    write_result_files(request.out, scenario, request.scenario_file, result, trajectory,
+                       stop_reason);
     for (const std::string& warning : scenario.warnings)
         spdlog::warn("plan: {}", warning);
     for (const std::string& warning : trajectory.warnings)
@@ -191,6 +223,7 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
     summary["algorithm"] = result.algorithm;
     summary["seed"] = result.seed;
     summary["feasible"] = verdict.feasible;
+    summary["stop_reason"] = stop_reason;
     summary["cost"] = result.cost.total;
     const double certified = trajectory.dense.certified_min_clearance;
     summary["certified_min_clearance_m"] =
@@ -202,30 +235,68 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
         summary["request_id"] = request_id;
     }
     std::cout << summary.dump() << "\n";
+    if (stop.early) {
+        spdlog::warn("plan: stopped early ({}); the best so far is written to '{}'", stop_reason,
+                     request.out);
+        return kStoppedEarlyExitCode;
+    }
     return verdict.feasible ? 0 : kInfeasibleExitCode;
 }
 
-int run_in_process(const PlanRequest& request) {
+int run_in_process(const PlanRequest& request, const PlanArguments& a) {
+    // Before the evaluation threads start (they inherit the blocked signals): SIGINT/SIGTERM stop
+    // the run after the current iteration, and the best so far is written.
+    coordinator::ShutdownSignal shutdown;
     const Scenario scenario = load_scenario(request.scenario_file, robot_search_path());
     prepare_output_directory(request.out);
     const CostModel model(scenario);
-    const PlanOptions& o = request.options;
-    spdlog::info("plan: scenario '{}', {} seed {}, {} thread(s), at most {} evaluations{}",
+    PlanOptions o = request.options;
+    spdlog::info("plan: scenario '{}', {} seed {}, {} thread(s), at most {} evaluations{}{}",
                  scenario.name, o.algorithm, o.seed, o.threads, o.budget.max_evaluations,
                  o.budget.stall_iterations > 0
                      ? ", stop after " + std::to_string(o.budget.stall_iterations) +
                            " iterations without improvement"
+                     : std::string(),
+                 o.budget.max_wall_seconds > 0
+                     ? fmt::format(", at most {:g} s", o.budget.max_wall_seconds)
                      : std::string());
 
+    std::atomic<bool> stop{false};
+    StopOutcome outcome;
+    o.stop = &stop;
+    const auto started = std::chrono::steady_clock::now();
     ProgressReporter reporter;
-    const PlanResult result =
-        plan(model, o, [&reporter](const RunProgress& p) { reporter.report(p); });
+    const PlanResult result = plan(model, o, [&](const RunProgress& p) {
+        reporter.report(p);
+        if (stop.load())
+            return;
+        const double elapsed =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        if (shutdown.requested()) {
+            outcome.stop_reason = "interrupted";
+            stop.store(true);
+        } else if (a.timeout > 0 && elapsed > a.timeout) {
+            outcome.stop_reason = "timeout";
+            stop.store(true);
+        }
+    });
     reporter.finish();
-    spdlog::info("plan: {} after {} evaluations in {:.2f} s: cost {:.6g}; exporting",
-                 to_string(result.stop_reason), result.evaluations, result.wall_seconds,
-                 result.cost.total);
-
-    return write_outputs(scenario, model, request, result, "");
+    if (result.stop_reason == StopReason::max_wall_seconds) {
+        outcome.stop_reason = "max_wall_seconds";
+    }
+    outcome.early = !outcome.stop_reason.empty();
+    if (shutdown.signal_number() != 0) {
+        spdlog::warn("plan: signal {} received", shutdown.signal_number());
+    }
+    spdlog::info(
+        "plan: {} after {} evaluations in {:.2f} s: cost {:.6g}; exporting",
+        outcome.stop_reason.empty() ? to_string(result.stop_reason) : outcome.stop_reason.c_str(),
+        result.evaluations, result.wall_seconds, result.cost.total);
+    if (result.x.empty()) {
+        spdlog::error("plan: stopped before any candidate was evaluated; nothing to write");
+        return 1;
+    }
+    return write_outputs(scenario, model, request, result, "", outcome);
 }
 
 // Submits the request to a coordinator over DDS, follows it, and writes the same outputs as the
@@ -238,8 +309,13 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     if (a.no_initial_guess) {
         throw UsageError("--no-initial-guess: only with --in-process");
     }
-    if (!(a.timeout >= 0.0)) {
-        throw UsageError("--timeout: must be >= 0 (0: wait for ever)");
+    if (!(a.coordinator_wait >= 0.0) || !std::isfinite(a.coordinator_wait)) {
+        throw UsageError(
+            "--coordinator-wait: must be a finite number of seconds >= 0 (0: for "
+            "ever)");
+    }
+    if (!(a.worker_wait >= 0.0) || !std::isfinite(a.worker_wait)) {
+        throw UsageError("--worker-wait: must be a finite number of seconds >= 0 (0: for ever)");
     }
     dds_settings(a.dds);  // a bad --domain fails before anything is read
     // The coordinator validates the same way; checking first fails fast on a local typo.
@@ -264,12 +340,22 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     data.seed = o.seed;
     data.max_evaluations = o.budget.max_evaluations;
     data.stall_iterations = o.budget.stall_iterations;
+    data.max_wall_seconds = o.budget.max_wall_seconds;
+    // First, and not only in the log: the id that `watch --request` and `cancel` take.
+    std::fprintf(stderr,
+                 "request id: %s  (follow: trajswarm watch --request %s; stop: trajswarm cancel "
+                 "%s; domain %d)\n",
+                 data.request_id.c_str(), data.request_id.c_str(), data.request_id.c_str(),
+                 a.dds.domain);
+    std::fflush(stderr);
     spdlog::info("plan: scenario '{}', {} seed {}, at most {} evaluations, request '{}'",
                  scenario.name, o.algorithm, o.seed, o.budget.max_evaluations, data.request_id);
 
     SubmitOptions submit;
     submit.dds = a.dds;
     submit.timeout_seconds = a.timeout;
+    submit.coordinator_wait_seconds = a.coordinator_wait;
+    submit.worker_wait_seconds = a.worker_wait;
     const SubmitOutcome outcome = submit_and_wait(data, submit, shutdown.flag());
     const trajswarm_idl::PlanStatus& status = outcome.status;
     const std::string state = coordinator::state_name(status.state());
@@ -277,33 +363,85 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
         spdlog::error("plan: request '{}' rejected: {}", data.request_id, status.reason());
         return kUsageExitCode;
     }
-    if (status.state() != trajswarm_idl::SUCCEEDED) {
-        spdlog::error("plan: request '{}' {}: {}", data.request_id, state, status.reason());
+    StopOutcome stop;
+    switch (outcome.client_stop) {
+        case ClientStop::interrupted:
+            stop.stop_reason = "interrupted";
+            break;
+        case ClientStop::timeout:
+            stop.stop_reason = "timeout";
+            break;
+        case ClientStop::no_workers:
+            stop.stop_reason = "no_workers";
+            break;
+        case ClientStop::no_coordinator:
+            break;
+        case ClientStop::none:
+            if (status.state() == trajswarm_idl::CANCELLED)
+                stop.stop_reason = "cancelled";  // by another client (`trajswarm cancel`)
+            break;
+    }
+    const bool has_decision = status.has_summary() && !status.summary().decision().empty();
+    const bool from_stream = !has_decision && outcome.best && !outcome.best->decision().empty() &&
+                             status.state() != trajswarm_idl::SUCCEEDED;
+    if (!has_decision && !from_stream) {
+        if (outcome.client_stop == ClientStop::no_coordinator ||
+            outcome.client_stop == ClientStop::no_workers ||
+            outcome.client_stop == ClientStop::timeout) {
+            spdlog::error("plan: request '{}': {}; nothing was evaluated, nothing written",
+                          data.request_id,
+                          outcome.client_stop == ClientStop::no_workers
+                              ? "no worker joined within --worker-wait (is a worker running on "
+                                "domain " +
+                                    std::to_string(a.dds.domain) + "?)"
+                              : status.reason());
+            return kNothingToPlanWithExitCode;
+        }
+        spdlog::error("plan: request '{}' {}: {}; nothing was evaluated, nothing written",
+                      data.request_id, state, status.reason());
         return 1;
     }
     PlanResult result;
     try {
-        result = plan_result_from_status(model, data, status);
+        result = from_stream ? plan_result_from_best(model, data, *outcome.best)
+                             : plan_result_from_status(model, data, status);
     } catch (const Error& e) {
         spdlog::error("plan: request '{}': {}", data.request_id, e.what());
         return 1;
     }
+    if (from_stream) {
+        spdlog::warn(
+            "plan: request '{}': {}; writing the last best trajectory it streamed "
+            "(iteration {}, {} evaluations)",
+            data.request_id, status.reason(), result.iterations, result.evaluations);
+    }
+    if (result.stop_reason == StopReason::max_wall_seconds) {
+        stop.stop_reason = "max_wall_seconds";
+    }
+    if (status.state() == trajswarm_idl::FAILED && stop.stop_reason.empty()) {
+        stop.stop_reason = "failed";
+    }
+    stop.early = !stop.stop_reason.empty();
+    spdlog::info("plan: last best {:.17g} after {} evaluations", result.best_cost,
+                 result.evaluations);
     spdlog::info(
         "plan: {} after {} evaluations in {:.2f} s on {} worker thread(s): cost {:.6g}; exporting",
-        to_string(result.stop_reason), result.evaluations, result.wall_seconds, result.threads,
-        result.cost.total);
-    if (result.x.empty()) {
-        spdlog::error("plan: request '{}' ended before any candidate was evaluated",
-                      data.request_id);
+        stop.stop_reason.empty() ? to_string(result.stop_reason) : stop.stop_reason.c_str(),
+        result.evaluations, result.wall_seconds, result.threads, result.cost.total);
+    const int written = write_outputs(scenario, model, request, result, data.request_id, stop);
+    if (status.state() == trajswarm_idl::FAILED && !outcome.cancel_unanswered &&
+        outcome.client_stop == ClientStop::none) {
+        spdlog::error("plan: request '{}' FAILED: {} (the best so far is written)", data.request_id,
+                      status.reason());
         return 1;
     }
-    return write_outputs(scenario, model, request, result, data.request_id);
+    return written;
 }
 
 int run_plan(const PlanArguments& arguments) {
     const PlanRequest request = parse_request(arguments);
     if (arguments.in_process) {
-        return run_in_process(request);
+        return run_in_process(request, arguments);
     }
     return run_distributed(request, arguments);
 }
@@ -334,10 +472,23 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
     sub->add_option("--out", a->out, "output directory (created if needed)")->capture_default_str();
     sub->add_flag("--no-initial-guess", a->no_initial_guess,
                   "do not seed the algorithm with the path model's initial guess (--in-process)");
-    sub->add_option("--request-id", a->request_id,
-                    "DDS mode: the request id (default: a fresh one, logged)");
+    sub->add_option("--max-wall-seconds", a->max_wall_seconds,
+                    "stop the optimisation after this many seconds of running (0: no limit); "
+                    "the best so far is written, exit status 4")
+        ->capture_default_str();
     sub->add_option("--timeout", a->timeout,
-                    "DDS mode: cancel and give up after this many seconds (0: wait for ever)")
+                    "stop after this many seconds in all (DDS mode: waits included, and the "
+                    "request is cancelled); the best so far is written, exit status 4 (0: none)")
+        ->capture_default_str();
+    sub->add_option("--request-id", a->request_id,
+                    "DDS mode: the request id (default: a fresh one, printed first)");
+    sub->add_option("--coordinator-wait", a->coordinator_wait,
+                    "DDS mode: give up (exit status 5) when no coordinator has answered after "
+                    "this many seconds (0: wait for ever)")
+        ->capture_default_str();
+    sub->add_option("--worker-wait", a->worker_wait,
+                    "DDS mode: cancel (exit status 5, or 4 once something was evaluated) when the "
+                    "request has waited this many seconds for a worker (0: wait for ever)")
         ->capture_default_str();
     add_dds_options(*sub, a->dds);
     sub->callback([a, &action] { action = [a] { return run_plan(*a); }; });

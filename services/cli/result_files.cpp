@@ -78,7 +78,8 @@ void prepare_output_directory(const std::string& directory) {
 }
 
 nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& scenario_file,
-                                   const PlanResult& r, const ExportedTrajectory& t) {
+                                   const PlanResult& r, const ExportedTrajectory& t,
+                                   const std::string& stop_reason) {
     nlohmann::ordered_json j;
     j["scenario"] = scenario.name;
     j["scenario_file"] = scenario_file;
@@ -91,7 +92,7 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
     j["seed"] = r.seed;
     j["threads"] = r.threads;
     j["budget"] = budget_json(r.budget);
-    j["stop_reason"] = to_string(r.stop_reason);
+    j["stop_reason"] = stop_reason.empty() ? std::string(to_string(r.stop_reason)) : stop_reason;
     j["iterations"] = r.iterations;
     j["evaluations"] = r.evaluations;
     j["evaluations_to_first_feasible"] =
@@ -205,7 +206,7 @@ void write_history_csv(std::ostream& out, const std::vector<IterationRecord>& hi
 
 void write_result_files(const std::string& directory, const Scenario& scenario,
                         const std::string& scenario_file, const PlanResult& result,
-                        const ExportedTrajectory& trajectory) {
+                        const ExportedTrajectory& trajectory, const std::string& stop_reason) {
     prepare_output_directory(directory);
     const std::filesystem::path dir(directory);
     std::ostringstream csv;
@@ -220,8 +221,9 @@ void write_result_files(const std::string& directory, const Scenario& scenario,
         write_torque_csv(torques, trajectory.rows, trajectory_torques(dynamics, trajectory.rows));
         write_file(dir / kTorqueFile, torques.str());
     }
-    write_file(dir / kResultFile,
-               result_json(scenario, scenario_file, result, trajectory).dump(2) + "\n");
+    write_file(
+        dir / kResultFile,
+        result_json(scenario, scenario_file, result, trajectory, stop_reason).dump(2) + "\n");
 }
 
 }  // namespace trajswarm::cli

@@ -29,8 +29,11 @@ void prepare_output_directory(const std::string& directory);
 
 // result.json's content. `scenario_file` is reported as given (may be empty). Non-finite numbers
 // are written as null.
+// `stop_reason` replaces to_string(result.stop_reason) when not empty (a run stopped from outside:
+// "interrupted", "timeout", ...).
 nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& scenario_file,
-                                   const PlanResult& result, const ExportedTrajectory& trajectory);
+                                   const PlanResult& result, const ExportedTrajectory& trajectory,
+                                   const std::string& stop_reason = "");
 
 // "iteration,evaluations,best_cost,mean_cost", one line per completed iteration; 17 significant
 // digits, "inf" where no finite cost exists.
@@ -40,6 +43,6 @@ void write_history_csv(std::ostream& out, const std::vector<IterationRecord>& hi
 // be written.
 void write_result_files(const std::string& directory, const Scenario& scenario,
                         const std::string& scenario_file, const PlanResult& result,
-                        const ExportedTrajectory& trajectory);
+                        const ExportedTrajectory& trajectory, const std::string& stop_reason = "");
 
 }  // namespace trajswarm::cli

@@ -129,13 +129,13 @@ expect_usage_error plan --in-process --scenario "$free" --algorithm ga --seed 1 
     --out "$tmp/a_file/sub"
 expect_usage_error plan --in-process --algorithm ga --seed 1
 # Without --in-process the request goes to a coordinator over DDS (tests/coordinator covers it);
-# with none on the domain (212: no other test uses it) it gives up after --timeout (exit 1)
-# and says why.
+# with none on the domain (212: no other test uses it) it gives up after --timeout (exit 5:
+# nothing evaluated, nothing written) and says why.
 set +e
 out=$("$cli" plan --scenario "$free" --algorithm ga --seed 1 --out "$tmp/dds" --domain 212 \
     --timeout 1 2>"$tmp/err"); rc=$?
 set -e
-[ "$rc" -eq 1 ] || fail "DDS plan without a coordinator exited $rc, expected 1"
+[ "$rc" -eq 5 ] || fail "DDS plan without a coordinator exited $rc, expected 5"
 grep -qi "coordinator" "$tmp/err" || fail "no message about the coordinator: $(cat "$tmp/err")"
 [ -z "$out" ] || fail "DDS plan without a coordinator printed on stdout: $out"
 # Options of the other mode are refused.

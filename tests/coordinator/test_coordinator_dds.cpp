@@ -658,8 +658,10 @@ TEST_F(Requests, CancelStopsOneRequestAndTheOtherContinues) {
     const double cancel_seconds = since(cancel_start);
     const Json answer = json_lines(cancel.out()).at(0);
     EXPECT_EQ(answer["state"], "CANCELLED");
-    EXPECT_EQ(doomed.wait(seconds(20)), std::optional<int>(1)) << tail(doomed.err());
+    // Stopped early: the best so far is written all the same (exit 4, docs/cli.md).
+    EXPECT_EQ(doomed.wait(seconds(20)), std::optional<int>(4)) << tail(doomed.err());
     ASSERT_EQ(watch.wait(seconds(20)), std::optional<int>(1));
+    EXPECT_EQ(read_json(endless.out + "/result.json")["stop_reason"], "cancelled");
 
     // It stopped at the iteration where the cancel arrived, without telling a partial one.
     const std::regex cancelled(
