@@ -310,12 +310,10 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
         throw UsageError("--no-initial-guess: only with --in-process");
     }
     if (!(a.coordinator_wait >= 0.0) || !std::isfinite(a.coordinator_wait)) {
-        throw UsageError(
-            "--coordinator-wait: must be a finite number of seconds >= 0 (0: for "
-            "ever)");
+        throw UsageError("--coordinator-wait: must be finite seconds >= 0 (0: for ever)");
     }
     if (!(a.worker_wait >= 0.0) || !std::isfinite(a.worker_wait)) {
-        throw UsageError("--worker-wait: must be a finite number of seconds >= 0 (0: for ever)");
+        throw UsageError("--worker-wait: must be finite seconds >= 0 (0: for ever)");
     }
     dds_settings(a.dds);  // a bad --domain fails before anything is read
     // The coordinator validates the same way; checking first fails fast on a local typo.
