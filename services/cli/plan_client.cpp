@@ -119,7 +119,6 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     auto participant = make_cli_participant(options.dds, "plan-client");
     dds::Reader<trajswarm_idl::PlanStatus> statuses(participant);
     dds::Reader<trajswarm_idl::Progress> progress(participant);
-    dds::Reader<trajswarm_idl::BestTrajectory> bests(participant);
     dds::Writer<trajswarm_idl::PlanRequest> requests(participant);
     dds::Writer<trajswarm_idl::CancelRequest> cancels(participant);
 
@@ -223,12 +222,6 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                 *coordinator_id == p.sender) {
                 line.show(p.sample);
                 outcome.last_progress = p.sample;
-            }
-        }
-        for (auto& b : bests.take_all_received()) {
-            if (b.sample.request_id() == request.request_id && coordinator_id &&
-                *coordinator_id == b.sender) {
-                outcome.best = std::move(b.sample);
             }
         }
         const double waited = seconds_since(start);
@@ -362,31 +355,6 @@ PlanResult plan_result_from_status(const CostModel& model,
         CostWorkspace workspace(model);
         result.cost = evaluate_checked(model, result.x, workspace);
     }
-    return result;
-}
-
-PlanResult plan_result_from_best(const CostModel& model,
-                                 const coordinator::PlanRequestData& request,
-                                 const trajswarm_idl::BestTrajectory& best) {
-    PlanResult result;
-    result.algorithm = request.algorithm;
-    result.seed = request.seed;
-    for (std::size_t i = 0;
-         i < request.parameter_names.size() && i < request.parameter_values.size(); ++i) {
-        result.parameters.emplace_back(request.parameter_names[i], request.parameter_values[i]);
-    }
-    result.budget = coordinator::request_budget(request, coordinator::RequestLimits{});
-    result.x = best.decision();
-    result.stop_reason = StopReason::cancelled;
-    result.iterations = best.iteration();
-    result.evaluations = best.evaluations();
-    result.best_cost = best.cost();
-    if (static_cast<int>(result.x.size()) != model.dimension()) {
-        throw Error("best trajectory: decision of " + std::to_string(result.x.size()) +
-                    " values for a model of dimension " + std::to_string(model.dimension()));
-    }
-    CostWorkspace workspace(model);
-    result.cost = evaluate_checked(model, result.x, workspace);
     return result;
 }
 

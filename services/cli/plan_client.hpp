@@ -60,9 +60,7 @@ struct SubmitOutcome {
     trajswarm_idl::PlanStatus status;           // the terminal status (state, reason, summary)
     ClientStop client_stop = ClientStop::none;  // set when this client cancelled or gave up
     bool cancel_unanswered = false;             // the cancel was sent but never confirmed
-    // The last best trajectory and progress the followed coordinator published for the request
-    // (the fallback when the terminal status never came).
-    std::optional<trajswarm_idl::BestTrajectory> best;
+    // The last progress the followed coordinator published for the request.
     std::optional<trajswarm_idl::Progress> last_progress;
 };
 
@@ -82,11 +80,5 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
 PlanResult plan_result_from_status(const CostModel& model,
                                    const coordinator::PlanRequestData& request,
                                    const trajswarm_idl::PlanStatus& status);
-
-// The same from the last BestTrajectory streamed for the request (when the coordinator never sent
-// its terminal status): decision, iteration and evaluation counts; no history, no timings.
-PlanResult plan_result_from_best(const CostModel& model,
-                                 const coordinator::PlanRequestData& request,
-                                 const trajswarm_idl::BestTrajectory& best);
 
 }  // namespace trajswarm::cli

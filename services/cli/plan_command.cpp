@@ -380,9 +380,14 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
             break;
     }
     const bool has_decision = status.has_summary() && !status.summary().decision().empty();
-    const bool from_stream = !has_decision && outcome.best && !outcome.best->decision().empty() &&
-                             status.state() != trajswarm_idl::SUCCEEDED;
-    if (!has_decision && !from_stream) {
+    if (!has_decision && outcome.cancel_unanswered) {
+        spdlog::error(
+            "plan: request '{}': the coordinator did not confirm the cancel within 10 s; "
+            "nothing written (a coordinator that stopped keeps the request checkpointed)",
+            data.request_id);
+        return 1;
+    }
+    if (!has_decision) {
         if (outcome.client_stop == ClientStop::no_coordinator ||
             outcome.client_stop == ClientStop::no_workers ||
             outcome.client_stop == ClientStop::timeout) {
@@ -401,17 +406,10 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     }
     PlanResult result;
     try {
-        result = from_stream ? plan_result_from_best(model, data, *outcome.best)
-                             : plan_result_from_status(model, data, status);
+        result = plan_result_from_status(model, data, status);
     } catch (const Error& e) {
         spdlog::error("plan: request '{}': {}", data.request_id, e.what());
         return 1;
-    }
-    if (from_stream) {
-        spdlog::warn(
-            "plan: request '{}': {}; writing the last best trajectory it streamed "
-            "(iteration {}, {} evaluations)",
-            data.request_id, status.reason(), result.iterations, result.evaluations);
     }
     if (result.stop_reason == StopReason::max_wall_seconds) {
         stop.stop_reason = "max_wall_seconds";
@@ -427,8 +425,7 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
         stop.stop_reason.empty() ? to_string(result.stop_reason) : stop.stop_reason.c_str(),
         result.evaluations, result.wall_seconds, result.threads, result.cost.total);
     const int written = write_outputs(scenario, model, request, result, data.request_id, stop);
-    if (status.state() == trajswarm_idl::FAILED && !outcome.cancel_unanswered &&
-        outcome.client_stop == ClientStop::none) {
+    if (status.state() == trajswarm_idl::FAILED && outcome.client_stop == ClientStop::none) {
         spdlog::error("plan: request '{}' FAILED: {} (the best so far is written)", data.request_id,
                       status.reason());
         return 1;
