@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 
 #include "trajswarm/dds/settings.hpp"
 
@@ -46,6 +47,42 @@ std::vector<double> parse_number_list(const std::string& text, std::size_t count
     return values;
 }
 
+double parse_duration(const std::string& text, const std::string& what) {
+    double unit = 1.0;
+    std::string number = text;
+    if (!number.empty()) {
+        switch (number.back()) {
+            case 's':
+                unit = 1.0;
+                number.pop_back();
+                break;
+            case 'm':
+                unit = 60.0;
+                number.pop_back();
+                break;
+            case 'h':
+                unit = 3600.0;
+                number.pop_back();
+                break;
+            case 'd':
+                unit = 86400.0;
+                number.pop_back();
+                break;
+            default:
+                break;
+        }
+    }
+    char* end = nullptr;
+    errno = 0;
+    const double value = std::strtod(number.c_str(), &end);
+    if (number.empty() || end != number.c_str() + number.size() || errno == ERANGE ||
+        !std::isfinite(value) || value < 0.0 || number.front() == ' ') {
+        throw UsageError(what + ": '" + text +
+                         "' is not a duration (a number >= 0 with s, m, h or d, e.g. 90, 30m, 1d)");
+    }
+    return value * unit;
+}
+
 void apply_domain_environment(CLI::App& app, int argc, const char* const* argv) {
     const char* value = std::getenv(kDomainEnvironment);
     if (value != nullptr && *value != '\0') {
@@ -82,6 +119,34 @@ std::string version_string() {
     if (*trajswarm_git_commit != '\0')
         text += std::string(" (commit ") + trajswarm_git_commit + ")";
     return text;
+}
+
+std::vector<std::string> robot_search_path() {
+    std::vector<std::string> path;
+    if (const char* value = std::getenv(kRobotPathEnvironment)) {
+        std::string text = value;
+        std::size_t start = 0;
+        while (start <= text.size()) {
+            const std::size_t colon = text.find(':', start);
+            const std::string entry =
+                text.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
+            if (!entry.empty())
+                path.push_back(entry);
+            if (colon == std::string::npos)
+                break;
+            start = colon + 1;
+        }
+    }
+    std::error_code error;
+    const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+    if (!error) {
+        const std::filesystem::path installed =
+            exe.parent_path().parent_path() / "share" / "trajswarm" / "robots";
+        if (std::filesystem::is_directory(installed, error))
+            path.push_back(installed.string());
+    }
+    path.push_back(std::string(TRAJSWARM_DEPLOY_DIR) + "/robots");
+    return path;
 }
 
 std::string default_robot_urdf() {

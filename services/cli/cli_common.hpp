@@ -14,6 +14,14 @@ constexpr int kUsageExitCode = 2;
 // `plan` finished and wrote its files, but the exported trajectory is not feasible
 // (result.json: "feasible": false and "infeasible_reasons").
 constexpr int kInfeasibleExitCode = 3;
+// `plan` was stopped before its budget ran out (SIGINT/SIGTERM, --timeout, --max-wall-seconds, a
+// cancel, no worker left) and wrote the best trajectory found so far (result.json: stop_reason
+// says why, feasible whether it is).
+constexpr int kStoppedEarlyExitCode = 4;
+// Distributed `plan` gave up before anything was evaluated: no coordinator answered within
+// --coordinator-wait, no worker joined within --worker-wait, or --timeout came first. Nothing
+// is written.
+constexpr int kNothingToPlanWithExitCode = 5;
 
 // Thrown for bad command-line input; main() prints the message and exits with kUsageExitCode.
 class UsageError : public std::runtime_error {
@@ -24,6 +32,10 @@ class UsageError : public std::runtime_error {
 // Parses exactly `count` comma-separated finite numbers; `what` names the option in messages.
 std::vector<double> parse_number_list(const std::string& text, std::size_t count,
                                       const std::string& what);
+
+// A duration: a non-negative finite number with an optional unit s, m, h or d ("90", "30m",
+// "1d"); returns seconds. Throws UsageError naming `what`.
+double parse_duration(const std::string& text, const std::string& what);
 
 // The environment variable that gives every DDS subcommand its default --domain.
 constexpr const char* kDomainEnvironment = "TRAJSWARM_DOMAIN";
@@ -36,6 +48,12 @@ void apply_domain_environment(CLI::App& app, int argc, const char* const* argv);
 // "trajswarm 0.1.0 (commit 1a2b3c4d5e6f)": the project's CMake version and the git commit the
 // binary was built from ("-dirty" with uncommitted changes; no commit outside a git checkout).
 std::string version_string();
+
+// Where `robot: {model: NAME}` in a scenario is looked up, in order: the directories of
+// $TRAJSWARM_ROBOT_PATH (colon-separated), the robots installed beside the executable
+// (<exe dir>/../share/trajswarm/robots), and the source tree's deploy/robots it was built from.
+constexpr const char* kRobotPathEnvironment = "TRAJSWARM_ROBOT_PATH";
+std::vector<std::string> robot_search_path();
 
 std::string default_robot_urdf();
 std::string default_robot_limits();

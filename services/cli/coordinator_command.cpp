@@ -77,6 +77,7 @@ struct CoordinatorArguments {
     double worker_timeout = 2.0;
     double no_worker_timeout = 0.0;
     double client_grace = 30.0;
+    std::string keep_finished = "1d";
     std::string cpus;
     bool cpus_given = false;
 };
@@ -100,6 +101,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     if (!(a.no_worker_timeout >= 0)) {
         throw UsageError("--no-worker-timeout: must be >= 0");
     }
+    const double keep_finished = parse_duration(a.keep_finished, "--keep-finished");
     if (a.cpus_given) {
         const std::vector<int> cpus = parse_cpu_list(a.cpus, "--cpus");
         pin_process_to_cpus(cpus, "--cpus");  // before DDS starts its threads
@@ -117,6 +119,7 @@ int run_coordinator(const CoordinatorArguments& a) {
     config.worker_timeout_seconds = a.worker_timeout;
     config.no_worker_timeout_seconds = a.no_worker_timeout;
     config.client_grace_seconds = a.client_grace;
+    config.keep_finished_seconds = keep_finished;
     auto participant = make_cli_participant(a.dds, kCoordinatorParticipantName);
     // One coordinator per domain: two would both accept every request and the workers would do
     // the work twice. A second one refuses to start (exit 1) and says which one it saw.
@@ -182,6 +185,11 @@ void add_coordinator_command(CLI::App& app, std::function<int()>& action) {
                     "cancel a running request this long after its client is gone (its "
                     "participant's request writer left; a dead client is noticed after its DDS "
                     "lease, 10 s with the shipped profiles); 0: requests outlive their clients")
+        ->capture_default_str();
+    sub->add_option("--keep-finished", a->keep_finished,
+                    "remove a finished request's checkpoint record from the state directory once "
+                    "it is this old (a number with s, m, h or d; plain: seconds; 0: keep for "
+                    "ever); until then a re-delivered request is answered, not run again")
         ->capture_default_str();
     CLI::Option* cpus =
         sub->add_option("--cpus", a->cpus,

@@ -128,12 +128,16 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                  options.dds.domain);
 
     SubmitOutcome outcome;
+    outcome.status.request_id(request.request_id);
     ProgressLine line;
     const Clock::time_point start = Clock::now();
     Clock::time_point cancel_sent;
     bool cancelling = false;
     bool heard = false;
-    bool warned = false;
+    double next_wait_note = 5.0;  // s: the next "still waiting" line
+    bool waiting_for_workers = false;
+    Clock::time_point waiting_for_workers_since;
+    double next_worker_note = 5.0;
     trajswarm_idl::PlanState last_state = trajswarm_idl::RECEIVED;
     // The participant that answered first for our request: the coordinator. Statuses and
     // progress for our id from anyone else are ignored (a forged SUCCEEDED ended the client
@@ -217,35 +221,83 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
             if (p.sample.request_id() == request.request_id && coordinator_id &&
                 *coordinator_id == p.sender) {
                 line.show(p.sample);
+                outcome.last_progress = p.sample;
             }
         }
         const double waited = seconds_since(start);
-        if (!heard && !warned && waited > 5.0) {
-            warned = true;
-            spdlog::warn("plan: no coordinator has answered yet on domain {} (still waiting)",
-                         options.dds.domain);
+        if (!heard && options.coordinator_wait_seconds <= 0 && waited > next_wait_note) {
+            next_wait_note += 5.0;
+            line.finish();
+            spdlog::warn(
+                "plan: no coordinator has answered on domain {} for {:.0f} s (waiting "
+                "for ever: --coordinator-wait 0)",
+                options.dds.domain, waited);
+        } else if (!heard && waited > next_wait_note) {
+            next_wait_note += 5.0;
+            line.finish();
+            spdlog::warn(
+                "plan: no coordinator has answered on domain {} for {:.0f} s (giving up "
+                "after {:g} s: --coordinator-wait)",
+                options.dds.domain, waited, options.coordinator_wait_seconds);
+        }
+        if (last_state == trajswarm_idl::WAITING_FOR_WORKERS && !cancelling) {
+            if (!waiting_for_workers) {
+                waiting_for_workers = true;
+                waiting_for_workers_since = Clock::now();
+                next_worker_note = 5.0;
+            }
+            const double without = seconds_since(waiting_for_workers_since);
+            if (without > next_worker_note) {
+                next_worker_note += 5.0;
+                line.finish();
+                if (options.worker_wait_seconds > 0) {
+                    spdlog::warn(
+                        "plan: request '{}' has waited {:.0f} s for a worker (giving up "
+                        "after {:g} s: --worker-wait)",
+                        request.request_id, without, options.worker_wait_seconds);
+                } else {
+                    spdlog::warn(
+                        "plan: request '{}' has waited {:.0f} s for a worker (waiting "
+                        "for ever: --worker-wait 0)",
+                        request.request_id, without);
+                }
+            }
+            if (options.worker_wait_seconds > 0 && without > options.worker_wait_seconds) {
+                outcome.client_stop = ClientStop::no_workers;
+                send_cancel("no worker joined within --worker-wait");
+            }
+        } else {
+            waiting_for_workers = false;
         }
         const bool interrupted = interrupt.load();
         const bool timed_out = options.timeout_seconds > 0 && waited > options.timeout_seconds;
-        if (!heard && (interrupted || timed_out)) {
+        const bool no_coordinator = !heard && options.coordinator_wait_seconds > 0 &&
+                                    waited > options.coordinator_wait_seconds;
+        if (!heard && (interrupted || timed_out || no_coordinator)) {
             // Nobody to cancel: the request is withdrawn (disposed) below.
-            outcome.interrupted = interrupted;
-            outcome.timed_out = timed_out;
+            outcome.client_stop = interrupted ? ClientStop::interrupted
+                                  : timed_out ? ClientStop::timeout
+                                              : ClientStop::no_coordinator;
             outcome.status.request_id(request.request_id);
             outcome.status.state(trajswarm_idl::FAILED);
-            outcome.status.reason(interrupted ? "interrupted before any coordinator answered"
-                                              : "no coordinator answered within the timeout");
+            outcome.status.reason(
+                interrupted
+                    ? "interrupted before any coordinator answered"
+                    : "no coordinator answered on domain " + std::to_string(options.dds.domain) +
+                          " within " + (timed_out ? "the --timeout" : "the --coordinator-wait") +
+                          " (is a coordinator running on this domain?)");
             break;
         }
         if (!cancelling && interrupted) {
-            outcome.interrupted = true;
+            outcome.client_stop = ClientStop::interrupted;
             send_cancel("interrupted");
         }
         if (!cancelling && timed_out) {
-            outcome.timed_out = true;
+            outcome.client_stop = ClientStop::timeout;
             send_cancel("timeout");
         }
         if (cancelling && seconds_since(cancel_sent) > 10.0) {
+            outcome.cancel_unanswered = true;
             outcome.status.request_id(request.request_id);
             outcome.status.state(trajswarm_idl::FAILED);
             outcome.status.reason("no answer from the coordinator to the cancel");

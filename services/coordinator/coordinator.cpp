@@ -288,6 +288,7 @@ void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_st
         spdlog::warn("request '{}': problem not disposed: {}", r.data.request_id, e.what());
     }
     save_checkpoint(r);
+    finished_records.emplace_back(clock.now(), r.data.request_id);
     running.erase(std::remove(running.begin(), running.end(), r.data.request_id), running.end());
     r.finished_at = clock.now();
     r.scheduler.reset();
@@ -425,6 +426,7 @@ void Coordinator::Impl::tick() {
     }
     cancel_orphans(t);
     retire_finished(t);
+    remove_old_records(t);
 }
 
 // A submitting participant whose request writer left may be gone for good (it exited or died):
@@ -482,6 +484,7 @@ void Coordinator::Impl::retire_finished(double t) {
 
 void Coordinator::Impl::run(const std::atomic<bool>& stop) {
     resume_checkpoints();
+    std::sort(finished_records.begin(), finished_records.end());  // oldest first
     spdlog::info("coordinator serving (state directory '{}', {} request(s) resumed)",
                  store.directory(), running.size());
     double last_tick = -kInfinity;

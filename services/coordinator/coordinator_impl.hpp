@@ -12,6 +12,7 @@
 #include <deque>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "checkpoint.hpp"
@@ -53,6 +54,7 @@ struct Coordinator::Impl {
     void save_checkpoint(RequestRecord& r);
     void resume_checkpoints();
     void restore_finished(RequestRecord& r, idl_state state, const std::string& reason);
+    void remove_old_records(double t);
 
     CoordinatorConfig config;
     dds::ParticipantHandle participant;
@@ -73,6 +75,8 @@ struct Coordinator::Impl {
     // Cancels that arrived before their request, with their sender (bounded).
     std::map<std::string, dds::ParticipantId> cancelled_early;
     std::deque<std::string> finished_order;  // finished requests, oldest first (retirement)
+    // Finished requests with a record on disk, with when they finished (clock), oldest first.
+    std::deque<std::pair<double, std::string>> finished_records;
     // Submitting participants whose PlanRequest writer unmatched, and when (client_grace_seconds).
     std::map<dds::ParticipantId, double> clients_gone_at;
 };

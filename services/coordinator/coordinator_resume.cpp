@@ -43,6 +43,17 @@ void Coordinator::Impl::resume_checkpoints() {
         if (id.empty() || requests.count(id) != 0) {
             continue;
         }
+        if (c.finished) {
+            const double age = store.age_seconds(id);
+            if (config.keep_finished_seconds > 0 && age > config.keep_finished_seconds) {
+                spdlog::info(
+                    "request '{}': finished record removed ({:.0f} s old; --keep-finished {:g} s)",
+                    id, age, config.keep_finished_seconds);
+                store.remove(id);
+                continue;
+            }
+            finished_records.emplace_back(clock.now() - age, id);
+        }
         RequestRecord& r = requests[id];
         r.data = std::move(c.request);
         r.fingerprint = request_fingerprint(r.data);
@@ -96,6 +107,24 @@ void Coordinator::Impl::restore_finished(RequestRecord& r, idl_state state,
         RequestPublisher::status_message(r, state, reason, r.session->elapsed_seconds());
     r.finished_at = clock.now();
     r.session.reset();
+}
+
+// Finished records older than --keep-finished leave the state directory (the request stays known
+// in memory until the coordinator stops).
+void Coordinator::Impl::remove_old_records(double t) {
+    if (config.keep_finished_seconds <= 0)
+        return;
+    while (!finished_records.empty() &&
+           t - finished_records.front().first > config.keep_finished_seconds) {
+        const std::string id = finished_records.front().second;
+        finished_records.pop_front();
+        const auto it = requests.find(id);
+        if (it != requests.end() && it->second.active())
+            continue;  // not finished any more (cannot happen: ids are never reused)
+        store.remove(id);
+        spdlog::info("request '{}': finished record removed (--keep-finished {:g} s)", id,
+                     config.keep_finished_seconds);
+    }
 }
 
 }  // namespace trajswarm::coordinator
