@@ -9,6 +9,13 @@
 
 namespace trajswarm {
 
+namespace {
+
+// Below this a rounded product may be subnormal, and its relative error unbounded.
+constexpr double kMinNormalProduct = 0x1p-1000;
+
+}  // namespace
+
 void TimeParameterizationWorkspace::resize(int n_joints, int n_samples) {
     if (n_joints < 1) {
         throw Error("time parameterisation: need at least 1 joint, got " +
@@ -33,14 +40,19 @@ void TimeParameterizationWorkspace::resize(int n_joints, int n_samples) {
     controllable_hi_.setZero(n_samples);
     // Per segment: one upper and one lower bound per joint at each of (at most) two samples, plus
     // the bounds that keep x_{k+1} inside [0, hi_{k+1}].
-    upper_.resize(3 * n_joints + 1);
-    lower_.resize(3 * n_joints + 1);
+    constraint_stride_ = 3 * n_joints + 1;
+    upper_.resize(static_cast<std::size_t>(constraint_stride_) * (n_samples - 1));
+    lower_.resize(static_cast<std::size_t>(constraint_stride_));
+    segment_upper_count_.assign(static_cast<std::size_t>(n_samples - 1), 0);
 }
 
 // Collects the constraints on (x_k, u_k) of segment k. Every acceleration bound adds one upper
 // and one lower bound at the same index, so pairing equal indices yields nothing (alpha <= 0).
+// The upper bounds go to segment k's slots of upper_, the lower ones to the shared lower_.
 void TimeParameterizationWorkspace::build_segment_constraints(int k, const double* vmax,
                                                               const double* amax) {
+    LinearConstraint* const upper =
+        upper_.data() + static_cast<std::size_t>(k) * constraint_stride_;
     n_upper_ = 0;
     n_lower_ = 0;
     double x_bound = kUnboundedPathSpeedSquared;
@@ -64,9 +76,9 @@ void TimeParameterizationWorkspace::build_segment_constraints(int k, const doubl
             // x_{k+1} <= c / h, which imply it.
             const double x_zero_inertia = std::min(c / signed_h, kUnboundedPathSpeedSquared);
             x_bound = std::min(x_bound, x_zero_inertia);
-            upper_[n_upper_++] = {two_ds, 1.0, x_zero_inertia};
+            upper[n_upper_++] = {two_ds, 1.0, x_zero_inertia};
         } else {
-            upper_[n_upper_++] = {abs_g, signed_h, c};
+            upper[n_upper_++] = {abs_g, signed_h, c};
         }
         lower_[n_lower_++] = {abs_g, -signed_h, c};
     };
@@ -97,9 +109,10 @@ void TimeParameterizationWorkspace::build_segment_constraints(int k, const doubl
         }
     }
     // 0 <= x + 2 ds u <= hi_{k+1}.
-    upper_[n_upper_++] = {two_ds, 1.0, controllable_hi_[k + 1]};
+    upper[n_upper_++] = {two_ds, 1.0, controllable_hi_[k + 1]};
     lower_[n_lower_++] = {two_ds, -1.0, 0.0};
     x_bound_ = x_bound;
+    segment_upper_count_[static_cast<std::size_t>(k)] = n_upper_;
 }
 
 double time_parameterize(const Eigen::Ref<const Eigen::MatrixXd>& q, const double* vmax,
@@ -161,34 +174,45 @@ double time_parameterize(const Eigen::Ref<const Eigen::MatrixXd>& q, const doubl
     ws.controllable_hi_[N - 1] = 0.0;
     for (int k = N - 2; k >= 0; --k) {
         ws.build_segment_constraints(k, vmax, amax);
-        // Pairs of equal index give alpha <= 0 and are skipped by the sign test.
+        const TimeParameterizationWorkspace::LinearConstraint* upper =
+            ws.upper_.data() + static_cast<std::size_t>(k) * ws.constraint_stride_;
+        // Pairs of equal index give alpha <= 0 and are skipped by the sign test; so are those
+        // whose beta / alpha is certainly not below hi (it would not change the minimum), which
+        // saves most divisions: with p = hi alpha rounded, beta > p (1 + 2^-50) rounded implies
+        // beta / alpha > hi exactly, hence also once rounded (p normal).
         double hi = ws.x_bound_;
         for (int m = 0; m < ws.n_upper_; ++m) {
-            const auto& up = ws.upper_[m];
+            const auto& up = upper[m];
             for (int l = 0; l < ws.n_lower_; ++l) {
                 const auto& lo = ws.lower_[l];
                 const double alpha = up.g * lo.h + lo.g * up.h;
+                if (!(alpha > 0.0))
+                    continue;  // the bound would be kUnboundedPathSpeedSquared >= hi
                 const double beta = lo.g * up.c + up.g * lo.c;
-                const double bound = alpha > 0.0 ? beta / alpha : kUnboundedPathSpeedSquared;
-                hi = std::min(hi, bound);
+                const double above = hi * alpha * (1.0 + 0x1p-50);
+                if (beta > above && above >= kMinNormalProduct)
+                    continue;
+                hi = std::min(hi, beta / alpha);
             }
         }
         ws.controllable_hi_[k] = hi;
     }
 
     // Forward pass: from x_0 = 0 take the largest u that respects the limits at sample k and
-    // keeps x_{k+1} controllable.
+    // keeps x_{k+1} controllable (the upper bounds the backward pass built for the segment).
     ws.x_[0] = 0.0;
     for (int k = 0; k + 1 < N; ++k) {
-        ws.build_segment_constraints(k, vmax, amax);
+        const TimeParameterizationWorkspace::LinearConstraint* upper =
+            ws.upper_.data() + static_cast<std::size_t>(k) * ws.constraint_stride_;
+        const int n_upper = ws.segment_upper_count_[static_cast<std::size_t>(k)];
         const double x = ws.x_[k];
         const double hi_next = ws.controllable_hi_[k + 1];
         // The landing bound (last upper) is applied as x_{k+1} = hi_{k+1} directly: computing
         // x + 2 ds u would cancel catastrophically after a stationary stretch (x ~ 1e200).
         double u = (hi_next - x) * inv_2ds;
         bool lands_on_hi = true;
-        for (int m = 0; m + 1 < ws.n_upper_; ++m) {
-            const auto& up = ws.upper_[m];
+        for (int m = 0; m + 1 < n_upper; ++m) {
+            const auto& up = upper[m];
             const double bound = (up.c - up.h * x) / up.g;
             if (bound < u) {
                 u = bound;

@@ -47,8 +47,8 @@ void BM_Evaluate(benchmark::State& state) {
         CostBreakdown c = evaluate(*f.model, f.x.data(), *f.ws);
         benchmark::DoNotOptimize(c.total);
     }
-    state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                       benchmark::Counter::kIsRate);
+    state.counters["evals_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
     label(state);
 }
 
@@ -120,6 +120,7 @@ void BM_Phase_ForwardKinematicsOnly(benchmark::State& state) {
     label(state);
 }
 
+// The timing the cost runs (kCostAccelerationCheck: the time the export keeps, issue 7).
 void BM_Phase_Timing(benchmark::State& state) {
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
     std::vector<double> vmax, amax;
@@ -129,14 +130,16 @@ void BM_Phase_Timing(benchmark::State& state) {
     }
     const Eigen::MatrixXd joints = f.ws->joints;
     for (auto _ : state) {
-        benchmark::DoNotOptimize(time_parameterize(joints, vmax.data(), amax.data(), f.ws->timing));
+        benchmark::DoNotOptimize(time_parameterize(joints, vmax.data(), amax.data(), f.ws->timing,
+                                                   kCostAccelerationCheck));
     }
     label(state);
 }
 
 void scenario_args(benchmark::internal::Benchmark* b) {
     for (int s = 0; s < 3; ++s) {
-        for (int n : {64, 128}) b->Args({s, n});
+        for (int n : {64, 128})
+            b->Args({s, n});
     }
 }
 

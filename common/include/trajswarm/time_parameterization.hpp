@@ -110,7 +110,11 @@ class TimeParameterizationWorkspace {
     double duration_ = 0.0;
     Eigen::MatrixXd positions_, dq_ds_, d2q_ds2_, velocities_, accelerations_;
     Eigen::VectorXd times_, x_, u_, controllable_hi_;
+    // The upper bounds of every segment, built once by the backward pass and reused by the
+    // forward pass (segment k at k * constraint_stride_; segment_upper_count_[k] of them).
     std::vector<LinearConstraint> upper_, lower_;
+    std::vector<int> segment_upper_count_;
+    int constraint_stride_ = 0;
     int n_upper_ = 0, n_lower_ = 0;
     double x_bound_ = 0.0;  // u-free bound on x of the segment being built
     AccelerationCheck acceleration_check_ = AccelerationCheck::kAtSegmentStart;
