@@ -1,8 +1,11 @@
 #include "trajswarm/kinematics.hpp"
 
 #include <cmath>
+#include <string>
 
 #include <Eigen/LU>
+
+#include "trajswarm/error.hpp"
 
 namespace trajswarm {
 
@@ -55,6 +58,37 @@ double manipulability(const KinematicsData& data) {
     }
     const Eigen::MatrixXd jtj = j.transpose() * j;
     return std::sqrt(std::max(0.0, jtj.determinant()));
+}
+
+SphericalWristManipulability::SphericalWristManipulability(const RobotModel& model) {
+    if (model.dof() != 6) {
+        throw Error("closed-form manipulability: needs 6 joints, the chain has " +
+                    std::to_string(model.dof()));
+    }
+    KinematicsData data(model);
+    const double zero[6] = {0, 0, 0, 0, 0, 0};
+    forward_kinematics(model, zero, data);
+    // Closest point of axis 5 on axis 4: p4 + s z4 with (p4 + s z4 - p5 - t z5) normal to both.
+    const Eigen::Vector3d p4 = data.frames[4].translation, z4 = data.frames[4].rotation.col(2);
+    const Eigen::Vector3d p5 = data.frames[5].translation, z5 = data.frames[5].rotation.col(2);
+    const double b = z4.dot(z5);
+    const double denom = 1.0 - b * b;
+    if (denom < 1e-12)
+        throw Error("closed-form manipulability: axes 4 and 5 are parallel; no spherical wrist");
+    const Eigen::Vector3d w = p4 - p5;
+    wrist_offset_ = (b * z5.dot(w) - z4.dot(w)) / denom;
+}
+
+double SphericalWristManipulability::operator()(const KinematicsData& data) const {
+    const auto& f = data.frames;
+    const Eigen::Vector3d z4 = f[4].rotation.col(2);
+    const Eigen::Vector3d wrist = f[4].translation + wrist_offset_ * z4;
+    const Eigen::Vector3d a1 = f[1].rotation.col(2).cross(wrist - f[1].translation);
+    const Eigen::Vector3d a2 = f[2].rotation.col(2).cross(wrist - f[2].translation);
+    const Eigen::Vector3d a3 = f[3].rotation.col(2).cross(wrist - f[3].translation);
+    const double arm = a1.dot(a2.cross(a3));
+    const double wrist_factor = z4.dot(f[5].rotation.col(2).cross(f[6].rotation.col(2)));
+    return std::abs(arm * wrist_factor);
 }
 
 Transform link_frame(const RobotModel& model, const KinematicsData& data, int link_index) {

@@ -9,7 +9,10 @@
 namespace trajswarm {
 
 CostModel::CostModel(const Scenario& scenario)
-    : scenario_(scenario), path_(scenario_.path), ik_(scenario_.robot) {
+    : scenario_(scenario),
+      path_(scenario_.path),
+      ik_(scenario_.robot),
+      manipulability_(scenario_.robot) {
     if (scenario_.samples < 3) {
         throw Error("cost: at least 3 samples are needed for a rest-to-rest timing, got " +
                     std::to_string(scenario_.samples));
@@ -190,8 +193,7 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
         previous = qk;
 
         forward_kinematics(robot, qk, ws.kinematics);
-        compute_jacobian(robot, ws.kinematics);
-        const double m = manipulability(ws.kinematics);
+        const double m = model.manipulability_(ws.kinematics);
         out.min_manipulability = std::min(out.min_manipulability, m);
         if (m < pen.manipulability_threshold) {
             const double r = 1.0 - m * inv_threshold;

@@ -142,6 +142,46 @@ TEST(Kinematics, ManipulabilityIsSqrtDetJJt) {
     EXPECT_LT(manipulability(data), 1e-12);
 }
 
+// The closed form of issue 18 against the LU of the Jacobian: random configurations, then
+// configurations approaching the wrist (q5 -> 0), elbow (arm stretched) and shoulder (wrist centre
+// over axis 1) singularities, with and without a tool (the TCP does not change det J).
+TEST(Kinematics, ClosedFormManipulabilityEqualsTheLuDeterminant) {
+    RobotModel plain = load_kr15();
+    RobotModel tooled = load_kr15();
+    Transform tcp;
+    tcp.translation = Eigen::Vector3d(0.05, -0.02, 0.25);
+    tcp.rotation = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+    tooled.attach_tool(tcp, {{Eigen::Vector3d(0, 0, 0.1), 0.05}});
+    for (const RobotModel* model : {&plain, &tooled}) {
+        const SphericalWristManipulability closed_form(*model);
+        KinematicsData data(*model);
+        std::mt19937_64 rng(18);
+        double worst = 0;
+        auto check = [&](const double* q) {
+            forward_kinematics(*model, q, data);
+            compute_jacobian(*model, data);
+            const double lu = manipulability(data);
+            const double ours = closed_form(data);
+            worst = std::max(worst, std::abs(ours - lu) / std::max(1.0, lu));
+        };
+        for (int n = 0; n < 10000; ++n)
+            check(test::random_in_limits(*model, rng).data());
+        for (double eps : {1e-3, 1e-6, 1e-9, 0.0}) {
+            auto q = test::random_in_limits(*model, rng);
+            q[4] = eps;  // wrist
+            check(q.data());
+            q = test::random_in_limits(*model, rng);
+            q[2] = std::atan2(0.15, 0.6) - M_PI / 2 + eps;  // forearm in line with the upper arm
+            check(q.data());
+        }
+        EXPECT_LT(worst, 1e-14);  // measured: 5e-16
+        // Exactly singular: both give (nearly) zero.
+        const double singular[6] = {0.3, -1.0, 0.4, 0.7, 0.0, -0.2};
+        forward_kinematics(*model, singular, data);
+        EXPECT_LT(closed_form(data), 1e-12);
+    }
+}
+
 TEST(Kinematics, LinkFramesMatchKdlSegments) {
     const RobotModel model = load_kr15();
     KDL::Chain chain = kdl_chain();

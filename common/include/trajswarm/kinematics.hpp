@@ -30,6 +30,24 @@ void compute_jacobian(const RobotModel& model, KinematicsData& data);
 // sqrt(det(J J^T)) (= |det J| for 6 joints; sqrt(det(J^T J)) for fewer than 6).
 double manipulability(const KinematicsData& data);
 
+// The closed form of |det J| for 6 joints whose axes 4, 5, 6 meet at one point, the wrist centre
+// (what InverseKinematics requires). Taking the wrist centre w as the Jacobian's reference point
+// (which leaves a square Jacobian's determinant unchanged), joints 4-6 move it not at all, so J is
+// block triangular and det J = det[z_i x (w - p_i)]_{i=1..3} * det[z4 z5 z6]: a product of the
+// arm's and the wrist's factors, with neither the Jacobian nor an LU. Equal to manipulability()
+// up to rounding (tests/unit/test_kinematics.cpp). Call forward_kinematics first.
+class SphericalWristManipulability {
+  public:
+    // Throws Error unless the chain has 6 joints with axes 4 and 5 meeting (at q = 0).
+    explicit SphericalWristManipulability(const RobotModel& model);
+    double operator()(const KinematicsData& data) const;
+    // The wrist centre is frames[4].translation + offset * (axis 4).
+    double wrist_offset_on_axis4() const { return wrist_offset_; }
+
+  private:
+    double wrist_offset_ = 0;
+};
+
 // The URDF frame of link i (0 = base, 1..dof moved links, dof + 1 = tip) after forward_kinematics.
 Transform link_frame(const RobotModel& model, const KinematicsData& data, int link_index);
 

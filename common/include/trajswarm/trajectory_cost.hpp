@@ -69,6 +69,7 @@ class CostModel {
     Scenario scenario_;
     PathModel path_;
     InverseKinematics ik_;
+    SphericalWristManipulability manipulability_;
     std::vector<ObstacleQuery> obstacles_;
     std::vector<unsigned char> active_pairs_;
     std::vector<double> velocity_limits_, acceleration_limits_;
