@@ -8,25 +8,45 @@
 
 namespace trajswarm {
 
-CostModel::CostModel(const Scenario& scenario)
+namespace {
+
+std::vector<ObstacleQuery> make_queries(const Scenario& scenario) {
+    std::vector<ObstacleQuery> queries;
+    for (const Obstacle& obstacle : scenario.obstacles)
+        queries.push_back(make_obstacle_query(obstacle));
+    return queries;
+}
+
+std::vector<unsigned char> make_active_pairs(const Scenario& scenario) {
+    std::vector<unsigned char> active;
+    for (const CollisionSphere& sphere : scenario.robot.collision_spheres()) {
+        for (const Obstacle& obstacle : scenario.obstacles) {
+            const auto& allowed = obstacle.allowed_links;
+            active.push_back(std::find(allowed.begin(), allowed.end(), sphere.link_name) ==
+                             allowed.end());
+        }
+    }
+    return active;
+}
+
+}  // namespace
+
+CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
     : scenario_(scenario),
       path_(scenario_.path),
       ik_(scenario_.robot),
-      manipulability_(scenario_.robot) {
+      manipulability_(scenario_.robot),
+      obstacles_(make_queries(scenario_)),
+      active_pairs_(make_active_pairs(scenario_)),
+      search_(search),
+      broad_phase_(scenario_.robot, obstacles_, active_pairs_,
+                   scenario_.penalties.clearance_margin) {
     if (scenario_.samples < 3) {
         throw Error("cost: at least 3 samples are needed for a rest-to-rest timing, got " +
                     std::to_string(scenario_.samples));
     }
-    for (const Obstacle& obstacle : scenario_.obstacles) {
-        obstacles_.push_back(make_obstacle_query(obstacle));
-    }
-    for (const CollisionSphere& sphere : scenario_.robot.collision_spheres()) {
-        for (const Obstacle& obstacle : scenario_.obstacles) {
-            const auto& allowed = obstacle.allowed_links;
-            active_pairs_.push_back(std::find(allowed.begin(), allowed.end(), sphere.link_name) ==
-                                    allowed.end());
-        }
-    }
+    for (std::size_t o = 0; o < obstacles_.size(); ++o)
+        all_obstacles_.push_back(static_cast<int>(o));
     for (const JointLimits& l : scenario_.robot.limits()) {
         velocity_limits_.push_back(l.velocity);
         acceleration_limits_.push_back(l.acceleration);
@@ -44,7 +64,18 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       sphere_centres(model.robot().collision_spheres().size()),
       previous_sphere_centres(model.robot().collision_spheres().size()),
       pair_distances(model.robot().collision_spheres().size() * model.obstacle_queries().size()),
-      previous_pair_distances(pair_distances.size()) {}
+      previous_pair_distances(pair_distances.size()),
+      sample_sphere_centres(model.robot().collision_spheres().size() *
+                            static_cast<std::size_t>(model.samples())),
+      sample_body_centres(model.broad_phase().bodies().size() *
+                          static_cast<std::size_t>(model.samples())),
+      body_bounds(model.broad_phase().bodies().size() * model.obstacle_queries().size()),
+      previous_body_bounds(body_bounds.size()),
+      body_computed(body_bounds.size(), 0),
+      previous_body_computed(body_bounds.size(), 0),
+      obstacle_scratch(model.obstacle_queries().size()) {}
+
+namespace {
 
 // Clearance of every robot sphere to every obstacle at the configuration in `kinematics` (after
 // forward_kinematics). Adds the obstacle penalty terms; sets `colliding` on any penetration.
@@ -106,26 +137,139 @@ bool passes_limit_between(const RobotModel& robot, const double* a, const double
 // f >= (f_k + f_k+1 - L) / 2. A segment where some pair, clear at both ends, fails
 // f_k + f_k+1 > L is "uncertified": the path may tunnel through the obstacle between samples.
 // Counts it and adds (v / margin)^2, v = (L - f_k - f_k+1) / 2, to the obstacle criterion.
-void sweep_segment(const CostModel& model, const CostWorkspace& ws, double inv_margin,
-                   CostBreakdown& out) {
-    const std::size_t n_obstacles = model.obstacle_queries().size();
-    bool uncertified = false;
-    for (std::size_t s = 0; s < ws.sphere_centres.size(); ++s) {
-        const double travel = (ws.sphere_centres[s] - ws.previous_sphere_centres[s]).norm();
-        for (std::size_t o = 0; o < n_obstacles; ++o) {
-            const double before = ws.previous_pair_distances[s * n_obstacles + o];
-            const double after = ws.pair_distances[s * n_obstacles + o];
-            const double slack = before + after - travel;
-            if (before >= 0 && after >= 0 && slack <= 0) {
-                uncertified = true;
-                const double depth = -0.5 * slack * inv_margin;
-                out.obstacle += depth * depth;
+struct CollisionTotals {
+    double obstacle = 0;  // the obstacle criterion (penetration margins and sweep terms)
+    double min_clearance = std::numeric_limits<double>::infinity();
+    int colliding_samples = 0;
+    int uncertified_segments = 0;
+    double max_travel = 0;  // largest distance a sphere centre moved between two samples
+};
+
+// The collision criteria of the trajectory whose sphere and body centres are in the workspace,
+// against the obstacles of `obstacles` (ascending indices). Terms are added in the order of the
+// exhaustive loop (sample; then sphere, obstacle; then the segment's sweep, sphere, obstacle),
+// skipping only pairs the broad phase shows to add nothing: at a sample, pairs whose bound is at
+// least the margin and the smallest clearance found so far (no penalty, no collision, no new
+// minimum); on a segment, pairs whose bounds at both ends already certify it
+// (f_k + f_k+1 - L > 0, rounding being monotone). So the totals equal the exhaustive ones to the
+// bit.
+CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
+                               const std::vector<int>& obstacles, double inv_margin) {
+    const auto& spheres = model.robot().collision_spheres();
+    const auto& queries = model.obstacle_queries();
+    const CollisionBroadPhase& broad = model.broad_phase();
+    const auto& bodies = broad.bodies();
+    const bool exhaustive = model.collision_search() == CollisionSearch::kExhaustive;
+    const double margin = model.scenario().penalties.clearance_margin;
+    const std::size_t n_spheres = spheres.size();
+    const std::size_t n_obstacles = queries.size();
+    const std::size_t n_bodies = bodies.size();
+    const int n = model.samples();
+    int* const needed = ws.obstacle_scratch.data();
+    CollisionTotals out;
+    for (int k = 0; k < n; ++k) {
+        const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
+        const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
+        double* distances = ws.pair_distances.data();
+        bool colliding = false;
+        for (std::size_t b = 0; b < n_bodies; ++b) {
+            const CollisionBody& body = bodies[b];
+            const double threshold = std::max(margin, out.min_clearance);
+            int n_needed = 0;
+            for (const int o : obstacles) {
+                const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
+                ws.body_computed[g] = 0;
+                if (!broad.active(b, static_cast<std::size_t>(o))) {
+                    ws.body_bounds[g] = std::numeric_limits<double>::infinity();
+                    continue;
+                }
+                const double bound =
+                    exhaustive ? -std::numeric_limits<double>::infinity()
+                               : broad.lower_bound(queries, b, static_cast<std::size_t>(o),
+                                                   body_centres[b], threshold);
+                ws.body_bounds[g] = bound;
+                if (bound < threshold) {
+                    ws.body_computed[g] = 1;
+                    needed[n_needed++] = o;
+                }
+            }
+            for (int s = body.first_sphere; s < body.end_sphere; ++s) {
+                const double radius = spheres[s].radius;
+                for (int i = 0; i < n_needed; ++i) {
+                    const std::size_t o = static_cast<std::size_t>(needed[i]);
+                    const double d = signed_distance(queries[o], centres[s], radius);
+                    distances[s * n_obstacles + o] = d;
+                    out.min_clearance = std::min(out.min_clearance, d);
+                    if (d < margin) {
+                        const double r = 1.0 - d * inv_margin;
+                        out.obstacle += r * r;
+                    }
+                    colliding |= d < 0;
+                }
             }
         }
+        if (k > 0) {
+            const Eigen::Vector3d* previous = &ws.sample_sphere_centres[(k - 1) * n_spheres];
+            double* previous_distances = ws.previous_pair_distances.data();
+            bool uncertified = false;
+            for (std::size_t b = 0; b < n_bodies; ++b) {
+                const CollisionBody& body = bodies[b];
+                double travel = 0;
+                for (int s = body.first_sphere; s < body.end_sphere; ++s)
+                    travel = std::max(travel, (centres[s] - previous[s]).norm());
+                out.max_travel = std::max(out.max_travel, travel);
+                int n_needed = 0;
+                for (const int o : obstacles) {
+                    const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
+                    if (!broad.active(b, static_cast<std::size_t>(o)))
+                        continue;
+                    if (!exhaustive && ws.previous_body_bounds[g] + ws.body_bounds[g] - travel > 0)
+                        continue;
+                    // The exact distances at both ends, where the sample did not need them.
+                    for (int pass = 0; pass < 2; ++pass) {
+                        unsigned char& computed =
+                            pass == 0 ? ws.body_computed[g] : ws.previous_body_computed[g];
+                        if (computed)
+                            continue;
+                        const Eigen::Vector3d* at = pass == 0 ? centres : previous;
+                        double* into = pass == 0 ? distances : previous_distances;
+                        for (int s = body.first_sphere; s < body.end_sphere; ++s) {
+                            into[s * n_obstacles + static_cast<std::size_t>(o)] = signed_distance(
+                                queries[static_cast<std::size_t>(o)], at[s], spheres[s].radius);
+                        }
+                        computed = 1;
+                    }
+                    needed[n_needed++] = o;
+                }
+                for (int s = body.first_sphere; s < body.end_sphere; ++s) {
+                    const double sphere_travel = (centres[s] - previous[s]).norm();
+                    for (int i = 0; i < n_needed; ++i) {
+                        const std::size_t pair =
+                            s * n_obstacles + static_cast<std::size_t>(needed[i]);
+                        const double before = previous_distances[pair];
+                        const double after = distances[pair];
+                        const double slack = before + after - sphere_travel;
+                        if (before >= 0 && after >= 0 && slack <= 0) {
+                            uncertified = true;
+                            const double depth = -0.5 * slack * inv_margin;
+                            out.obstacle += depth * depth;
+                        }
+                    }
+                }
+            }
+            if (uncertified)
+                ++out.uncertified_segments;
+        }
+        std::swap(ws.pair_distances, ws.previous_pair_distances);
+        std::swap(ws.body_bounds, ws.previous_body_bounds);
+        std::swap(ws.body_computed, ws.previous_body_computed);
+        if (colliding)
+            ++out.colliding_samples;
     }
-    if (uncertified)
-        ++out.uncertified_segments;
+    return out;
 }
+
+}  // namespace
 
 double configuration_clearance(const CostModel& model, const double* q, CostWorkspace& ws) {
     forward_kinematics(model.robot(), q, ws.kinematics);
@@ -143,6 +287,11 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     const int n = sc.samples;
     const double inv_threshold = 1.0 / pen.manipulability_threshold;
     const double inv_margin = 1.0 / pen.clearance_margin;
+    const auto& spheres = robot.collision_spheres();
+    const auto& sphere_centres = robot.aligned_sphere_centres();
+    const auto& bodies = model.broad_phase_.bodies();
+    const std::size_t n_spheres = spheres.size();
+    const std::size_t n_bodies = bodies.size();
 
     model.path_.build(x, ws.curve);
 
@@ -200,17 +349,37 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             out.singularity += r * r;
         }
 
-        bool colliding = false;
-        out.min_clearance =
-            std::min(out.min_clearance,
-                     sample_clearance(model, ws.kinematics, inv_margin, out.obstacle, colliding,
-                                      ws.sphere_centres.data(), ws.pair_distances.data()));
-        if (k > 0)
-            sweep_segment(model, ws, inv_margin, out);
-        std::swap(ws.sphere_centres, ws.previous_sphere_centres);
-        std::swap(ws.pair_distances, ws.previous_pair_distances);
-        if (colliding)
-            ++out.colliding_samples;
+        if (model.obstacles_.empty())
+            continue;
+        // Sphere and body centres for the collision pass.
+        const auto& frames = ws.kinematics.frames;
+        Eigen::Vector3d* centres =
+            &ws.sample_sphere_centres[static_cast<std::size_t>(k) * n_spheres];
+        for (std::size_t s = 0; s < n_spheres; ++s)
+            centres[s] = frames[spheres[s].link_index] * sphere_centres[s];
+        Eigen::Vector3d* body_centres =
+            &ws.sample_body_centres[static_cast<std::size_t>(k) * n_bodies];
+        for (std::size_t b = 0; b < n_bodies; ++b)
+            body_centres[b] = frames[bodies[b].link_index] * bodies[b].centre;
+    }
+
+    if (!model.obstacles_.empty()) {
+        const CollisionBroadPhase& broad = model.broad_phase_;
+        const bool exhaustive = model.search_ == CollisionSearch::kExhaustive;
+        CollisionTotals totals = collision_pass(
+            model, ws, exhaustive ? model.all_obstacles_ : broad.near_obstacles(), inv_margin);
+        // The dropped obstacles change nothing if no sphere comes nearer than their bound, the
+        // clearance found is not above it, and no sphere moves far enough between two samples
+        // for the sweep test to fail against them; otherwise all obstacles are taken.
+        if (!exhaustive && !broad.dropped_obstacles().empty()) {
+            const double bound = broad.dropped_bound();
+            if (!(totals.min_clearance <= bound && bound + bound - totals.max_travel > 0))
+                totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
+        }
+        out.obstacle = totals.obstacle;
+        out.min_clearance = totals.min_clearance;
+        out.colliding_samples = totals.colliding_samples;
+        out.uncertified_segments = totals.uncertified_segments;
     }
 
     out.execution_time =

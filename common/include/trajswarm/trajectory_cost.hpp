@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 
+#include "trajswarm/collision_broad_phase.hpp"
 #include "trajswarm/inverse_kinematics.hpp"
 #include "trajswarm/kinematics.hpp"
 #include "trajswarm/nurbs.hpp"
@@ -45,9 +46,15 @@ struct CostBreakdown {
 
 class CostWorkspace;
 
+// How evaluate() finds the sphere-obstacle pairs that matter. Both give the same results to the
+// bit (tests/unit/test_collision_broad_phase.cpp); kExhaustive computes every pair at every
+// sample and is kept as the reference for tests.
+enum class CollisionSearch { kBroadPhase, kExhaustive };
+
 class CostModel {
   public:
-    explicit CostModel(const Scenario& scenario);
+    explicit CostModel(const Scenario& scenario,
+                       CollisionSearch search = CollisionSearch::kBroadPhase);
     // The IK solver points into the model's own robot: not copyable or movable.
     CostModel(const CostModel&) = delete;
     CostModel& operator=(const CostModel&) = delete;
@@ -62,6 +69,8 @@ class CostModel {
     // 1 for every (robot sphere, obstacle) pair that is checked, 0 where the obstacle allows the
     // sphere's link to touch it; sphere-major (spheres x obstacles).
     const std::vector<unsigned char>& active_pairs() const { return active_pairs_; }
+    const CollisionBroadPhase& broad_phase() const { return broad_phase_; }
+    CollisionSearch collision_search() const { return search_; }
 
   private:
     friend class CostWorkspace;
@@ -72,7 +81,10 @@ class CostModel {
     SphericalWristManipulability manipulability_;
     std::vector<ObstacleQuery> obstacles_;
     std::vector<unsigned char> active_pairs_;
+    CollisionSearch search_;
+    CollisionBroadPhase broad_phase_;
     std::vector<double> velocity_limits_, acceleration_limits_;
+    std::vector<int> all_obstacles_;  // 0 .. n - 1
 };
 
 // Per-thread buffers; after evaluate() they hold the evaluated trajectory (for writing files).
@@ -89,6 +101,13 @@ class CostWorkspace {
     // Collision spheres' centres and sphere-obstacle distances at the current and previous sample.
     std::vector<Eigen::Vector3d> sphere_centres, previous_sphere_centres;
     std::vector<double> pair_distances, previous_pair_distances;
+    // Collision pass: every sample's sphere centres (sample-major, spheres per sample) and body
+    // centres, and per (body, obstacle) the broad phase's bound and whether the exact distances
+    // were computed, at the current and previous sample.
+    std::vector<Eigen::Vector3d> sample_sphere_centres, sample_body_centres;
+    std::vector<double> body_bounds, previous_body_bounds;
+    std::vector<unsigned char> body_computed, previous_body_computed;
+    std::vector<int> obstacle_scratch;
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
