@@ -73,7 +73,8 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       previous_body_bounds(body_bounds.size()),
       body_computed(body_bounds.size(), 0),
       previous_body_computed(body_bounds.size(), 0),
-      obstacle_scratch(model.obstacle_queries().size()) {}
+      obstacle_scratch(model.obstacle_queries().size()),
+      sphere_travel(model.robot().collision_spheres().size()) {}
 
 namespace {
 
@@ -166,15 +167,26 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
     const std::size_t n_bodies = bodies.size();
     const int n = model.samples();
     int* const needed = ws.obstacle_scratch.data();
+    double* const sphere_travel = ws.sphere_travel.data();
+    // Bodies move by at most this much more than the computed distance between their centres.
+    constexpr double kMoveRounding = 1e-12;
     CollisionTotals out;
     for (int k = 0; k < n; ++k) {
         const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
         const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
+        const Eigen::Vector3d* previous = k > 0 ? centres - n_spheres : nullptr;
+        const Eigen::Vector3d* previous_body_centres = k > 0 ? body_centres - n_bodies : nullptr;
         double* distances = ws.pair_distances.data();
+        double* previous_distances = ws.previous_pair_distances.data();
         bool colliding = false;
+        bool uncertified = false;
         for (std::size_t b = 0; b < n_bodies; ++b) {
             const CollisionBody& body = bodies[b];
             const double threshold = std::max(margin, out.min_clearance);
+            // A bound at the previous sample, less how far the body's centre moved, is still one.
+            const double moved =
+                k > 0 ? (body_centres[b] - previous_body_centres[b]).norm() + kMoveRounding
+                      : std::numeric_limits<double>::infinity();
             int n_needed = 0;
             for (const int o : obstacles) {
                 const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
@@ -183,17 +195,23 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     ws.body_bounds[g] = std::numeric_limits<double>::infinity();
                     continue;
                 }
-                const double bound =
-                    exhaustive ? -std::numeric_limits<double>::infinity()
-                               : broad.lower_bound(queries, b, static_cast<std::size_t>(o),
-                                                   body_centres[b], threshold);
+                double bound = -std::numeric_limits<double>::infinity();
+                if (!exhaustive) {
+                    if (k > 0)
+                        bound = ws.previous_body_bounds[g] - moved;
+                    if (!(bound >= threshold)) {
+                        bound = std::max(bound,
+                                         broad.lower_bound(queries, b, static_cast<std::size_t>(o),
+                                                           body_centres[b], threshold));
+                    }
+                }
                 ws.body_bounds[g] = bound;
                 if (bound < threshold) {
                     ws.body_computed[g] = 1;
                     needed[n_needed++] = o;
                 }
             }
-            for (int s = body.first_sphere; s < body.end_sphere; ++s) {
+            for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
                 const double radius = spheres[s].radius;
                 for (int i = 0; i < n_needed; ++i) {
                     const std::size_t o = static_cast<std::size_t>(needed[i]);
@@ -209,14 +227,13 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             }
         }
         if (k > 0) {
-            const Eigen::Vector3d* previous = &ws.sample_sphere_centres[(k - 1) * n_spheres];
-            double* previous_distances = ws.previous_pair_distances.data();
-            bool uncertified = false;
             for (std::size_t b = 0; b < n_bodies; ++b) {
                 const CollisionBody& body = bodies[b];
                 double travel = 0;
-                for (int s = body.first_sphere; s < body.end_sphere; ++s)
-                    travel = std::max(travel, (centres[s] - previous[s]).norm());
+                for (int s = body.first_sphere; s < body.end_sphere; ++s) {
+                    sphere_travel[s] = (centres[s] - previous[s]).norm();
+                    travel = std::max(travel, sphere_travel[s]);
+                }
                 out.max_travel = std::max(out.max_travel, travel);
                 int n_needed = 0;
                 for (const int o : obstacles) {
@@ -241,14 +258,13 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     }
                     needed[n_needed++] = o;
                 }
-                for (int s = body.first_sphere; s < body.end_sphere; ++s) {
-                    const double sphere_travel = (centres[s] - previous[s]).norm();
+                for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
                     for (int i = 0; i < n_needed; ++i) {
                         const std::size_t pair =
                             s * n_obstacles + static_cast<std::size_t>(needed[i]);
                         const double before = previous_distances[pair];
                         const double after = distances[pair];
-                        const double slack = before + after - sphere_travel;
+                        const double slack = before + after - sphere_travel[s];
                         if (before >= 0 && after >= 0 && slack <= 0) {
                             uncertified = true;
                             const double depth = -0.5 * slack * inv_margin;

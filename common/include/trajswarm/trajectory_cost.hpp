@@ -108,6 +108,7 @@ class CostWorkspace {
     std::vector<double> body_bounds, previous_body_bounds;
     std::vector<unsigned char> body_computed, previous_body_computed;
     std::vector<int> obstacle_scratch;
+    std::vector<double> sphere_travel;
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
