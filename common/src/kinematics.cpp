@@ -14,27 +14,47 @@ KinematicsData::KinematicsData(const RobotModel& model)
     jacobian.setZero();
 }
 
-void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data) {
+void forward_kinematics_frames(const RobotModel& model, const double* q, KinematicsData& data) {
+    // Plain scalars rather than Eigen temporaries (whose mixed scalar and packet stores stalled
+    // store forwarding); every sum is formed in Eigen's order, so the frames are the same to
+    // the bit: (r t)_i = (r_i0 t_0 + r_i1 t_1) + r_i2 t_2.
     const int n = model.dof();
-    Eigen::Matrix3d r = Eigen::Matrix3d::Identity();
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // r[row][column]
+    double p[3] = {0, 0, 0};
     for (int i = 0; i < n; ++i) {
         const Transform& origin = model.aligned_origin(i);
-        p += r * origin.translation;
-        r = r * origin.rotation;
+        const double* t = origin.translation.data();
+        const Eigen::Matrix3d& o = origin.rotation;
+        double next[3][3];
+        for (int row = 0; row < 3; ++row) {
+            p[row] = p[row] + (r[row][0] * t[0] + r[row][1] * t[1] + r[row][2] * t[2]);
+            for (int col = 0; col < 3; ++col)
+                next[row][col] =
+                    r[row][0] * o(0, col) + r[row][1] * o(1, col) + r[row][2] * o(2, col);
+        }
         // Post-multiplying by RotZ(q) mixes only the first two columns.
         const double c = std::cos(q[i]);
         const double s = std::sin(q[i]);
-        const Eigen::Vector3d x = r.col(0);
-        const Eigen::Vector3d y = r.col(1);
-        r.col(0) = c * x + s * y;
-        r.col(1) = c * y - s * x;
-        data.frames[i + 1].rotation = r;
-        data.frames[i + 1].translation = p;
+        Transform& frame = data.frames[i + 1];
+        for (int row = 0; row < 3; ++row) {
+            const double x = next[row][0], y = next[row][1];
+            r[row][0] = c * x + s * y;
+            r[row][1] = c * y - s * x;
+            r[row][2] = next[row][2];
+            frame.rotation(row, 0) = r[row][0];
+            frame.rotation(row, 1) = r[row][1];
+            frame.rotation(row, 2) = r[row][2];
+            frame.translation[row] = p[row];
+        }
     }
+}
+
+void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data) {
+    forward_kinematics_frames(model, q, data);
+    const Transform& last = data.frames[model.dof()];
     const Transform& tip = model.aligned_tip();
-    data.flange.translation = p + r * tip.translation;
-    data.flange.rotation = r * tip.rotation;
+    data.flange.translation = last.translation + last.rotation * tip.translation;
+    data.flange.rotation = last.rotation * tip.rotation;
 }
 
 void compute_jacobian(const RobotModel& model, KinematicsData& data) {

@@ -357,7 +357,7 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
         ws.reachable[static_cast<std::size_t>(k)] = ok ? 1 : 0;
         previous = qk;
 
-        forward_kinematics(robot, qk, ws.kinematics);
+        forward_kinematics_frames(robot, qk, ws.kinematics);
         const double m = model.manipulability_(ws.kinematics);
         out.min_manipulability = std::min(out.min_manipulability, m);
         if (m < pen.manipulability_threshold) {

@@ -23,6 +23,8 @@ struct KinematicsData {
 
 // Computes data.frames and data.flange for joint vector q (model.dof() values).
 void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data);
+// The same frames without the flange (what the cost needs: sphere centres and det J).
+void forward_kinematics_frames(const RobotModel& model, const double* q, KinematicsData& data);
 
 // Computes data.jacobian from data.frames/flange (call forward_kinematics first).
 void compute_jacobian(const RobotModel& model, KinematicsData& data);
