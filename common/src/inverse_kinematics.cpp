@@ -226,7 +226,12 @@ int InverseKinematics::solve_raw(const Transform& flange, std::array<IkSolution,
             continue;
         const double rho = back ? -rho_abs : rho_abs;
         const CosSin q1_cs = azimuth_cs - CosSin::of(b, rho);
-        const double q1 = wrap_angle(azimuth - std::atan2(b, rho));
+        // With no lateral offset (b = +-0, most arms) atan2(b, rho) is +-0 or +-pi exactly
+        // (C99 Annex F), so the library call is skipped without changing a bit.
+        const double shoulder_angle =
+            b == 0.0 ? (std::signbit(rho) ? std::copysign(M_PI, b) : std::copysign(0.0, b))
+                     : std::atan2(b, rho);
+        const double q1 = wrap_angle(azimuth - shoulder_angle);
         const double px = rho - shoulder_x_, pz = h - shoulder_z_;
         const double dist_sq = px * px + pz * pz;
         double cos_gamma = (dist_sq - l2 * l2 - l3 * l3) / (2.0 * l2 * l3);

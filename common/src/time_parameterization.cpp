@@ -213,7 +213,14 @@ double time_parameterize(const Eigen::Ref<const Eigen::MatrixXd>& q, const doubl
         bool lands_on_hi = true;
         for (int m = 0; m + 1 < n_upper; ++m) {
             const auto& up = upper[m];
-            const double bound = (up.c - up.h * x) / up.g;
+            // As in the backward pass, divide only where the bound can be below u: with
+            // p = u g rounded, num > p + |p| 2^-50 (rounded) implies num / g > u exactly.
+            const double numerator = up.c - up.h * x;
+            const double product = u * up.g;
+            const double above = product + std::abs(product) * 0x1p-50;
+            if (numerator > above && (u == 0.0 || std::abs(product) >= kMinNormalProduct))
+                continue;
+            const double bound = numerator / up.g;
             if (bound < u) {
                 u = bound;
                 lands_on_hi = false;
