@@ -110,9 +110,24 @@ CollisionBroadPhase::CollisionBroadPhase(const RobotModel& robot,
             near_.push_back(static_cast<int>(o));
         } else {
             dropped_.push_back(static_cast<int>(o));
+            dropped_bounds_.push_back(bound);
             dropped_bound_ = std::min(dropped_bound_, bound);
         }
     }
+    std::vector<std::size_t> order(dropped_.size());
+    for (std::size_t i = 0; i < order.size(); ++i)
+        order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return dropped_bounds_[a] < dropped_bounds_[b];
+    });
+    std::vector<int> sorted;
+    std::vector<double> sorted_bounds;
+    for (const std::size_t i : order) {
+        sorted.push_back(dropped_[i]);
+        sorted_bounds.push_back(dropped_bounds_[i]);
+    }
+    dropped_.swap(sorted);
+    dropped_bounds_.swap(sorted_bounds);
 }
 
 }  // namespace trajswarm

@@ -74,7 +74,8 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       body_computed(body_bounds.size(), 0),
       previous_body_computed(body_bounds.size(), 0),
       obstacle_scratch(model.obstacle_queries().size()),
-      sphere_travel(model.robot().collision_spheres().size()) {}
+      sphere_travel(model.robot().collision_spheres().size()),
+      segment_travel(static_cast<std::size_t>(model.samples()), 0.0) {}
 
 namespace {
 
@@ -227,6 +228,7 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             }
         }
         if (k > 0) {
+            double segment_travel = 0;
             for (std::size_t b = 0; b < n_bodies; ++b) {
                 const CollisionBody& body = bodies[b];
                 double travel = 0;
@@ -235,6 +237,7 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     travel = std::max(travel, sphere_travel[s]);
                 }
                 out.max_travel = std::max(out.max_travel, travel);
+                segment_travel = std::max(segment_travel, travel);
                 int n_needed = 0;
                 for (const int o : obstacles) {
                     const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
@@ -275,6 +278,7 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             }
             if (uncertified)
                 ++out.uncertified_segments;
+            ws.segment_travel[static_cast<std::size_t>(k)] = segment_travel;
         }
         std::swap(ws.pair_distances, ws.previous_pair_distances);
         std::swap(ws.body_bounds, ws.previous_body_bounds);
@@ -283,6 +287,72 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             ++out.colliding_samples;
     }
     return out;
+}
+
+// The obstacles the broad phase dropped add no penalty and no collision (their bounds are at
+// least the margin). They can still hold the smallest clearance, and a sphere moving farther than
+// twice their bound between two samples could leave a segment uncertified. Takes them into
+// account in `totals` by increasing bound, stopping where neither can happen any more; returns
+// false if one of them adds a sweep term (the caller then runs the pass over all obstacles, so
+// that the terms are summed in the exhaustive order).
+bool account_for_dropped(const CostModel& model, const CostWorkspace& ws, CollisionTotals& totals) {
+    const CollisionBroadPhase& broad = model.broad_phase();
+    const auto& queries = model.obstacle_queries();
+    const auto& spheres = model.robot().collision_spheres();
+    const auto& bodies = broad.bodies();
+    const std::size_t n_spheres = spheres.size();
+    const std::size_t n_bodies = bodies.size();
+    const int n = model.samples();
+    const auto& dropped = broad.dropped_obstacles();
+    const auto& bounds = broad.dropped_bounds();
+    for (std::size_t i = 0; i < dropped.size(); ++i) {
+        const double bound = bounds[i];
+        const bool may_hold_minimum = bound < totals.min_clearance;
+        const bool may_tunnel = !(bound + bound - totals.max_travel > 0);
+        if (!may_hold_minimum && !may_tunnel)
+            break;  // nor can any obstacle after it: their bounds are larger
+        const std::size_t o = static_cast<std::size_t>(dropped[i]);
+        if (may_hold_minimum) {
+            for (int k = 0; k < n; ++k) {
+                const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
+                const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
+                for (std::size_t b = 0; b < n_bodies; ++b) {
+                    if (!broad.active(b, o) ||
+                        broad.lower_bound(queries, b, o, body_centres[b], totals.min_clearance) >=
+                            totals.min_clearance) {
+                        continue;
+                    }
+                    for (int s = bodies[b].first_sphere; s < bodies[b].end_sphere; ++s) {
+                        totals.min_clearance =
+                            std::min(totals.min_clearance,
+                                     signed_distance(queries[o], centres[s], spheres[s].radius));
+                    }
+                }
+            }
+        }
+        if (may_tunnel) {
+            for (int k = 1; k < n; ++k) {
+                if (bound + bound - ws.segment_travel[static_cast<std::size_t>(k)] > 0)
+                    continue;
+                const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
+                const Eigen::Vector3d* previous = centres - n_spheres;
+                for (std::size_t b = 0; b < n_bodies; ++b) {
+                    if (!broad.active(b, o))
+                        continue;
+                    for (int s = bodies[b].first_sphere; s < bodies[b].end_sphere; ++s) {
+                        const double before =
+                            signed_distance(queries[o], previous[s], spheres[s].radius);
+                        const double after =
+                            signed_distance(queries[o], centres[s], spheres[s].radius);
+                        const double slack = before + after - (centres[s] - previous[s]).norm();
+                        if (before >= 0 && after >= 0 && slack <= 0)
+                            return false;
+                    }
+                }
+            }
+        }
+    }
+    return true;
 }
 
 }  // namespace
@@ -384,13 +454,9 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
         const bool exhaustive = model.search_ == CollisionSearch::kExhaustive;
         CollisionTotals totals = collision_pass(
             model, ws, exhaustive ? model.all_obstacles_ : broad.near_obstacles(), inv_margin);
-        // The dropped obstacles change nothing if no sphere comes nearer than their bound, the
-        // clearance found is not above it, and no sphere moves far enough between two samples
-        // for the sweep test to fail against them; otherwise all obstacles are taken.
-        if (!exhaustive && !broad.dropped_obstacles().empty()) {
-            const double bound = broad.dropped_bound();
-            if (!(totals.min_clearance <= bound && bound + bound - totals.max_travel > 0))
-                totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
+        if (!exhaustive && !broad.dropped_obstacles().empty() &&
+            !account_for_dropped(model, ws, totals)) {
+            totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
         }
         out.obstacle = totals.obstacle;
         out.min_clearance = totals.min_clearance;

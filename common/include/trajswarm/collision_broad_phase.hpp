@@ -53,9 +53,11 @@ class CollisionBroadPhase {
     bool active(std::size_t b, std::size_t o) const {
         return body_active_[b * num_obstacles() + o] != 0;
     }
-    // Obstacles some body can come within the margin of (ascending), and the others.
+    // Obstacles some body can come within the margin of (ascending), and the others, by
+    // increasing static bound (dropped_bounds(), the smallest over the obstacle's active bodies).
     const std::vector<int>& near_obstacles() const { return near_; }
     const std::vector<int>& dropped_obstacles() const { return dropped_; }
+    const std::vector<double>& dropped_bounds() const { return dropped_bounds_; }
     // Smallest static bound over the dropped obstacles and their active bodies (+inf if none):
     // no sphere is ever closer than this to a dropped obstacle.
     double dropped_bound() const { return dropped_bound_; }
@@ -85,6 +87,7 @@ class CollisionBroadPhase {
     std::vector<unsigned char> body_active_;
     std::vector<double> static_bound_;
     std::vector<int> near_, dropped_;
+    std::vector<double> dropped_bounds_;
     double dropped_bound_ = std::numeric_limits<double>::infinity();
 };
 

@@ -109,6 +109,7 @@ class CostWorkspace {
     std::vector<unsigned char> body_computed, previous_body_computed;
     std::vector<int> obstacle_scratch;
     std::vector<double> sphere_travel;
+    std::vector<double> segment_travel;  // per segment k - 1 -> k, the largest sphere travel
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
