@@ -366,13 +366,33 @@ double configuration_clearance(const CostModel& model, const double* q, CostWork
                             ws.pair_distances.data());
 }
 
+CostBreakdown collision_criteria(const CostModel& model, CostWorkspace& ws) {
+    CostBreakdown out;
+    out.min_clearance = std::numeric_limits<double>::infinity();
+    if (!model.obstacles_.empty()) {
+        const double inv_margin = 1.0 / model.scenario_.penalties.clearance_margin;
+        const CollisionBroadPhase& broad = model.broad_phase_;
+        const bool exhaustive = model.search_ == CollisionSearch::kExhaustive;
+        CollisionTotals totals = collision_pass(
+            model, ws, exhaustive ? model.all_obstacles_ : broad.near_obstacles(), inv_margin);
+        if (!exhaustive && !broad.dropped_obstacles().empty() &&
+            !account_for_dropped(model, ws, totals)) {
+            totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
+        }
+        out.obstacle = totals.obstacle;
+        out.min_clearance = totals.min_clearance;
+        out.colliding_samples = totals.colliding_samples;
+        out.uncertified_segments = totals.uncertified_segments;
+    }
+    return out;
+}
+
 CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& ws) {
     const Scenario& sc = model.scenario_;
     const RobotModel& robot = sc.robot;
     const PenaltySettings& pen = sc.penalties;
     const int n = sc.samples;
     const double inv_threshold = 1.0 / pen.manipulability_threshold;
-    const double inv_margin = 1.0 / pen.clearance_margin;
     const auto& spheres = robot.collision_spheres();
     const auto& sphere_centres = robot.aligned_sphere_centres();
     const auto& bodies = model.broad_phase_.bodies();
@@ -449,20 +469,11 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             body_centres[b] = frames[bodies[b].link_index] * bodies[b].centre;
     }
 
-    if (!model.obstacles_.empty()) {
-        const CollisionBroadPhase& broad = model.broad_phase_;
-        const bool exhaustive = model.search_ == CollisionSearch::kExhaustive;
-        CollisionTotals totals = collision_pass(
-            model, ws, exhaustive ? model.all_obstacles_ : broad.near_obstacles(), inv_margin);
-        if (!exhaustive && !broad.dropped_obstacles().empty() &&
-            !account_for_dropped(model, ws, totals)) {
-            totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
-        }
-        out.obstacle = totals.obstacle;
-        out.min_clearance = totals.min_clearance;
-        out.colliding_samples = totals.colliding_samples;
-        out.uncertified_segments = totals.uncertified_segments;
-    }
+    const CostBreakdown collision = collision_criteria(model, ws);
+    out.obstacle = collision.obstacle;
+    out.min_clearance = collision.min_clearance;
+    out.colliding_samples = collision.colliding_samples;
+    out.uncertified_segments = collision.uncertified_segments;
 
     out.execution_time =
         time_parameterize(ws.joints, model.velocity_limits_.data(),

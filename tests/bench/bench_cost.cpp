@@ -95,6 +95,29 @@ void BM_Phase_KinematicsJacobian(benchmark::State& state) {
     label(state);
 }
 
+// What the cost runs since issue 18: the frames without the flange, |det J| in closed form.
+void BM_Phase_KinematicsManipulability(benchmark::State& state) {
+    Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+    const int n = f.model->samples();
+    const SphericalWristManipulability manipulability(f.model->robot());
+    for (auto _ : state) {
+        for (int k = 0; k < n; ++k) {
+            forward_kinematics_frames(f.model->robot(), f.ws->joints.col(k).data(),
+                                      f.ws->kinematics);
+            benchmark::DoNotOptimize(manipulability(f.ws->kinematics));
+        }
+    }
+    label(state);
+}
+
+// The cost's collision pass (broad phase, exact distances, sweep) over the stored sphere centres.
+void BM_Phase_CollisionPass(benchmark::State& state) {
+    Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(collision_criteria(*f.model, *f.ws).obstacle);
+    label(state);
+}
+
 void BM_Phase_Collision(benchmark::State& state) {
     // configuration_clearance = FK + clearance; FK alone is subtracted in docs/benchmarks.md.
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -149,6 +172,8 @@ BENCHMARK(BM_Phase_IK)->Apply(scenario_args);
 BENCHMARK(BM_Phase_KinematicsJacobian)->Apply(scenario_args);
 BENCHMARK(BM_Phase_ForwardKinematicsOnly)->Apply(scenario_args);
 BENCHMARK(BM_Phase_Collision)->Apply(scenario_args);
+BENCHMARK(BM_Phase_KinematicsManipulability)->Apply(scenario_args);
+BENCHMARK(BM_Phase_CollisionPass)->Apply(scenario_args);
 BENCHMARK(BM_Phase_Timing)->Apply(scenario_args);
 
 }  // namespace

@@ -75,6 +75,7 @@ class CostModel {
   private:
     friend class CostWorkspace;
     friend CostBreakdown evaluate(const CostModel&, const double*, CostWorkspace&);
+    friend CostBreakdown collision_criteria(const CostModel&, CostWorkspace&);
     Scenario scenario_;
     PathModel path_;
     InverseKinematics ik_;
@@ -115,6 +116,11 @@ class CostWorkspace {
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
 // workspace per thread; allocates nothing.
 CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& workspace);
+
+// The collision criteria (obstacle, min_clearance, colliding_samples, uncertified_segments; the
+// rest zero) of the trajectory left in the workspace by the last evaluate(), computed again by
+// the same pass: for benchmarks of that phase alone.
+CostBreakdown collision_criteria(const CostModel& model, CostWorkspace& workspace);
 
 // Minimum signed clearance (m) between the robot's collision spheres and the obstacles at joint
 // configuration q, computed by the same code as evaluate()'s inner loop (+inf without obstacles).
