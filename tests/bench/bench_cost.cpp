@@ -47,8 +47,8 @@ void BM_Evaluate(benchmark::State& state) {
         CostBreakdown c = evaluate(*f.model, f.x.data(), *f.ws);
         benchmark::DoNotOptimize(c.total);
     }
-    state.counters["evals_per_s"] = benchmark::Counter(static_cast<double>(state.iterations()),
-                                                       benchmark::Counter::kIsRate);
+    state.counters["evals_per_s"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
     label(state);
 }
 
@@ -95,6 +95,29 @@ void BM_Phase_KinematicsJacobian(benchmark::State& state) {
     label(state);
 }
 
+// What the cost runs since issue 18: the frames without the flange, |det J| in closed form.
+void BM_Phase_KinematicsManipulability(benchmark::State& state) {
+    Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+    const int n = f.model->samples();
+    const SphericalWristManipulability manipulability(f.model->robot());
+    for (auto _ : state) {
+        for (int k = 0; k < n; ++k) {
+            forward_kinematics_frames(f.model->robot(), f.ws->joints.col(k).data(),
+                                      f.ws->kinematics);
+            benchmark::DoNotOptimize(manipulability(f.ws->kinematics));
+        }
+    }
+    label(state);
+}
+
+// The cost's collision pass (broad phase, exact distances, sweep) over the stored sphere centres.
+void BM_Phase_CollisionPass(benchmark::State& state) {
+    Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(collision_criteria(*f.model, *f.ws).obstacle);
+    label(state);
+}
+
 void BM_Phase_Collision(benchmark::State& state) {
     // configuration_clearance = FK + clearance; FK alone is subtracted in docs/benchmarks.md.
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -120,6 +143,7 @@ void BM_Phase_ForwardKinematicsOnly(benchmark::State& state) {
     label(state);
 }
 
+// The timing the cost runs (kCostAccelerationCheck: the time the export keeps, issue 7).
 void BM_Phase_Timing(benchmark::State& state) {
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
     std::vector<double> vmax, amax;
@@ -129,14 +153,16 @@ void BM_Phase_Timing(benchmark::State& state) {
     }
     const Eigen::MatrixXd joints = f.ws->joints;
     for (auto _ : state) {
-        benchmark::DoNotOptimize(time_parameterize(joints, vmax.data(), amax.data(), f.ws->timing));
+        benchmark::DoNotOptimize(time_parameterize(joints, vmax.data(), amax.data(), f.ws->timing,
+                                                   kCostAccelerationCheck));
     }
     label(state);
 }
 
 void scenario_args(benchmark::internal::Benchmark* b) {
     for (int s = 0; s < 3; ++s) {
-        for (int n : {64, 128}) b->Args({s, n});
+        for (int n : {64, 128})
+            b->Args({s, n});
     }
 }
 
@@ -146,6 +172,8 @@ BENCHMARK(BM_Phase_IK)->Apply(scenario_args);
 BENCHMARK(BM_Phase_KinematicsJacobian)->Apply(scenario_args);
 BENCHMARK(BM_Phase_ForwardKinematicsOnly)->Apply(scenario_args);
 BENCHMARK(BM_Phase_Collision)->Apply(scenario_args);
+BENCHMARK(BM_Phase_KinematicsManipulability)->Apply(scenario_args);
+BENCHMARK(BM_Phase_CollisionPass)->Apply(scenario_args);
 BENCHMARK(BM_Phase_Timing)->Apply(scenario_args);
 
 }  // namespace

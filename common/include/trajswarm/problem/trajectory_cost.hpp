@@ -14,6 +14,7 @@
 #include "trajswarm/path/nurbs.hpp"
 #include "trajswarm/path/path_model.hpp"
 #include "trajswarm/path/time_parameterization.hpp"
+#include "trajswarm/problem/collision_broad_phase.hpp"
 #include "trajswarm/problem/scenario.hpp"
 #include "trajswarm/robot/inverse_kinematics.hpp"
 #include "trajswarm/robot/kinematics.hpp"
@@ -54,9 +55,15 @@ struct CostBreakdown {
 
 class CostWorkspace;
 
+// How evaluate() finds the sphere-obstacle pairs that matter. Both give the same results to the
+// bit (tests/unit/test_collision_broad_phase.cpp); kExhaustive computes every pair at every
+// sample and is kept as the reference for tests.
+enum class CollisionSearch { kBroadPhase, kExhaustive };
+
 class CostModel {
   public:
-    explicit CostModel(const Scenario& scenario);
+    explicit CostModel(const Scenario& scenario,
+                       CollisionSearch search = CollisionSearch::kBroadPhase);
     // The IK solver points into the model's own robot: not copyable or movable.
     CostModel(const CostModel&) = delete;
     CostModel& operator=(const CostModel&) = delete;
@@ -76,17 +83,24 @@ class CostModel {
     const DynamicsModel* torque_dynamics() const {
         return torque_dynamics_ ? &*torque_dynamics_ : nullptr;
     }
+    const CollisionBroadPhase& broad_phase() const { return broad_phase_; }
+    CollisionSearch collision_search() const { return search_; }
 
   private:
     friend class CostWorkspace;
     friend CostBreakdown evaluate(const CostModel&, const double*, CostWorkspace&);
+    friend CostBreakdown collision_criteria(const CostModel&, CostWorkspace&);
     Scenario scenario_;
     PathModel path_;
     InverseKinematics ik_;
+    SphericalWristManipulability manipulability_;
     std::vector<ObstacleQuery> obstacles_;
     std::vector<unsigned char> active_pairs_;
+    CollisionSearch search_;
+    CollisionBroadPhase broad_phase_;
     std::vector<double> velocity_limits_, acceleration_limits_;
     std::optional<DynamicsModel> torque_dynamics_;
+    std::vector<int> all_obstacles_;  // 0 .. n - 1
 };
 
 // Per-thread buffers; after evaluate() they hold the evaluated trajectory (for writing files).
@@ -104,11 +118,25 @@ class CostWorkspace {
     std::vector<Eigen::Vector3d> sphere_centres, previous_sphere_centres;
     std::vector<double> pair_distances, previous_pair_distances;
     std::optional<DynamicsData> torque_data;  // when the model has torque_dynamics()
+    // Collision pass: every sample's sphere centres (sample-major, spheres per sample) and body
+    // centres, and per (body, obstacle) the broad phase's bound and whether the exact distances
+    // were computed, at the current and previous sample.
+    std::vector<Eigen::Vector3d> sample_sphere_centres, sample_body_centres;
+    std::vector<double> body_bounds, previous_body_bounds;
+    std::vector<unsigned char> body_computed, previous_body_computed;
+    std::vector<int> obstacle_scratch;
+    std::vector<double> sphere_travel;
+    std::vector<double> segment_travel;  // per segment k - 1 -> k, the largest sphere travel
 };
 
 // The cost of x (model.dimension() values; the hot path does not check). Thread safe with one
 // workspace per thread; allocates nothing.
 CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& workspace);
+
+// The collision criteria (obstacle, min_clearance, colliding_samples, uncertified_segments; the
+// rest zero) of the trajectory left in the workspace by the last evaluate(), computed again by
+// the same pass: for benchmarks of that phase alone.
+CostBreakdown collision_criteria(const CostModel& model, CostWorkspace& workspace);
 
 // Minimum signed clearance (m) between the robot's collision spheres and the obstacles at joint
 // configuration q, computed by the same code as evaluate()'s inner loop (+inf without obstacles).
