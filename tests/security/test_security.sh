@@ -1,0 +1,242 @@
+#!/usr/bin/env bash
+# One DDS Security case (issue 15, item 7) on its own DDS domain, loopback transports only.
+# Certificates, governance and permissions are made by deploy/dds/security/make_security.sh demo
+# in this test's temporary directory; the coordinator and the workers run on the secure loopback
+# profiles of their role. Cases:
+#   no_certificate       a participant on the plain loopback profile (no certificate) reads
+#                        every topic and writes requests and heartbeats while a secure plan
+#                        runs: it receives no sample, matches no endpoint, discovers no
+#                        endpoint; the coordinator never hears of it; a plain `trajswarm plan`
+#                        gets no answer; the secure plan's result is the in-process one
+#   worker_cannot_publish_status
+#                        with the worker certificate, Fast DDS refuses a PlanStatus writer;
+#                        the same certificate's heartbeats make the coordinator register it
+#                        (the control); with permissions the holder signed itself (granting
+#                        the coordinator's topics) the writer exists but no secure participant
+#                        matches it, and a secure plan's result is the in-process one
+#   client_cannot_publish_answers
+#                        the same with the client certificate and EvaluationBatch (control:
+#                        its PlanRequest reaches the coordinator)
+#   plan_end_to_end      a coordinator, two workers and a client, each on its role's secure
+#                        profile: the result files are identical to `plan --in-process`
+# Usage: test_security.sh CASE DOMAIN TRAJSWARM PROBE DEPLOY_DIR
+set -euo pipefail
+case_name="$1"
+domain="$2"
+cli="$3"
+probe="$4"
+deploy="$5"
+readonly plain_profile="$deploy/dds/loopback.xml"
+readonly scenario="$deploy/scenarios/two_obstacles.yaml"
+readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations 2000)
+py=/usr/bin/python3
+tmp="$(mktemp -d /tmp/trajswarm_security.XXXXXX)"
+pids=()
+
+fail() {
+    echo "FAIL ($case_name): $*" >&2
+    exit 1
+}
+
+cleanup() {
+    local status=$?
+    trap - EXIT
+    trap '' INT TERM
+    local pid
+    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+    for _ in $(seq 100); do
+        local left=0
+        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && left=1; done
+        [ "$left" = 0 ] && break
+        sleep 0.1
+    done
+    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
+    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+    bash "$deploy/dds/clean_shm.sh" "$domain" >/dev/null 2>&1 || true
+    if [ "$status" != 0 ]; then
+        local log
+        for log in "$tmp"/*.log "$tmp"/*.out; do
+            [ -e "$log" ] || continue
+            echo "---- $(basename "$log") (last 30 lines)" >&2
+            tail -n 30 "$log" >&2
+        done
+    fi
+    rm -rf "$tmp"
+    exit "$status"
+}
+trap cleanup EXIT
+trap 'exit 130' INT TERM
+unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
+
+wait_for_log() {
+    for _ in $(seq $(($3 * 10))); do
+        grep -q "$2" "$1" 2>/dev/null && return 0
+        sleep 0.1
+    done
+    fail "no '$2' in $(basename "$1") within $3 s"
+}
+
+# The value of KEY in the probe's one-line report $1.
+field() { sed -n "s/.*\b$2=\([^ ]*\).*/\1/p" "$1"; }
+
+# Runs the probe (arguments: ACTION ... --profile F ...) into $tmp/NAME.out; returns its status.
+probe_run() {
+    local name="$1"
+    shift
+    local code=0
+    "$probe" "$@" --domain "$domain" >"$tmp/$name.out" 2>"$tmp/$name.log" || code=$?
+    return "$code"
+}
+
+# A secure client plan, compared with the in-process reference.
+secure_plan_and_compare() {
+    local out="$tmp/$1"
+    "$cli" plan "${request[@]}" --domain "$domain" --profile "$sec/client/loopback.xml" \
+        --timeout 60 --out "$out" >"$tmp/$1.out" 2>"$tmp/$1.log" || fail "secure client '$1' exited $?"
+    "$py" - "$tmp/ref/result.json" "$out/result.json" <<'PY' || fail "client '$1': result.json differs"
+import json, re, sys
+def strip(v):
+    if isinstance(v, dict):
+        return {k: strip(x) for k, x in v.items()
+                if not re.search(r"seconds|threads|request_id|per_second", k)}
+    if isinstance(v, list):
+        return [strip(x) for x in v]
+    return v
+a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
+sys.exit(0 if a == b else 1)
+PY
+    cmp -s "$tmp/ref/history.csv" "$out/history.csv" || fail "client '$1': history.csv differs"
+    cmp -s "$tmp/ref/trajectory.csv" "$out/trajectory.csv" || fail "client '$1': trajectory.csv differs"
+}
+
+# A profile for the certificate of NAME whose permissions the holder signed itself: the grant of
+# FROM_NAME (which comes before NAME's in permissions.xml, so it is the one taken) is given NAME's
+# subject, and governance and permissions are signed by a CA of the holder's own.
+rogue_profile() {
+    local name="$1" from="$2" rogue="$tmp/rogue_$1"
+    mkdir -p "$rogue"
+    openssl genpkey -algorithm EC -pkeyopt ec_paramgen_curve:P-256 -out "$rogue/ca.key" 2>/dev/null
+    openssl req -x509 -new -key "$rogue/ca.key" -sha256 -days 30 -subj "/O=rogue/CN=rogue CA" \
+        -out "$rogue/ca.pem" 2>/dev/null
+    local from_subject to_subject
+    from_subject="$(openssl x509 -in "$sec/$from/cert.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')"
+    to_subject="$(openssl x509 -in "$sec/$name/cert.pem" -noout -subject -nameopt RFC2253 | sed 's/^subject=//')"
+    sed "s|<subject_name>$from_subject</subject_name>|<subject_name>$to_subject</subject_name>|" \
+        "$sec/permissions.xml" >"$rogue/permissions.xml"
+    grep -c "<subject_name>$to_subject</subject_name>" "$rogue/permissions.xml" | grep -q 2 ||
+        fail "rogue permissions: no grant of $from to take over"
+    openssl smime -sign -text -in "$rogue/permissions.xml" -out "$rogue/permissions.p7s" \
+        -signer "$rogue/ca.pem" -inkey "$rogue/ca.key" 2>/dev/null
+    openssl smime -sign -text -in "$deploy/dds/security/governance.xml" -out "$rogue/governance.p7s" \
+        -signer "$rogue/ca.pem" -inkey "$rogue/ca.key" 2>/dev/null
+    sed -e "s|file://$sec/ca/permissions_ca.pem|file://$rogue/ca.pem|" \
+        -e "s|file://$sec/governance.p7s|file://$rogue/governance.p7s|" \
+        -e "s|file://$sec/permissions.p7s|file://$rogue/permissions.p7s|" \
+        "$sec/$name/loopback.xml" >"$rogue/loopback.xml"
+    grep -q "file://$rogue/permissions.p7s" "$rogue/loopback.xml" || fail "rogue profile not made"
+    echo "$rogue/loopback.xml"
+}
+
+# A writer the certificate's permissions do not allow: refused by Fast DDS (probe exit 3).
+expect_refused() {
+    local name="$1" topic="$2" profile="$3" code=0
+    probe_run "$name" publish "$topic" --profile "$profile" --seconds 1 --name "$name" || code=$?
+    [ "$code" = 3 ] || fail "$name: a $topic writer was not refused (probe exit $code)"
+    grep -q "refused=trajswarm/$topic" "$tmp/$name.out" || fail "$name: no refusal reported"
+}
+
+# A writer with self-signed permissions, publishing while a secure client plans: no secure
+# participant may match it, and the plan's result must be the in-process one.
+expect_unmatched_during_plan() {
+    local name="$1" topic="$2" profile="$3"
+    "$probe" publish "$topic" --profile "$profile" --seconds 12 --name "$name" --domain "$domain" \
+        >"$tmp/$name.out" 2>"$tmp/$name.log" &
+    local ppid=$!
+    pids+=($ppid)
+    secure_plan_and_compare "victim"
+    local code=0
+    wait "$ppid" || code=$?
+    [ "$code" = 0 ] || fail "$name: the probe exited $code (its own permissions should allow $topic)"
+    [ "$(field "$tmp/$name.out" matched)" = 0 ] ||
+        fail "$name: a secure participant matched the $topic writer with forged permissions ($(cat "$tmp/$name.out"))"
+    [ "$(field "$tmp/$name.out" written)" -gt 0 ] || fail "$name: the probe wrote nothing"
+}
+
+sec="$tmp/sec"
+bash "$deploy/dds/security/make_security.sh" demo "$sec" 2>"$tmp/make_security.log" ||
+    fail "make_security.sh demo failed"
+for role in coordinator worker client; do
+    [ -r "$sec/$role/loopback.xml" ] || fail "no secure profile for $role"
+done
+
+"$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/ref" >"$tmp/ref.out" \
+    2>"$tmp/ref.log" || fail "in-process reference exited $?"
+
+"$cli" coordinator --domain "$domain" --profile "$sec/coordinator/loopback.xml" \
+    --state-dir "$tmp/state" >"$tmp/coordinator.out" 2>"$tmp/coordinator.log" &
+coordinator=$!
+pids+=($coordinator)
+workers=1
+[ "$case_name" = plan_end_to_end ] && workers=2
+for w in $(seq "$workers"); do
+    "$cli" worker --domain "$domain" --profile "$sec/worker/loopback.xml" --threads 1 \
+        --name "worker$w" >"$tmp/worker$w.out" 2>"$tmp/worker$w.log" &
+    pids+=($!)
+done
+wait_for_log "$tmp/coordinator.log" "coordinator serving" 20
+for w in $(seq "$workers"); do
+    wait_for_log "$tmp/coordinator.log" "worker 'worker$w' joined" 20
+done
+
+case "$case_name" in
+no_certificate)
+    "$probe" intrude --profile "$plain_profile" --seconds 10 --name intruder --domain "$domain" \
+        >"$tmp/intruder.out" 2>"$tmp/intruder.log" &
+    ipid=$!
+    pids+=($ipid)
+    sleep 1
+    secure_plan_and_compare victim
+    code=0
+    wait "$ipid" || code=$?
+    [ "$code" = 0 ] || fail "the intruder probe exited $code"
+    for key in samples matched endpoints; do
+        [ "$(field "$tmp/intruder.out" $key)" = 0 ] ||
+            fail "the participant without a certificate got $key: $(cat "$tmp/intruder.out")"
+    done
+    ! grep -q intruder "$tmp/coordinator.log" ||
+        fail "the coordinator heard of the participant without a certificate"
+    # A plain client is not answered (its request never reaches the coordinator).
+    code=0
+    "$cli" plan "${request[@]}" --domain "$domain" --profile "$plain_profile" --timeout 4 \
+        --out "$tmp/plain" >"$tmp/plain.out" 2>"$tmp/plain.log" || code=$?
+    [ "$code" != 0 ] || fail "a client without a certificate was served"
+    grep -q "no coordinator answered within the timeout" "$tmp/plain.log" ||
+        fail "the plain client did not report that no coordinator answered"
+    ;;
+worker_cannot_publish_status)
+    expect_refused worker_status_writer plan_status "$sec/worker/loopback.xml"
+    # Control: the same certificate may send heartbeats, and the coordinator takes them.
+    probe_run heartbeat publish worker_status --profile "$sec/worker/loopback.xml" \
+        --seconds 4 --name probe-worker || fail "the worker-certificate heartbeat probe failed"
+    [ "$(field "$tmp/heartbeat.out" matched)" -ge 1 ] || fail "the heartbeat writer matched nobody"
+    wait_for_log "$tmp/coordinator.log" "worker 'probe-worker' joined" 5
+    expect_unmatched_during_plan forged_status plan_status "$(rogue_profile worker coordinator)"
+    ;;
+client_cannot_publish_answers)
+    expect_refused client_answer_writer evaluation_batch "$sec/client/loopback.xml"
+    # Control: the client certificate may send requests, and the coordinator reads them.
+    probe_run request publish plan_request --profile "$sec/client/loopback.xml" --seconds 3 \
+        --name probe-client || fail "the client-certificate request probe failed"
+    [ "$(field "$tmp/request.out" matched)" -ge 1 ] || fail "the request writer matched nobody"
+    wait_for_log "$tmp/coordinator.log" "probe-client-request" 5
+    expect_unmatched_during_plan forged_answers evaluation_batch "$(rogue_profile client worker)"
+    ;;
+plan_end_to_end)
+    secure_plan_and_compare secure
+    ;;
+*)
+    fail "unknown case"
+    ;;
+esac
+kill -0 "$coordinator" 2>/dev/null || fail "the coordinator died"
+echo "PASS ($case_name)"
