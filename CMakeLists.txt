@@ -14,6 +14,17 @@ option(TRAJSWARM_BUILD_BENCHMARKS "Build benchmarks (needs KDL, pagmo2, Google B
 
 add_compile_options(-Wall -Wextra -Werror)
 
+# libFuzzer targets (tests/fuzz, tests/fuzz/run_fuzzers.sh): clang only; every library is built
+# with the fuzzer's coverage and AddressSanitizer, so use a build directory of its own.
+option(TRAJSWARM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
+if(TRAJSWARM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "TRAJSWARM_FUZZ needs clang: -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address)
+endif()
+
 # Where the shipped robot models and scenarios live; baked in as defaults for the CLI and tests.
 set(TRAJSWARM_DEPLOY_DIR "${CMAKE_CURRENT_SOURCE_DIR}/deploy")
 
@@ -51,4 +62,5 @@ if(TRAJSWARM_BUILD_TESTS)
   add_subdirectory(tests/examples)
   add_subdirectory(tests/hostile)
   add_subdirectory(tests/security)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -38,8 +38,10 @@ std::vector<std::pair<std::string, double>> resolve_parameters(
     const std::string& algorithm, const std::vector<ParameterSpec>& specs,
     const AlgorithmParameters& overrides) {
     for (const auto& [name, value] : overrides) {
-        const auto spec = std::find_if(specs.begin(), specs.end(),
-                                       [&](const ParameterSpec& s) { return name == s.name; });
+        // An init-capture: C++17 cannot capture a structured binding (clang refuses it).
+        const auto spec =
+            std::find_if(specs.begin(), specs.end(),
+                         [&wanted = name](const ParameterSpec& s) { return wanted == s.name; });
         if (spec == specs.end()) {
             throw Error("unknown parameter '" + name + "' for algorithm '" + algorithm +
                         "' (known: " + known_parameter_names(specs) + ")");
