@@ -203,6 +203,12 @@ RobotModel RobotModel::from_urdf_string(const std::string& xml, const std::strin
         }
         joints_reversed.push_back(parent_joint);
         link = link->getParent();
+        // urdfdom accepts a joint whose parent is its own child (or an ancestor): without this
+        // bound the walk never ends (found by tests/fuzz, fuzz_urdf).
+        if (links_reversed.size() > urdf_model->links_.size()) {
+            throw Error("URDF: the links above tip link '" + tip_link +
+                        "' form a cycle (through link '" + link->name + "')");
+        }
     }
     links_reversed.push_back(base);
 

@@ -81,6 +81,14 @@ TEST(RobotModel, RejectsTipNotBelowBase) {
     expect_rejected(kr15_text(), {"not below"}, "link_3", "link_1");
 }
 
+// A joint whose parent is its own child: urdfdom accepts it, and the walk from the tip looped for
+// ever (found by tests/fuzz, fuzz_urdf; its input is in tests/fuzz/corpus/urdf/).
+TEST(RobotModel, RejectsCycleAboveTip) {
+    expect_rejected(replace_once(kr15_text(), "<parent link=\"link_1\"/><child link=\"link_2\"/>",
+                                 "<parent link=\"link_2\"/><child link=\"link_2\"/>"),
+                    {"form a cycle", "link_2"});
+}
+
 TEST(RobotModel, RejectsPrismaticAndContinuousJoints) {
     std::string text = replace_once(kr15_text(), "name=\"joint_3\" type=\"revolute\"",
                                     "name=\"joint_3\" type=\"prismatic\"");
