@@ -15,10 +15,16 @@
 # request on the host; the veth links carried the traffic (rx/tx counters of every namespace
 # moved).
 # Exit 77 (ctest: skipped) when network namespaces cannot be created, with the reason.
-# Usage: test_lan_namespaces.sh TRAJSWARM DEPLOY_DIR
+# With --secure: the same on the secure LAN profiles (DDS Security; certificates, governance and
+# permissions made in the test's temporary directory by deploy/dds/security/make_security.sh).
+# Not a ctest test: with Debian 12's Fast DDS 2.9.1 it fails (participants authenticate through
+# the server, then "Security manager returns an error" for the secure builtin endpoints and no
+# worker joins; docs/deploy.md, "DDS Security"). Run it by hand on a newer Fast DDS.
+# Usage: test_lan_namespaces.sh TRAJSWARM DEPLOY_DIR [--secure]
 set -euo pipefail
 cli="$1"
 deploy="$2"
+secure="${3:-}"
 readonly skip_code=77
 readonly port=11811
 # Any domain is private here: the namespaces have their own port space, and the LAN profile has
@@ -144,10 +150,21 @@ for ns in "${hosts[@]}"; do
     index=$((index + 1))
 done
 
-"$deploy/dds/make_lan_profile.sh" --server 10.250.0.1 "$port" >"$tmp/server.xml"
-"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.1 >"$tmp/client_ds.xml"
-"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.2 >"$tmp/client_coord.xml"
-"$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.3 >"$tmp/client_work.xml"
+if [ "$secure" = --secure ]; then
+    security="$deploy/dds/security/make_security.sh"
+    bash "$security" init "$tmp/security" 2>/dev/null || fail "make_security.sh init"
+    for role in discovery client coordinator worker; do
+        bash "$security" issue "$tmp/security" "$role" "$role" 2>/dev/null || fail "issue $role"
+    done
+    bash "$security" profile "$tmp/security" discovery lan-server 10.250.0.1 "$port" >"$tmp/server.xml"
+    # The clients' profiles follow once the server has said its GUID prefix (with DDS Security
+    # it is derived from the server's certificate).
+else
+    "$deploy/dds/make_lan_profile.sh" --server 10.250.0.1 "$port" >"$tmp/server.xml"
+    "$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.1 >"$tmp/client_ds.xml"
+    "$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.2 >"$tmp/client_coord.xml"
+    "$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.3 >"$tmp/client_work.xml"
+fi
 
 declare -A links_before
 for ns in "${hosts[@]}"; do links_before[$ns]="$(link_counters "$ns")"; done
@@ -165,6 +182,16 @@ for _ in $(seq 100); do
     sleep 0.1
 done
 grep -q "Server is running" "$tmp/discovery.log" || fail "the discovery server did not start"
+if [ "$secure" = --secure ]; then
+    prefix="$(sed -n 's/.*Server GUID prefix: *\([0-9a-f.]*\).*/\1/p' "$tmp/discovery.log")"
+    [ -n "$prefix" ] || fail "the discovery server did not print its GUID prefix"
+    for client in "client 10.250.0.1 client_ds" "coordinator 10.250.0.2 client_coord" \
+        "worker 10.250.0.3 client_work"; do
+        set -- $client
+        bash "$security" profile "$tmp/security" "$1" lan 10.250.0.1 "$port" "$2" \
+            --server-prefix "$prefix" >"$tmp/$3.xml" || fail "secure profile of $1"
+    done
+fi
 
 ip netns exec "$ns_coord" "$cli" coordinator --domain "$domain" --profile "$tmp/client_coord.xml" \
     --state-dir "$tmp/state" >"$tmp/coordinator.log" 2>&1 &

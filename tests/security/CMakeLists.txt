@@ -7,7 +7,7 @@ add_executable(trajswarm_security_probe security_probe.cpp)
 target_link_libraries(trajswarm_security_probe PRIVATE trajswarm_idl Threads::Threads)
 
 set(SECURITY_CASES no_certificate worker_cannot_publish_status client_cannot_publish_answers
-  plan_end_to_end)
+  plan_end_to_end revoked_certificate)
 set(SECURITY_DOMAIN 180)
 foreach(case ${SECURITY_CASES})
   add_test(NAME security_${case}

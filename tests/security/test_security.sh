@@ -19,6 +19,9 @@
 #                        its PlanRequest reaches the coordinator)
 #   plan_end_to_end      a coordinator, two workers and a client, each on its role's secure
 #                        profile: the result files are identical to `plan --in-process`
+#   revoked_certificate  a client certificate revoked (make_security.sh revoke) before the
+#                        services start, its holder keeping the permissions file and CRL of
+#                        before: its plan is not answered; another client's is
 # Usage: test_security.sh CASE DOMAIN TRAJSWARM PROBE DEPLOY_DIR
 set -euo pipefail
 case_name="$1"
@@ -165,6 +168,21 @@ expect_unmatched_during_plan() {
 sec="$tmp/sec"
 bash "$deploy/dds/security/make_security.sh" demo "$sec" 2>"$tmp/make_security.log" ||
     fail "make_security.sh demo failed"
+if [ "$case_name" = revoked_certificate ]; then
+    # What the revoked holder keeps: its key and certificate, the permissions granting it, the
+    # CRL of before. The services read the new CRL and permissions at start-up.
+    make_security() { bash "$deploy/dds/security/make_security.sh" "$@" 2>>"$tmp/make_security.log"; }
+    make_security issue "$sec" client revoked || fail "issue failed"
+    make_security profile "$sec" revoked loopback >"$tmp/revoked.xml" || fail "profile failed"
+    cp "$sec/permissions.p7s" "$tmp/old_permissions.p7s"
+    cp "$sec/identity_crl.pem" "$tmp/old_crl.pem"
+    make_security revoke "$sec" revoked || fail "revoke failed"
+    sed -i -e "s|file://$sec/permissions.p7s|file://$tmp/old_permissions.p7s|" \
+        -e "s|file://$sec/identity_crl.pem|file://$tmp/old_crl.pem|" "$tmp/revoked.xml"
+    grep -q "file://$tmp/old_permissions.p7s" "$tmp/revoked.xml" || fail "revoked profile not made"
+    openssl crl -in "$sec/identity_crl.pem" -noout -text | grep -q "Serial Number" ||
+        fail "the CRL lists no revoked certificate"
+fi
 for role in coordinator worker client; do
     [ -r "$sec/$role/loopback.xml" ] || fail "no secure profile for $role"
 done
@@ -233,6 +251,15 @@ client_cannot_publish_answers)
     ;;
 plan_end_to_end)
     secure_plan_and_compare secure
+    ;;
+revoked_certificate)
+    code=0
+    "$cli" plan "${request[@]}" --domain "$domain" --profile "$tmp/revoked.xml" --timeout 5 \
+        --out "$tmp/revoked" >"$tmp/revoked.out" 2>"$tmp/revoked.log" || code=$?
+    [ "$code" != 0 ] || fail "the revoked client was served"
+    grep -q "no coordinator answered within the timeout" "$tmp/revoked.log" ||
+        fail "the revoked client did not report that no coordinator answered"
+    secure_plan_and_compare valid
     ;;
 *)
     fail "unknown case"
