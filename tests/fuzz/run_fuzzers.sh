@@ -30,9 +30,10 @@ done
 out="${out:-$build/fuzz_runs}"
 command -v clang++ >/dev/null || { echo "run_fuzzers.sh: clang++ is not installed" >&2; exit 1; }
 
+mkdir -p "$build"
 cmake -S "$source_dir" -B "$build" -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=clang++ \
-    -DTRAJSWARM_FUZZ=ON -DTRAJSWARM_BUILD_BENCHMARKS=OFF >"$build.configure.log" 2>&1 ||
-    { cat "$build.configure.log" >&2; exit 1; }
+    -DTRAJSWARM_FUZZ=ON -DTRAJSWARM_BUILD_BENCHMARKS=OFF >"$build/configure.log" 2>&1 ||
+    { cat "$build/configure.log" >&2; exit 1; }
 fuzzers=()
 for target in $targets; do fuzzers+=("fuzz_$target"); done
 cmake --build "$build" -j"$jobs" --target "${fuzzers[@]}"
