@@ -3,6 +3,7 @@
 
     /usr/bin/python3 tests/bench/bench_distributed.py --cli build/services/trajswarm \
         [--repeats 5] [--evaluations 64000] [--populations 64,256] [--domain 230] [--out FILE]
+        [--secure]
 
 For each population P, plans `two_obstacles` with PSO (swarm_size = P, so every iteration is one
 batch of exactly P candidates) and the same seed in five set-ups:
@@ -26,6 +27,11 @@ DDS runs include the request's start-up (workers receiving the problem and build
 model); the "steady" column removes it by differencing a run with half the budget.
 
 All DDS traffic uses the loopback-only profile (deploy/dds/loopback.xml) on --domain.
+With --secure a sixth set-up follows "DDS, 2 workers" in every repetition: the same, pinned, on
+the secure loopback profiles (DDS Security: authentication, access control, AES-GCM on every
+submessage and payload; deploy/dds/security/make_security.sh demo, certificates in the
+benchmark's temporary directory), and the table says what security costs against the plain
+profile, run by run.
 """
 import argparse
 import json
@@ -62,20 +68,22 @@ def run_plan(cli, deploy, out_dir, population, evaluations, extra):
 class Cluster:
     """A coordinator and `workers` single-thread workers on one domain, stopped by PID."""
 
-    def __init__(self, cli, profile, domain, workers, work_dir, pinned):
+    def __init__(self, cli, profiles, domain, workers, work_dir, pinned):
         self.processes = []
         self.log = work_dir / f"cluster_{workers}.log"
         log = open(self.log, "w")
-        common = ["--domain", str(domain), "--profile", str(profile)]
+        common = ["--domain", str(domain)]
         cpus = sorted(os.sched_getaffinity(0))
         pin = (lambda cpu: ["--cpus", str(cpu)]) if pinned else (lambda cpu: [])
         self.processes.append(subprocess.Popen(
-            [cli, "coordinator", "--state-dir", str(work_dir / f"state_{workers}")] + common
-            + pin(cpus[-1]), stdout=log, stderr=subprocess.STDOUT))
+            [cli, "coordinator", "--state-dir", str(work_dir / f"state_{workers}"), "--profile",
+             str(profiles["coordinator"])] + common + pin(cpus[-1]),
+            stdout=log, stderr=subprocess.STDOUT))
         for i in range(workers):
             self.processes.append(subprocess.Popen(
-                [cli, "worker", "--threads", "1", "--name", f"bench-w{i}"] + common
-                + pin(cpus[i % len(cpus)]), stdout=log, stderr=subprocess.STDOUT))
+                [cli, "worker", "--threads", "1", "--name", f"bench-w{i}", "--profile",
+                 str(profiles["worker"])] + common + pin(cpus[i % len(cpus)]),
+                stdout=log, stderr=subprocess.STDOUT))
         # The coordinator's clock starts when it accepts a request: submit only once it has
         # registered every worker, or the wait for them would count as its wall time.
         deadline = time.monotonic() + 30
@@ -120,6 +128,8 @@ def main():
     parser.add_argument("--populations", default="64,256")
     parser.add_argument("--domain", type=int, default=230)
     parser.add_argument("--out", help="write the markdown table here (default: stdout)")
+    parser.add_argument("--secure", action="store_true",
+                        help="also run 2 workers on the secure loopback profiles (DDS Security)")
     args = parser.parse_args()
     cli = os.path.abspath(args.cli)
     deploy = pathlib.Path(args.deploy)
@@ -128,24 +138,33 @@ def main():
     if args.repeats < 1 or args.evaluations < 2 * max(populations):
         sys.exit("bench_distributed: need --repeats >= 1 and --evaluations >= 2 x population")
     setups = [("in-process", 1), ("dds", 1), ("in-process", 2), ("dds", 2), ("dds-unpinned", 2)]
+    if args.secure:
+        setups.insert(4, ("dds-secure", 2))
     samples = {}  # (setup, executors, population, budget) -> list of figures
     budgets = (args.evaluations, args.evaluations // 2)
 
     work = pathlib.Path(tempfile.mkdtemp(prefix="bench_distributed_"))
+    plain = {role: profile for role in ("coordinator", "worker", "client")}
+    secure = {role: work / "security" / role / "loopback.xml"
+              for role in ("coordinator", "worker", "client")}
     cluster = None
     try:
+        if args.secure:
+            subprocess.run(["bash", str(deploy / "dds" / "security" / "make_security.sh"), "demo",
+                            str(work / "security")], check=True, stderr=subprocess.DEVNULL)
         for repeat in range(args.repeats):
             for kind, executors in setups:
+                profiles = secure if kind == "dds-secure" else plain
                 if kind != "in-process":
-                    cluster = Cluster(cli, profile, args.domain, executors, work,
-                                      pinned=kind == "dds")
+                    cluster = Cluster(cli, profiles, args.domain, executors, work,
+                                      pinned=kind != "dds-unpinned")
                 for population in populations:
                     for budget in budgets:
                         if kind == "in-process":
                             extra = ["--in-process", "--threads", str(executors)]
                         else:
-                            extra = ["--domain", str(args.domain), "--profile", str(profile),
-                                     "--timeout", "300"]
+                            extra = ["--domain", str(args.domain), "--profile",
+                                     str(profiles["client"]), "--timeout", "300"]
                         result = run_plan(cli, deploy, work / "run", population, budget, extra)
                         f = figures(result, executors)
                         samples.setdefault((kind, executors, population, budget), []).append(f)
@@ -201,7 +220,7 @@ def main():
             label = (f"in-process, {executors} thread{'s' if executors > 1 else ''}"
                      if kind == "in-process"
                      else f"DDS, {executors} worker{'s' if executors > 1 else ''}"
-                     + (", unpinned" if kind == "dds-unpinned" else ""))
+                     + {"dds-unpinned": ", unpinned", "dds-secure": ", secure profile"}.get(kind, ""))
             ratio = "1 (reference)" if kind == "in-process" else f"{throughput / reference:.3f}"
             paired = ("" if kind == "in-process"
                       else f"{paired_ratio(kind, executors, population, full):.3f}")
@@ -217,6 +236,17 @@ def main():
                          f"throughput (median of per-repetition ratios: "
                          f"{100 * paired_ratio(kind, 2, population, full):.1f}%; "
                          f"target >= 90%).")
+    if args.secure:
+        lines.append("")
+        for population in populations:
+            plain_runs = samples[("dds", 2, population, full)]
+            secure_runs = samples[("dds-secure", 2, population, full)]
+            ratios = [s["throughput"] / p["throughput"] for s, p in zip(secure_runs, plain_runs)]
+            lines.append(f"Population {population}: 2 workers on the secure profile reach "
+                         f"{100 * median('throughput', 'dds-secure', 2, population, full) / median('throughput', 'dds', 2, population, full):.1f}% "
+                         f"of the plain profile's throughput (median of per-repetition ratios "
+                         f"{100 * statistics.median(ratios):.1f}%, from {100 * min(ratios):.1f}% "
+                         f"to {100 * max(ratios):.1f}%).")
     # The machine's own noise in this run: the same 1-thread in-process plan, repetition by
     # repetition (its spread bounds how far any ratio above can be trusted).
     lines.append("")
