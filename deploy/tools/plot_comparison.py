@@ -184,7 +184,7 @@ def plot_seeds(runs, title, path):
     right.set_ylabel("final cost (cost units)")
     right.set_title("final cost per seed (bar: median)")
     right.grid(True, axis="y", alpha=0.3)
-    right.legend(fontsize=8, loc="upper left")
+    right.legend(fontsize=8, loc="best")  # where it hides no seed's point
     figure.suptitle(f"Seeds - {title}")
     figure.tight_layout(rect=(0, 0, 1, 0.95))
     return lib.save(figure, path)
