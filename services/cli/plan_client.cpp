@@ -134,7 +134,8 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     Clock::time_point cancel_sent;
     bool cancelling = false;
     bool heard = false;
-    double next_wait_note = 5.0;  // s: the next "still waiting" line
+    double next_wait_note = 5.0;     // s: the next "still waiting" line
+    double next_silence_note = 5.0;  // s: the next "the coordinator is silent" line
     bool waiting_for_workers = false;
     Clock::time_point waiting_for_workers_since;
     double next_worker_note = 5.0;
@@ -239,6 +240,32 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
                 "plan: no coordinator has answered on domain {} for {:.0f} s (giving up "
                 "after {:g} s: --coordinator-wait)",
                 options.dds.domain, waited, options.coordinator_wait_seconds);
+        }
+        // A coordinator refreshes an active request's status every 0.5 s: silence means it was
+        // killed, stopped or cut off. A restarted one resumes the request from its checkpoint
+        // and answers again; if none does within the coordinator wait, give up.
+        if (heard && !cancelling) {
+            const double silent = seconds_since(coordinator_heard);
+            if (silent < 5.0) {
+                next_silence_note = 5.0;
+            } else if (silent > next_silence_note) {
+                next_silence_note += 5.0;
+                line.finish();
+                spdlog::warn("plan: the coordinator has been silent for {:.0f} s{}", silent,
+                             options.coordinator_wait_seconds > 0
+                                 ? " (giving up after the --coordinator-wait)"
+                                 : " (waiting for ever: --coordinator-wait 0)");
+            }
+            if (options.coordinator_wait_seconds > 0 && silent > options.coordinator_wait_seconds) {
+                outcome.client_stop = ClientStop::coordinator_silent;
+                outcome.status.request_id(request.request_id);
+                outcome.status.state(trajswarm_idl::FAILED);
+                outcome.status.reason("the coordinator has been silent for " +
+                                      std::to_string(static_cast<int>(silent)) +
+                                      " s (--coordinator-wait)");
+                outcome.status.has_summary(false);
+                break;
+            }
         }
         if (last_state == trajswarm_idl::WAITING_FOR_WORKERS && !cancelling) {
             if (!waiting_for_workers) {

@@ -41,7 +41,8 @@ constexpr double kDefaultWorkerWaitSeconds = 60.0;
 struct SubmitOptions {
     DdsOptions dds;
     double timeout_seconds = 0.0;  // give up (and cancel) after this long; 0: wait for ever
-    // No status from any coordinator for this long: give up (the request is withdrawn).
+    // No status from any coordinator for this long: give up (the request is withdrawn); and
+    // once one answered, no status from it (or a successor) for this long: give up too.
     double coordinator_wait_seconds = kDefaultCoordinatorWaitSeconds;
     // The request in WAITING_FOR_WORKERS for this long without a break: cancel it.
     double worker_wait_seconds = kDefaultWorkerWaitSeconds;
@@ -53,7 +54,10 @@ enum class ClientStop {
     interrupted,     // SIGINT/SIGTERM
     timeout,         // --timeout
     no_coordinator,  // nobody answered within coordinator_wait_seconds
-    no_workers,      // waited for workers longer than worker_wait_seconds
+    // the coordinator that answered went silent for coordinator_wait_seconds (and none took
+    // over): killed, stopped or cut off; its checkpoint keeps the request
+    coordinator_silent,
+    no_workers,  // waited for workers longer than worker_wait_seconds
 };
 
 struct SubmitOutcome {

@@ -374,6 +374,7 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
             stop.stop_reason = "no_workers";
             break;
         case ClientStop::no_coordinator:
+        case ClientStop::coordinator_silent:
             break;
         case ClientStop::none:
             if (status.state() == trajswarm_idl::CANCELLED)
@@ -381,6 +382,13 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
             break;
     }
     const bool has_decision = status.has_summary() && !status.summary().decision().empty();
+    if (outcome.client_stop == ClientStop::coordinator_silent) {
+        spdlog::error(
+            "plan: request '{}': {}; nothing written (the coordinator's checkpoint keeps the "
+            "request: a restarted coordinator resumes it, `trajswarm watch` follows it)",
+            data.request_id, status.reason());
+        return 1;
+    }
     if (!has_decision && outcome.cancel_unanswered) {
         spdlog::error(
             "plan: request '{}': the coordinator did not confirm the cancel within 10 s; "
@@ -480,7 +488,8 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
                     "DDS mode: the request id (default: a fresh one, printed first)");
     sub->add_option("--coordinator-wait", a->coordinator_wait,
                     "DDS mode: give up (exit status 5) when no coordinator has answered after "
-                    "this many seconds (0: wait for ever)")
+                    "this many seconds, or (exit status 1) when the one that answered has been "
+                    "silent that long (0: wait for ever)")
         ->capture_default_str();
     sub->add_option("--worker-wait", a->worker_wait,
                     "DDS mode: cancel (exit status 5, or 4 once something was evaluated) when the "

@@ -59,6 +59,28 @@ grep -q "no worker joined within --worker-wait (is a worker running on domain 21
 grep -q "cancelling request" "$tmp/idle.log" || fail "the request was not cancelled: $(cat "$tmp/idle.log")"
 [ ! -e "$tmp/idle/result.json" ] || fail "a result was written without a worker"
 
+# A worker on domain 215, and a long plan whose coordinator falls silent (SIGSTOP): after the
+# --coordinator-wait the client gives up with status 1, saying so every 5 s while it waits.
+"$cli" worker --domain 215 --threads 1 2>"$tmp/worker.log" &
+pids+=($!)
+coordinator_pid=${pids[0]}
+"$cli" plan --scenario "$deploy/scenarios/free.yaml" --algorithm ga --seed 1 \
+    --max-evaluations 5000000 --domain 215 --coordinator-wait 7 --out "$tmp/silent" \
+    >"$tmp/silent.out" 2>"$tmp/silent.log" &
+plan_pid=$!
+pids+=($plan_pid)
+for _ in $(seq 300); do grep -q "RUNNING" "$tmp/silent.log" && break; sleep 0.1; done
+grep -q "RUNNING" "$tmp/silent.log" || fail "the long plan never ran: $(cat "$tmp/silent.log")"
+kill -STOP "$coordinator_pid"
+rc=0
+wait "$plan_pid" || rc=$?
+kill -CONT "$coordinator_pid"
+[ "$rc" -eq 1 ] || fail "silent coordinator: exit $rc, expected 1: $(cat "$tmp/silent.log")"
+grep -q "the coordinator has been silent for 5 s (giving up after the --coordinator-wait)" "$tmp/silent.log" \
+    || fail "no 'silent coordinator' line: $(cat "$tmp/silent.log")"
+grep -q "the coordinator has been silent for [0-9]* s (--coordinator-wait); nothing written" "$tmp/silent.log" \
+    || fail "no clear final message: $(cat "$tmp/silent.log")"
+
 # Bad values are usage errors.
 for bad in "--coordinator-wait -1" "--worker-wait inf"; do
     rc=0
