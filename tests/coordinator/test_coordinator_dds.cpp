@@ -690,8 +690,8 @@ TEST_F(Requests, CancelStopsOneRequestAndTheOtherContinues) {
 
 TEST_F(Requests, TwoConcurrentClientsEachGetTheirOwnResult) {
     constexpr int kDomain = 226;
-    PlanArguments a = plan_arguments("ga", 31, 6000);
-    PlanArguments b = plan_arguments("pso", 32, 6000);
+    PlanArguments a = plan_arguments("ga", 31, 20000);
+    PlanArguments b = plan_arguments("pso", 32, 20000);
     reference(a, "reference_a");
     reference(b, "reference_b");
     Process& coordinator = start_coordinator(kDomain);
@@ -708,7 +708,8 @@ TEST_F(Requests, TwoConcurrentClientsEachGetTheirOwnResult) {
     ASSERT_EQ(finish(client_b, &taken_b), std::optional<int>(0)) << tail(client_b.err());
     expect_same_files("reference_a", "dds_a");
     expect_same_files("reference_b", "dds_b");
-    // They ran at the same time: both were accepted before either finished.
+    // They ran at the same time: both were accepted before either finished (20,000 evaluations
+    // each: at 6,000 the first could finish before the second client was even discovered).
     const std::string log = coordinator.err();
     const std::size_t accepted_a = log.find("request 'concurrent-a' of client");
     const std::size_t accepted_b = log.find("request 'concurrent-b' of client");
@@ -718,7 +719,7 @@ TEST_F(Requests, TwoConcurrentClientsEachGetTheirOwnResult) {
     EXPECT_LT(accepted_a, first_done);
     EXPECT_LT(accepted_b, first_done);
     std::printf(
-        "[timing] two concurrent requests of 6000 evaluations on 2 workers: both done "
+        "[timing] two concurrent requests of 20000 evaluations on 2 workers: both done "
         "after %.2f s\n",
         since(t0));
 }

@@ -227,8 +227,8 @@ no_certificate)
     code=0
     "$cli" plan "${request[@]}" --domain "$domain" --profile "$plain_profile" --timeout 4 \
         --out "$tmp/plain" >"$tmp/plain.out" 2>"$tmp/plain.log" || code=$?
-    [ "$code" != 0 ] || fail "a client without a certificate was served"
-    grep -q "no coordinator answered within the timeout" "$tmp/plain.log" ||
+    [ "$code" = 5 ] || fail "a client without a certificate: exit $code, expected 5 (no coordinator answered)"
+    grep -q "no coordinator answered on domain $domain within the --timeout" "$tmp/plain.log" ||
         fail "the plain client did not report that no coordinator answered"
     ;;
 worker_cannot_publish_status)
@@ -256,8 +256,8 @@ revoked_certificate)
     code=0
     "$cli" plan "${request[@]}" --domain "$domain" --profile "$tmp/revoked.xml" --timeout 5 \
         --out "$tmp/revoked" >"$tmp/revoked.out" 2>"$tmp/revoked.log" || code=$?
-    [ "$code" != 0 ] || fail "the revoked client was served"
-    grep -q "no coordinator answered within the timeout" "$tmp/revoked.log" ||
+    [ "$code" = 5 ] || fail "the revoked client: exit $code, expected 5 (no coordinator answered)"
+    grep -q "no coordinator answered on domain $domain within the --timeout" "$tmp/revoked.log" ||
         fail "the revoked client did not report that no coordinator answered"
     secure_plan_and_compare valid
     ;;
