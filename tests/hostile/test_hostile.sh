@@ -209,8 +209,8 @@ vanished_client)
     wait_for_log "$tmp/coordinator.log" "request 'vanishing' cancelled: its client is gone" 40
     took=$(($(date +%s) - killed_at))
     echo "the request of the killed client was cancelled ${took} s after the kill"
-    grep -q "request 'vanishing' CANCELLED" "$tmp/coordinator.log" ||
-        fail "the vanished client's request did not end CANCELLED"
+    # The terminal status follows the final export (a few ms later).
+    wait_for_log "$tmp/coordinator.log" "request 'vanishing' CANCELLED" 10
     alive
     ;;
 oversize)
