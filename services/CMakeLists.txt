@@ -1,8 +1,11 @@
 # The request as a value (PlanRequestData, its fingerprint and byte form) and its validation into
 # a cost model and a plan session: shared by the coordinator and its clients, no transport.
-add_library(trajswarm_request STATIC protocol/plan_request.cpp protocol/request_validation.cpp)
+# Cancel tokens hash with OpenSSL's libcrypto (libssl-dev, which Fast DDS needs too).
+find_package(OpenSSL REQUIRED)
+add_library(trajswarm_request STATIC protocol/plan_request.cpp protocol/request_validation.cpp
+  protocol/cancel_token.cpp)
 target_include_directories(trajswarm_request PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(trajswarm_request PUBLIC trajswarm_core)
+target_link_libraries(trajswarm_request PUBLIC trajswarm_core PRIVATE OpenSSL::Crypto)
 
 # The wire protocol: conversions between the core's values and the IDL types, state names.
 add_library(trajswarm_protocol STATIC protocol/wire.cpp)

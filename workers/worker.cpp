@@ -16,10 +16,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
-#include "trajswarm/core/error.hpp"
 #include "workers/batch_triage.hpp"
 #include "workers/cached_problem.hpp"
 #include "workers/evaluation_pool.hpp"
@@ -90,7 +90,7 @@ struct Worker::Impl {
 
     // Main-loop steps; all run on the thread that called run().
     bool handle_problem_event(InstanceEvent<Problem>& event);
-    void route(CandidateBatch batch, Clock::time_point now);
+    void route(CandidateBatch batch, const dds::ParticipantId& sender, Clock::time_point now);
     void retry_waiting(Clock::time_point now);
     void expire_waiting(Clock::time_point now);
     void collect_results();
@@ -110,7 +110,7 @@ struct Worker::Impl {
     std::mutex mutex;
     std::condition_variable wake;
     std::deque<InstanceEvent<Problem>> problem_events;
-    std::deque<CandidateBatch> arrived;
+    std::deque<dds::Received<CandidateBatch>> arrived;
     std::deque<EvaluationBatch> done;
     // The main loop's `cache` as of its last change, for the batch listener's fast path.
     std::map<std::string, std::shared_ptr<CachedProblem>> listener_cache;
@@ -119,6 +119,7 @@ struct Worker::Impl {
     // Main-loop state.
     struct Waiting {
         CandidateBatch batch;
+        dds::ParticipantId sender;
         Clock::time_point since;
     };
     struct Outgoing {
@@ -135,9 +136,10 @@ struct Worker::Impl {
     // Problem is taken once the old one's instance is gone (disposed, or its writer lost).
     std::map<std::string, InstanceEvent<Problem>> foreign_problem;
     std::uint64_t foreign_problems = 0;
+    std::uint64_t foreign_batches = 0;     // batches not from their Problem's publisher
     bool adopted_foreign_problem = false;  // listener_cache is stale
-    std::deque<Waiting> waiting;  // oldest first
-    std::deque<Outgoing> outbox;  // oldest first
+    std::deque<Waiting> waiting;           // oldest first
+    std::deque<Outgoing> outbox;           // oldest first
     std::deque<Snapshot> history;
     double evaluations_per_second = 0;
     std::uint64_t heartbeat_seq = 0;
@@ -198,15 +200,17 @@ Worker::Impl::Impl(WorkerOptions worker_options)
               bool for_loop = false;
               {
                   std::lock_guard<std::mutex> lock(mutex);
-                  for (CandidateBatch& batch : batches.take_all()) {
+                  for (auto& received : batches.take_all_received()) {
+                      CandidateBatch& batch = received.sample;
                       const auto cached = listener_cache.find(batch.request_id());
                       if (!stop_requested && cached != listener_cache.end() &&
+                          cached->second->publisher == received.sender &&
                           !batch.candidate_ids().empty() &&
                           triage_batch(batch, id, cached->second.get()).action ==
                               BatchAction::kEvaluate) {
                           ready.emplace_back(cached->second, std::move(batch));
                       } else {
-                          arrived.push_back(std::move(batch));
+                          arrived.push_back(std::move(received));
                           for_loop = true;
                       }
                   }
@@ -249,7 +253,7 @@ void Worker::Impl::run() {
     Clock::time_point next_heartbeat = Clock::now();
     while (true) {
         std::deque<InstanceEvent<Problem>> new_problem_events;
-        std::deque<CandidateBatch> new_batches;
+        std::deque<dds::Received<CandidateBatch>> new_batches;
         bool stop = false;
         {
             std::unique_lock<std::mutex> lock(mutex);
@@ -276,7 +280,7 @@ void Worker::Impl::run() {
         if (cache_changed)
             retry_waiting(now);
         for (auto& batch : new_batches)
-            route(std::move(batch), now);
+            route(std::move(batch.sample), batch.sender, now);
         if (adopted_foreign_problem) {
             adopted_foreign_problem = false;
             std::lock_guard<std::mutex> lock(mutex);
@@ -348,23 +352,34 @@ bool Worker::Impl::handle_problem_event(InstanceEvent<Problem>& event) {
     return true;
 }
 
-void Worker::Impl::route(CandidateBatch batch, Clock::time_point now) {
+void Worker::Impl::route(CandidateBatch batch, const dds::ParticipantId& sender,
+                         Clock::time_point now) {
     // A batch for the revision of the Problem kept aside from a second publisher: that publisher
     // is the request's coordinator now (a restarted one is a new participant, and the killed
     // one's instance may never be reported gone). A forged revision that no batch uses is never
     // adopted.
     const auto aside = foreign_problem.find(batch.request_id());
-    if (aside != foreign_problem.end() &&
+    if (aside != foreign_problem.end() && aside->second.sender == sender &&
         aside->second.sample.revision() == batch.problem_revision()) {
         InstanceEvent<Problem> next = std::move(aside->second);
         foreign_problem.erase(aside);
-        spdlog::info("problem '{}': batches use revision {} of {}: taking it",
-                     batch.request_id(), batch.problem_revision(), dds::to_string(next.sender));
+        spdlog::info("problem '{}': batches use revision {} of {}: taking it", batch.request_id(),
+                     batch.problem_revision(), dds::to_string(next.sender));
         cache.erase(batch.request_id());
         handle_problem_event(next);
         adopted_foreign_problem = true;
     }
     const auto cached = cache.find(batch.request_id());
+    // Only the coordinator that published the Problem hands out its work.
+    if (cached != cache.end() && cached->second->publisher != sender) {
+        if (++foreign_batches <= 10 || foreign_batches % 1000 == 0)
+            spdlog::warn(
+                "ignored a batch for '{}' from {}: its Problem was published by {} ({} so "
+                "far)",
+                batch.request_id(), dds::to_string(sender),
+                dds::to_string(cached->second->publisher), foreign_batches);
+        return;
+    }
     const BatchDecision decision =
         triage_batch(batch, id, cached == cache.end() ? nullptr : cached->second.get());
     switch (decision.action) {
@@ -380,7 +395,7 @@ void Worker::Impl::route(CandidateBatch batch, Clock::time_point now) {
         case BatchAction::kWaitForProblem:
             spdlog::debug("request '{}' batch {}: waiting ({})", batch.request_id(),
                           batch.batch_id(), decision.reason);
-            waiting.push_back({std::move(batch), now});
+            waiting.push_back({std::move(batch), sender, now});
             if (waiting.size() > options.max_pending_batches) {
                 const CandidateBatch& oldest = waiting.front().batch;
                 spdlog::warn(
@@ -413,7 +428,7 @@ void Worker::Impl::retry_waiting(Clock::time_point now) {
         if (decision.action == BatchAction::kWaitForProblem) {
             still_waiting.push_back(std::move(entry));
         } else {
-            route(std::move(entry.batch), now);
+            route(std::move(entry.batch), entry.sender, now);
         }
     }
     waiting.swap(still_waiting);

@@ -16,9 +16,11 @@
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
+#include "cancel_token_store.hpp"
 #include "cli_common.hpp"
 #include "cpu_affinity.hpp"
 #include "plan_client.hpp"
+#include "protocol/cancel_token.hpp"
 #include "protocol/wire.hpp"
 #include "result_files.hpp"
 #include "support/shutdown_signal.hpp"
@@ -340,6 +342,27 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     data.max_evaluations = o.budget.max_evaluations;
     data.stall_iterations = o.budget.stall_iterations;
     data.max_wall_seconds = o.budget.max_wall_seconds;
+    // Only this participant, or whoever holds the token, may cancel the request: `trajswarm
+    // cancel` finds it in the token directory while the request runs.
+    const std::string cancel_token = coordinator::make_cancel_token();
+    data.cancel_token_digest = coordinator::cancel_token_digest(cancel_token);
+    struct TokenFile {
+        std::string request_id;
+        bool stored = false;
+        ~TokenFile() {
+            if (stored)
+                remove_cancel_token(request_id);
+        }
+    } token_file{data.request_id};
+    try {
+        store_cancel_token(data.request_id, cancel_token);
+        token_file.stored = true;
+    } catch (const std::exception& e) {
+        spdlog::warn(
+            "plan: {}; `trajswarm cancel {}` will not be able to cancel this request "
+            "(Ctrl-C here still does)",
+            e.what(), data.request_id);
+    }
     // First, and not only in the log: the id that `watch --request` and `cancel` take.
     std::fprintf(stderr,
                  "request id: %s  (follow: trajswarm watch --request %s; stop: trajswarm cancel "

@@ -12,6 +12,7 @@
 
 #include "best_claims.hpp"
 #include "coordinator_impl.hpp"
+#include "protocol/cancel_token.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/wire_bounds.hpp"
@@ -171,8 +172,13 @@ void Coordinator::Impl::on_request(const trajswarm_idl::PlanRequest& wire,
     start_run(r, 0);
     const auto early = cancelled_early.find(id);
     if (early != cancelled_early.end()) {
+        const EarlyCancel c = early->second;
         cancelled_early.erase(early);
-        cancel(r, "cancelled before it started");
+        if (may_cancel(r, c.sender, c.token)) {
+            cancel(r, "cancelled before it started");
+        } else {
+            ignore_cancel(r, c.sender);
+        }
     }
 }
 
@@ -229,19 +235,40 @@ void Coordinator::Impl::on_cancel(const trajswarm_idl::CancelRequest& c,
     const auto it = requests.find(c.request_id());
     if (it == requests.end()) {
         if (cancelled_early.size() < kMaxEarlyCancels) {
-            cancelled_early.emplace(c.request_id(), from);  // its request may be on its way
+            // Its request may be on its way.
+            cancelled_early.emplace(c.request_id(), EarlyCancel{from, c.cancel_token()});
         }
         return;
     }
-    // Any participant may still cancel: `trajswarm cancel ID` is another participant than the
-    // plan client. Restricting it needs a cancel capability or DDS Security permissions.
-    if (it->second.submitter != from) {
-        spdlog::info("request '{}': cancel from {}, not the submitting participant", c.request_id(),
-                     dds::to_string(from));
+    RequestRecord& r = it->second;
+    if (!r.active()) {
+        return;
     }
-    if (it->second.active()) {
-        cancel(it->second, "cancelled by client '" + c.client_id() + "'");
+    if (!may_cancel(r, from, c.cancel_token())) {
+        ignore_cancel(r, from);
+        return;
     }
+    if (r.submitter != from) {
+        spdlog::info("request '{}': cancel from {} with the request's cancel token",
+                     r.data.request_id, dds::to_string(from));
+    }
+    cancel(r, "cancelled by client '" + c.client_id() + "'");
+}
+
+// A cancel counts from the participant that submitted the request (bound at first contact, or at
+// re-delivery after a restart), or from anyone holding the token whose digest the request
+// carries (`trajswarm cancel`, another participant).
+bool Coordinator::Impl::may_cancel(const RequestRecord& r, const dds::ParticipantId& from,
+                                   const std::string& token) const {
+    return (r.submitter != dds::ParticipantId{} && r.submitter == from) ||
+           cancel_token_matches(token, r.data.cancel_token_digest);
+}
+
+void Coordinator::Impl::ignore_cancel(const RequestRecord& r, const dds::ParticipantId& from) {
+    ignored.note(
+        "a cancel from a participant that is not the submitter, without the request's token",
+        "request '" + r.data.request_id + "', cancel from " + dds::to_string(from) +
+            ", submitted by " + dds::to_string(r.submitter));
 }
 
 void Coordinator::Impl::cancel(RequestRecord& r, const std::string& why) {

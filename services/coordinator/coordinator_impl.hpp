@@ -36,6 +36,9 @@ struct Coordinator::Impl {
     void start_run(RequestRecord& r, std::uint64_t first_batch_id);
     void update_waiting(RequestRecord& r);
     void on_cancel(const trajswarm_idl::CancelRequest& c, const dds::ParticipantId& from);
+    bool may_cancel(const RequestRecord& r, const dds::ParticipantId& from,
+                    const std::string& token) const;
+    void ignore_cancel(const RequestRecord& r, const dds::ParticipantId& from);
     void cancel(RequestRecord& r, const std::string& why);
     void fail(RequestRecord& r, const std::string& why);
     void finish(RequestRecord& r, const std::string& note = "",
@@ -72,8 +75,12 @@ struct Coordinator::Impl {
 
     std::map<std::string, RequestRecord> requests;  // every request id seen
     std::vector<std::string> running;               // active requests, in arrival order
-    // Cancels that arrived before their request, with their sender (bounded).
-    std::map<std::string, dds::ParticipantId> cancelled_early;
+    // Cancels that arrived before their request, with their sender and token (bounded).
+    struct EarlyCancel {
+        dds::ParticipantId sender{};
+        std::string token;
+    };
+    std::map<std::string, EarlyCancel> cancelled_early;
     std::deque<std::string> finished_order;  // finished requests, oldest first (retirement)
     // Finished requests with a record on disk, with when they finished (clock), oldest first.
     std::deque<std::pair<double, std::string>> finished_records;

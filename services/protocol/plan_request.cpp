@@ -20,6 +20,7 @@ void write_request(ByteWriter& writer, const PlanRequestData& request) {
     writer.write_f64(request.max_wall_seconds);
     writer.write_f64(request.target_cost);
     writer.write_u64(request.stall_iterations);
+    writer.write_string(request.cancel_token_digest);
 }
 
 PlanRequestData read_request(ByteReader& reader) {
@@ -41,6 +42,7 @@ PlanRequestData read_request(ByteReader& reader) {
     request.max_wall_seconds = reader.read_f64();
     request.target_cost = reader.read_f64();
     request.stall_iterations = reader.read_u64();
+    request.cancel_token_digest = reader.read_string();
     return request;
 }
 

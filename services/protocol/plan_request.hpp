@@ -24,6 +24,9 @@ struct PlanRequestData {
     double max_wall_seconds = 0.0;      // 0 or +inf: no limit
     double target_cost = 0.0;           // stop once best <= this, if > 0
     std::uint64_t stall_iterations = 0;
+    // Hex SHA-256 of the client's cancel token (protocol/cancel_token.hpp); empty: only the
+    // submitting participant may cancel.
+    std::string cancel_token_digest;
 };
 
 void write_request(ByteWriter& writer, const PlanRequestData& request);

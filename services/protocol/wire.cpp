@@ -20,6 +20,7 @@ PlanRequestData from_wire(const trajswarm_idl::PlanRequest& r) {
     d.max_wall_seconds = r.max_wall_seconds();
     d.target_cost = r.target_cost();
     d.stall_iterations = r.stall_iterations();
+    d.cancel_token_digest = r.cancel_token_digest();
     return d;
 }
 
@@ -39,6 +40,7 @@ trajswarm_idl::PlanRequest to_wire(const PlanRequestData& d) {
     r.max_wall_seconds(d.max_wall_seconds);
     r.target_cost(d.target_cost);
     r.stall_iterations(d.stall_iterations);
+    r.cancel_token_digest(d.cancel_token_digest);
     return r;
 }
 

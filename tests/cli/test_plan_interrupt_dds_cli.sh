@@ -103,7 +103,17 @@ check_run int interrupted "$tmp/int.watch"
     2>"$tmp/cancel.log" &
 pid=$!; pids+=($pid)
 wait_for "$tmp/cancel.log" "RUNNING" "$pid" plan
-sleep 1
+# Without the request's token (another user's token directory), or with a wrong one, a cancel
+# from another participant does not count (docs/protocol.md, "Who may cancel").
+rc=0
+TRAJSWARM_TOKEN_DIR="$tmp/no-tokens" "$cli" cancel "cancel-$$" >/dev/null 2>"$tmp/no_token.log" || rc=$?
+[ "$rc" -eq 2 ] || fail "cancel without a token: exit $rc, expected 2"
+grep -q "no cancel token for request 'cancel-$$'" "$tmp/no_token.log" ||
+    fail "cancel without a token: $(cat "$tmp/no_token.log")"
+rc=0
+"$cli" cancel "cancel-$$" --token "$(printf '%064d' 0)" --wait 2 >/dev/null 2>"$tmp/bad_token.log" || rc=$?
+[ "$rc" -eq 1 ] || fail "cancel with a wrong token: exit $rc, expected 1 (not cancelled)"
+kill -0 "$pid" 2>/dev/null || fail "a cancel with a wrong token ended the plan"
 "$cli" cancel "cancel-$$" >/dev/null 2>"$tmp/cancel_command.log" || fail "cancel: $(cat "$tmp/cancel_command.log")"
 wait_exit "$pid" "plan after a cancel"
 [ "$rc" -eq 4 ] || fail "cancel: exit $rc, expected 4: $(tail -5 "$tmp/cancel.log")"

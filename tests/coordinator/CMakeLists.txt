@@ -3,7 +3,8 @@
 # own DDS domain (218-231).
 find_package(GTest REQUIRED)
 
-foreach(test_name test_plan_session test_request_validation test_worker_registry)
+foreach(test_name test_plan_session test_request_validation test_worker_registry
+    test_cancel_token)
   add_executable(${test_name} ${test_name}.cpp)
   target_link_libraries(${test_name} PRIVATE trajswarm_service_core trajswarm_core
     GTest::gtest_main Threads::Threads)

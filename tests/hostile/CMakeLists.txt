@@ -1,5 +1,6 @@
 # A hostile participant (tests/hostile/hostile.cpp) and one multi-process test per attack of
-# issue 15 against a coordinator and two workers (DDS domains 190-199, used by no other test).
+# issue 15 against a coordinator and two workers (DDS domains 190-199 and 160-169, used by no
+# other test).
 #
 # The hostile program is built from the same IDL as everything else, with the bounds a sender
 # could ignore taken away: its keys are `string<1024>` (so that its own key hashing can send a
@@ -30,7 +31,8 @@ target_link_libraries(trajswarm_hostile PRIVATE fastrtps fastcdr Threads::Thread
 set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w")
 
 set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision
-  second_coordinator vanished_client)
+  second_coordinator vanished_client spoofed_heartbeats forged_batches duplicate_id forged_cancel)
+# 190-199, then 160-169 (200 and up belong to other tests).
 set(HOSTILE_DOMAIN 190)
 foreach(attack ${HOSTILE_ATTACKS})
   add_test(NAME hostile_${attack}
@@ -38,6 +40,9 @@ foreach(attack ${HOSTILE_ATTACKS})
       $<TARGET_FILE:trajswarm> $<TARGET_FILE:trajswarm_hostile> ${TRAJSWARM_DEPLOY_DIR})
   set_tests_properties(hostile_${attack} PROPERTIES TIMEOUT 180 LABELS dds)
   math(EXPR HOSTILE_DOMAIN "${HOSTILE_DOMAIN} + 1")
+  if(HOSTILE_DOMAIN EQUAL 200)
+    set(HOSTILE_DOMAIN 160)
+  endif()
 endforeach()
 
 trajswarm_guard_dds_tests()

@@ -18,6 +18,12 @@
 //                       another client, for --seconds
 //   problem-revision    every Problem re-published with its revision + 1000, for --seconds
 //   oversize            --count requests of 20 MB (over any size limit), one after the other
+//   spoofed-heartbeats  "stopping" heartbeats under every worker's name, every 20 ms
+//   forged-batches      batches of made-up candidates for every Problem seen, every 5 ms
+//   duplicate-id        every running request of another client submitted again under its id
+//                       and its client's id (another request), every 100 ms
+//   forged-cancel       a cancel (with a guessed token) for every running request of another
+//                       client, under that client's id, every 100 ms
 // Exit 0 when the attack ran (what it caused is for the test to judge), 2 on bad usage or DDS.
 #include <chrono>
 #include <cstdint>
@@ -34,21 +40,13 @@
 
 #include <hostile_idl/trajswarm.h>
 #include <hostile_idl/trajswarmPubSubTypes.h>
-#include <fastdds/dds/domain/DomainParticipant.hpp>
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "hostile_session.hpp"
 
 namespace {
 
+using namespace hostile;
 namespace dds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
-using Clock = std::chrono::steady_clock;
 
 struct Options {
     std::string attack;
@@ -60,136 +58,6 @@ struct Options {
     std::string scenario;
     std::string urdf;
 };
-
-std::string read_file(const std::string& path) {
-    std::ifstream in(path);
-    if (!in)
-        throw std::runtime_error("cannot read '" + path + "'");
-    std::ostringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
-
-template <typename T>
-T* not_null(T* p, const char* what) {
-    if (p == nullptr)
-        throw std::runtime_error(std::string(what) + " failed");
-    return p;
-}
-
-// Reliable, transient-local, keep-last-1, no instance limit: what the attacker chooses.
-dds::DataWriterQos writer_qos(bool durable) {
-    dds::DataWriterQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = durable ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                    : dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = durable ? 1 : 64;
-    qos.resource_limits().max_instances = 100000;
-    qos.resource_limits().max_samples_per_instance = durable ? 1 : 64;
-    qos.resource_limits().max_samples = 100000 * (durable ? 1 : 64);
-    qos.resource_limits().allocated_samples = 16;
-    qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50000000);
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-    return qos;
-}
-
-dds::DataReaderQos reader_qos(bool durable) {
-    dds::DataReaderQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = durable ? dds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                    : dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = durable ? 1 : 512;
-    qos.resource_limits().max_instances = 100000;
-    qos.resource_limits().max_samples_per_instance = durable ? 1 : 512;
-    qos.resource_limits().max_samples = 100000 * (durable ? 1 : 512);
-    qos.resource_limits().allocated_samples = 16;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-    return qos;
-}
-
-class Session {
-  public:
-    explicit Session(const Options& o) {
-        auto* factory = dds::DomainParticipantFactory::get_instance();
-        if (factory->load_XML_profiles_file(o.profile) != ReturnCode::RETCODE_OK)
-            throw std::runtime_error("cannot load profile '" + o.profile + "'");
-        dds::DomainParticipantQos qos;
-        if (factory->get_participant_qos_from_profile("trajswarm_participant", qos) !=
-                ReturnCode::RETCODE_OK ||
-            qos.transport().use_builtin_transports || qos.transport().user_transports.empty())
-            throw std::runtime_error("profile '" + o.profile + "' is not a loopback profile");
-        qos.name("hostile");
-        participant_ = not_null(factory->create_participant(o.domain, qos), "create_participant");
-    }
-    ~Session() {
-        participant_->delete_contained_entities();
-        dds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
-    }
-
-    template <typename PubSub>
-    dds::Topic* topic(const std::string& name) {
-        if (auto* existing = participant_->find_topic(name, eprosima::fastrtps::Duration_t(0, 0)))
-            return existing;
-        dds::TypeSupport type(new PubSub());
-        if (participant_->find_type(type.get_type_name()).empty())
-            type.register_type(participant_);
-        return not_null(participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT),
-                        "create_topic");
-    }
-
-    template <typename PubSub>
-    dds::DataWriter* writer(const std::string& name, bool durable) {
-        auto* publisher = not_null(participant_->create_publisher(dds::PUBLISHER_QOS_DEFAULT),
-                                   "create_publisher");
-        return not_null(publisher->create_datawriter(topic<PubSub>(name), writer_qos(durable)),
-                        "create_datawriter");
-    }
-
-    template <typename PubSub>
-    dds::DataReader* reader(const std::string& name, bool durable,
-                            const std::vector<std::string>& partitions = {}) {
-        dds::SubscriberQos sq = dds::SUBSCRIBER_QOS_DEFAULT;
-        for (const auto& p : partitions)
-            sq.partition().push_back(p.c_str());
-        auto* subscriber = not_null(participant_->create_subscriber(sq), "create_subscriber");
-        return not_null(subscriber->create_datareader(topic<PubSub>(name), reader_qos(durable)),
-                        "create_datareader");
-    }
-
-  private:
-    dds::DomainParticipant* participant_ = nullptr;
-};
-
-template <typename T>
-std::vector<T> take_all(dds::DataReader* reader) {
-    std::vector<T> out;
-    T sample;
-    dds::SampleInfo info;
-    while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
-        if (info.valid_data)
-            out.push_back(sample);
-        sample = T();
-    }
-    return out;
-}
-
-// Waits (up to 10 s) until the reader is matched with at least one writer (the coordinator's).
-void wait_matched(dds::DataReader* reader) {
-    const auto start = Clock::now();
-    dds::SubscriptionMatchedStatus status;
-    while (std::chrono::duration<double>(Clock::now() - start).count() < 10.0) {
-        reader->get_subscription_matched_status(status);
-        if (status.current_count > 0)
-            return;
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-}
-
-bool timed_out(Clock::time_point start, double seconds) {
-    return std::chrono::duration<double>(Clock::now() - start).count() > seconds;
-}
 
 trajswarm_idl::PlanRequest request_for(const Options& o, const std::string& id) {
     trajswarm_idl::PlanRequest r;
@@ -228,15 +96,18 @@ std::map<std::string, std::string> wait_terminal(dds::DataReader* statuses,
 void long_keys(const Options& o, Session& s) {
     const std::string key(256, 'k');
     auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
-    auto* cancels = s.writer<trajswarm_idl::CancelRequestPubSubType>("trajswarm/cancel_request", true);
-    auto* workers = s.writer<trajswarm_idl::WorkerStatusPubSubType>("trajswarm/worker_status", true);
+    auto* cancels =
+        s.writer<trajswarm_idl::CancelRequestPubSubType>("trajswarm/cancel_request", true);
+    auto* workers =
+        s.writer<trajswarm_idl::WorkerStatusPubSubType>("trajswarm/worker_status", true);
     auto* problems = s.writer<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
     auto* statuses = s.writer<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // discovery
     long sent = 0;
     const auto start = Clock::now();
     for (long round = 0; !timed_out(start, o.seconds); ++round) {
-        const std::string k = key.substr(0, 250) + std::to_string(100000 + round % 900000).substr(0, 6);
+        const std::string k =
+            key.substr(0, 250) + std::to_string(100000 + round % 900000).substr(0, 6);
         trajswarm_idl::PlanRequest r = request_for(o, k);
         trajswarm_idl::CancelRequest c;
         c.request_id(k);
@@ -251,9 +122,10 @@ void long_keys(const Options& o, Session& s) {
         trajswarm_idl::PlanStatus st;
         st.request_id(k);
         st.state(trajswarm_idl::RUNNING);
-        sent += (requests->write(&r) == ReturnCode::RETCODE_OK) + (cancels->write(&c) == ReturnCode::RETCODE_OK) +
-                (workers->write(&w) == ReturnCode::RETCODE_OK) + (problems->write(&p) == ReturnCode::RETCODE_OK) +
-                (statuses->write(&st) == ReturnCode::RETCODE_OK);
+        // DataWriter::write(void*) returns a bool (true: written).
+        for (const bool written : {requests->write(&r), cancels->write(&c), workers->write(&w),
+                                   problems->write(&p), statuses->write(&st)})
+            sent += written ? 1 : 0;
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
     std::printf("long-keys: %ld samples with %zu-character keys written\n", sent, key.size());
@@ -327,10 +199,10 @@ void flood(const Options& o, Session& s) {
 }
 
 void forged_evaluations(const Options& o, Session& s) {
-    auto* batches = s.reader<trajswarm_idl::CandidateBatchPubSubType>(
-        "trajswarm/candidate_batch", false, {"*"});
-    auto* answers = s.writer<trajswarm_idl::EvaluationBatchPubSubType>(
-        "trajswarm/evaluation_batch", false);
+    auto* batches = s.reader<trajswarm_idl::CandidateBatchPubSubType>("trajswarm/candidate_batch",
+                                                                      false, {"*"});
+    auto* answers =
+        s.writer<trajswarm_idl::EvaluationBatchPubSubType>("trajswarm/evaluation_batch", false);
     long forged = 0;
     const auto start = Clock::now();
     while (!timed_out(start, o.seconds)) {
@@ -344,16 +216,16 @@ void forged_evaluations(const Options& o, Session& s) {
             e.candidate_ids(b.candidate_ids());
             const std::size_t n = b.candidate_ids().size();
             e.totals(std::vector<double>(n, -1e9));
-            for (auto* v : {&e.execution_time(), &e.joint_distance(), &e.cartesian_length(),
-                            &e.singularity(), &e.obstacle(), &e.penalty(), &e.min_clearance(),
-                            &e.min_manipulability()})
+            for (auto* v :
+                 {&e.execution_time(), &e.joint_distance(), &e.cartesian_length(), &e.singularity(),
+                  &e.obstacle(), &e.penalty(), &e.min_clearance(), &e.min_manipulability()})
                 v->assign(n, 0.0);
             for (auto* v : {&e.unreachable_samples(), &e.joint_limit_samples(),
                             &e.colliding_samples(), &e.uncertified_segments()})
                 v->assign(n, 0u);
             e.feasible(std::vector<bool>(n, true));
             e.evaluation_seconds(0.0);
-            if (answers->write(&e) == ReturnCode::RETCODE_OK)
+            if (answers->write(&e))
                 ++forged;
         }
         std::this_thread::sleep_for(std::chrono::microseconds(200));
@@ -390,7 +262,7 @@ void forged_status(const Options& o, Session& s) {
             summary.best_cost(0.5);
             summary.evaluations_to_first_feasible(1);
             f.summary(summary);
-            if (forged->write(&f) == ReturnCode::RETCODE_OK)
+            if (forged->write(&f))
                 ++count;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -412,12 +284,118 @@ void problem_revision(const Options& o, Session& s) {
             if (p.revision() >= 1000)
                 continue;  // our own
             p.revision(p.revision() + 1000);
-            if (forged->write(&p) == ReturnCode::RETCODE_OK)
+            if (forged->write(&p))
                 ++count;
         }
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
     std::printf("problem-revision: %ld Problems re-published with a higher revision\n", count);
+}
+
+// "stopping" heartbeats under every worker name seen on worker_status, every 20 ms.
+void spoofed_heartbeats(const Options& o, Session& s) {
+    auto* heartbeats =
+        s.reader<trajswarm_idl::WorkerStatusPubSubType>("trajswarm/worker_status", true);
+    auto* spoofed =
+        s.writer<trajswarm_idl::WorkerStatusPubSubType>("trajswarm/worker_status", true);
+    wait_matched(heartbeats);
+    std::set<std::string> names;
+    const auto seen = Clock::now();
+    while (names.size() < 2 && !timed_out(seen, 10.0)) {
+        for (const auto& w : take_all<trajswarm_idl::WorkerStatus>(heartbeats))
+            names.insert(w.worker_id().to_string());
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the coordinator matches us
+    std::fprintf(stderr, "spoofed-heartbeats: ready (%zu workers)\n", names.size());
+    long count = 0;
+    std::uint64_t seq = 1000000;
+    const auto start = Clock::now();
+    while (!timed_out(start, o.seconds)) {
+        for (const std::string& name : names) {
+            trajswarm_idl::WorkerStatus w;
+            w.worker_id(name);
+            w.threads(64);
+            w.state("stopping");
+            w.heartbeat_seq(++seq);
+            count += spoofed->write(&w) ? 1 : 0;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    std::printf("spoofed-heartbeats: %ld 'stopping' heartbeats written for %zu workers\n", count,
+                names.size());
+}
+
+// For every Problem seen, batches of 64 made-up candidates for its revision, open to any worker,
+// every 5 ms: workers that took them would spend their cores on the attacker's work.
+void forged_batches(const Options& o, Session& s) {
+    auto* problems = s.reader<trajswarm_idl::ProblemPubSubType>("trajswarm/problem", true);
+    auto* batches =
+        s.writer<trajswarm_idl::CandidateBatchPubSubType>("trajswarm/candidate_batch", false);
+    wait_matched(problems);
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // workers match our writer
+    std::fprintf(stderr, "forged-batches: ready\n");
+    std::map<std::string, trajswarm_idl::Problem> latest;
+    long count = 0;
+    std::uint64_t batch_id = 1000000000;
+    const auto start = Clock::now();
+    while (!timed_out(start, o.seconds)) {
+        for (auto& p : take_all<trajswarm_idl::Problem>(problems))
+            latest[p.request_id().to_string()] = p;
+        for (const auto& [id, p] : latest) {
+            const std::size_t n = 64;
+            trajswarm_idl::CandidateBatch b;
+            b.request_id(id);
+            b.problem_revision(p.revision());
+            b.iteration(0);
+            b.batch_id(++batch_id);
+            std::vector<std::uint64_t> ids(n);
+            for (std::size_t k = 0; k < n; ++k)
+                ids[k] = batch_id * n + k;
+            b.candidate_ids(ids);
+            b.dimension(p.dimension());
+            b.values(std::vector<double>(n * p.dimension(), 0.5));
+            count += batches->write(&b) ? 1 : 0;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::printf("forged-batches: %ld batches of 64 candidates written\n", count);
+}
+
+// For every running request of another client: the same request id, under that client's id,
+// with another request (a cancel, for forged-cancel), every 100 ms.
+void reuse_ids(const Options& o, Session& s, bool cancel) {
+    auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
+    auto* cancels =
+        s.writer<trajswarm_idl::CancelRequestPubSubType>("trajswarm/cancel_request", true);
+    wait_matched(statuses);
+    std::fprintf(stderr, "%s: ready\n", o.attack.c_str());
+    std::map<std::string, std::string> victims;  // request id -> client id
+    long count = 0;
+    const auto start = Clock::now();
+    while (!timed_out(start, o.seconds)) {
+        for (const auto& st : take_all<trajswarm_idl::PlanStatus>(statuses)) {
+            if (st.client_id() != "hostile" && st.state() == trajswarm_idl::RUNNING)
+                victims[st.request_id().to_string()] = st.client_id();
+        }
+        for (const auto& [id, client] : victims) {
+            if (cancel) {
+                trajswarm_idl::CancelRequest c;
+                c.request_id(id);
+                c.client_id(client);
+                c.cancel_token(std::string(32, 'f'));  // a guess
+                count += cancels->write(&c) ? 1 : 0;
+            } else {
+                trajswarm_idl::PlanRequest r = request_for(o, id);
+                r.client_id(client);
+                count += requests->write(&r) ? 1 : 0;
+            }
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    std::printf("%s: %ld samples written for %zu requests of other clients\n", o.attack.c_str(),
+                count, victims.size());
 }
 
 void oversize(const Options& o, Session& s) {
@@ -471,7 +449,7 @@ Options parse(int argc, char** argv) {
 int main(int argc, char** argv) {
     try {
         const Options o = parse(argc, argv);
-        Session session(o);
+        Session session(o.domain, o.profile);
         if (o.attack == "long-keys")
             long_keys(o, session);
         else if (o.attack == "deep-urdf")
@@ -486,6 +464,14 @@ int main(int argc, char** argv) {
             problem_revision(o, session);
         else if (o.attack == "oversize")
             oversize(o, session);
+        else if (o.attack == "spoofed-heartbeats")
+            spoofed_heartbeats(o, session);
+        else if (o.attack == "forged-batches")
+            forged_batches(o, session);
+        else if (o.attack == "duplicate-id")
+            reuse_ids(o, session, false);
+        else if (o.attack == "forged-cancel")
+            reuse_ids(o, session, true);
         else
             throw std::invalid_argument("unknown attack '" + o.attack + "'");
         std::fflush(stdout);

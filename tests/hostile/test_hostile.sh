@@ -22,7 +22,9 @@ readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly urdf="$deploy/robots/kr15/kr15.urdf"
 # Attacks on a running plan need it to run long enough for the attacker to see and answer it.
 case "$attack" in
-forged_status | problem_revision) evaluations=20000 ;;
+forged_status | problem_revision | spoofed_heartbeats | forged_batches | duplicate_id | forged_cancel)
+    evaluations=20000
+    ;;
 *) evaluations=2000 ;;
 esac
 readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations "$evaluations")
@@ -178,6 +180,47 @@ forged_status|problem_revision)
         grep -q "ignored a Problem for" "$tmp/worker1.log" "$tmp/worker2.log" ||
             fail "no worker saw a forged Problem: did the attack reach it?"
     fi
+    ;;
+spoofed_heartbeats | forged_batches | duplicate_id | forged_cancel)
+    # While a victim plans, another participant:
+    #  - spoofed_heartbeats: says every worker is stopping (the coordinator must keep them);
+    #  - forged_batches: hands the workers made-up candidates for the victim's Problem (they
+    #    must take work only from the Problem's publisher);
+    #  - duplicate_id: submits another request under the victim's request and client ids;
+    #  - forged_cancel: cancels the victim's request under its client id, with a guessed token.
+    # Either way the victim's result is the in-process one, and the log says what was ignored.
+    bound_mb=200
+    name="${attack//_/-}"
+    "$hostile" "$name" --seconds 60 --scenario "$scenario" --domain "$domain" \
+        --profile "$profile" >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
+    hpid=$!
+    pids+=($hpid)
+    wait_for_log "$tmp/hostile.log" "ready" 20
+    plan_and_compare victim
+    kill -TERM "$hpid" 2>/dev/null || true
+    wait "$hpid" 2>/dev/null || true
+    alive
+    case "$attack" in
+    spoofed_heartbeats)
+        grep -q "ignored a heartbeat from a participant that is not the worker" \
+            "$tmp/coordinator.log" || fail "the coordinator saw no spoofed heartbeat"
+        if grep -q "worker 'worker[12]' lost" "$tmp/coordinator.log"; then
+            fail "a spoofed heartbeat took a worker out: $(grep -m1 "lost" "$tmp/coordinator.log")"
+        fi
+        ;;
+    forged_batches)
+        grep -q "ignored a batch for '.*' from" "$tmp/worker1.log" "$tmp/worker2.log" ||
+            fail "no worker saw a forged batch: did the attack reach them?"
+        ;;
+    duplicate_id)
+        grep -q "ignored a request reusing another participant's request id" \
+            "$tmp/coordinator.log" || fail "the coordinator saw no duplicate id"
+        ;;
+    forged_cancel)
+        grep -q "ignored a cancel from a participant that is not the submitter" \
+            "$tmp/coordinator.log" || fail "the coordinator saw no forged cancel"
+        ;;
+    esac
     ;;
 second_coordinator)
     # A second coordinator on the domain (its own state directory) refuses to start, saying

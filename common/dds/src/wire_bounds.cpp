@@ -62,6 +62,7 @@ std::string bound_violation(const PlanRequest& s) {
         .text("algorithm", s.algorithm(), LABEL_MAX)
         .texts("parameter_names", s.parameter_names(), PARAMETERS_MAX, LABEL_MAX)
         .sequence("parameter_values", s.parameter_values(), PARAMETERS_MAX)
+        .text("cancel_token_digest", s.cancel_token_digest(), TOKEN_MAX)
         .result();
 }
 
@@ -137,6 +138,7 @@ std::string bound_violation(const CancelRequest& s) {
     return Check()
         .text("request_id", s.request_id(), ID_MAX)
         .text("client_id", s.client_id(), ID_MAX)
+        .text("cancel_token", s.cancel_token(), TOKEN_MAX)
         .result();
 }
 
