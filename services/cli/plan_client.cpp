@@ -151,6 +151,12 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     // The newest status for our request from another participant: taken once the followed
     // coordinator has been silent for 3 s (its successor may have finished the request already).
     std::optional<dds::Received<trajswarm_idl::PlanStatus>> aside;
+    // Before any coordinator is followed, a final SUCCEEDED/FAILED/CANCELLED as the first answer
+    // is kept aside for 3 s too: a forged one can outrun the coordinator's first status (the
+    // client's reader may match the coordinator's writer last). The coordinator tells a live
+    // state first; a final one is taken alone only if nobody says more (a request that ended
+    // before we matched).
+    Clock::time_point aside_since;
     auto send_cancel = [&](const char* why) {
         trajswarm_idl::CancelRequest c;
         c.request_id(request.request_id);
@@ -163,12 +169,23 @@ SubmitOutcome submit_and_wait(const coordinator::PlanRequestData& request,
     };
     for (;;) {
         auto received = statuses.take_received(milliseconds(100));
-        if (!received && aside && seconds_since(coordinator_heard) > 3.0) {
+        bool was_aside = false;
+        if (!received && aside &&
+            seconds_since(coordinator_id ? coordinator_heard : aside_since) > 3.0) {
             received = std::move(aside);
             aside.reset();
+            was_aside = true;
         }
         if (received) {
             const trajswarm_idl::PlanStatus* status = &received->sample;
+            if (status->request_id() == request.request_id && !coordinator_id && !was_aside &&
+                coordinator::is_terminal(status->state()) &&
+                status->state() != trajswarm_idl::REJECTED) {
+                if (!aside)
+                    aside_since = Clock::now();
+                aside = *received;
+                continue;
+            }
             if (status->request_id() == request.request_id && coordinator_id &&
                 *coordinator_id != received->sender && seconds_since(coordinator_heard) > 3.0) {
                 spdlog::info("plan: the coordinator {} is silent; following {}",

@@ -10,8 +10,8 @@
 //   long-keys           256-character keys on plan_request, cancel_request, worker_status,
 //                       problem and plan_status, every 20 ms for --seconds
 //   deep-urdf           one request whose URDF nests --depth elements; prints the status
-//   flood               --count requests with distinct ids (rejected: unknown algorithm), each
-//                       unregistered after it was answered; prints how many were answered
+//   flood               --count requests with distinct ids (rejected: unknown algorithm), one per
+//                       ms at most, each unregistered 200 requests later
 //   forged-evaluations  reads every worker's batches (partition "*") and answers each at once
 //                       under the assigned worker's name with cost -1e9, for --seconds
 //   forged-status       a SUCCEEDED status with a made-up decision for every running request of
@@ -25,6 +25,8 @@
 //   forged-cancel       a cancel (with a guessed token) for every running request of another
 //                       client, under that client's id, every 100 ms
 // Exit 0 when the attack ran (what it caused is for the test to judge), 2 on bad usage or DDS.
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
@@ -156,46 +158,31 @@ void deep_urdf(const Options& o, Session& s) {
                 o.depth, seen.empty() ? "no" : seen.begin()->second.c_str(), took);
 }
 
+// --count requests with distinct ids, one per millisecond at most, each unregistered 200
+// requests later: like a stream of short-lived clients. Who answered what is for another reader
+// to see (the test's `trajswarm watch`): this program's reader of the unbounded types is not a
+// fair witness of many thousands of samples.
 void flood(const Options& o, Session& s) {
-    auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
     auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     trajswarm_idl::PlanRequest r;
     r.client_id("hostile");
     r.algorithm("bogus");  // rejected at once
-    std::set<std::string> ids;
-    std::map<std::string, std::string> answered;
-    // Like many well-behaved clients in a row: at most 200 unanswered at once, each forgotten
-    // (unregistered) once it was answered, so no reader holds more than 200 of them.
-    const auto collect = [&] {
-        for (const auto& st : take_all<trajswarm_idl::PlanStatus>(statuses)) {
-            const std::string sid = st.request_id().to_string();
-            if (ids.count(sid) && st.state() == trajswarm_idl::REJECTED && !answered.count(sid)) {
-                answered[sid] = st.reason();
-                trajswarm_idl::PlanRequest key;
-                key.request_id(sid);
-                requests->unregister_instance(&key, dds::HANDLE_NIL);
-            }
-        }
-    };
+    const std::string prefix = "flood-" + std::to_string(::getpid()) + "-";
     const auto start = Clock::now();
+    long written = 0;
     for (long i = 0; i < o.count && !timed_out(start, o.seconds); ++i) {
-        while (ids.size() - answered.size() >= 200 && !timed_out(start, o.seconds)) {
-            collect();
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        r.request_id(prefix + std::to_string(i));
+        written += requests->write(&r) ? 1 : 0;
+        if (i >= 200) {
+            trajswarm_idl::PlanRequest key;
+            key.request_id(prefix + std::to_string(i - 200));
+            requests->unregister_instance(&key, dds::HANDLE_NIL);
         }
-        const std::string id = "flood-" + std::to_string(i);
-        r.request_id(id);
-        requests->write(&r);
-        ids.insert(id);
-        collect();
+        std::this_thread::sleep_until(start + std::chrono::milliseconds(i + 1));
     }
-    while (answered.size() < ids.size() && !timed_out(start, o.seconds)) {
-        collect();
-        std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    }
-    std::printf("flood: %zu requests written, %zu answered in %.1f s\n", ids.size(),
-                answered.size(), std::chrono::duration<double>(Clock::now() - start).count());
+    std::printf("flood: %ld requests written in %.1f s (ids %s0...)\n", written,
+                std::chrono::duration<double>(Clock::now() - start).count(), prefix.c_str());
 }
 
 void forged_evaluations(const Options& o, Session& s) {

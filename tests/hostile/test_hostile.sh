@@ -134,13 +134,25 @@ deep_urdf)
         "$tmp/hostile.out" || fail "the rejection took 2 s or more"
     ;;
 flood)
-    # 3,000 requests (each rejected, then unregistered by the sender) over a writer of 1,024
-    # instances: every one is answered, and so is the next client.
+    # 10,000 requests (each rejected at once, and unregistered by its sender 200 requests later),
+    # ten times the 1,024 instances of any keyed writer or reader: a watch sees every one
+    # answered, and the next client is served (below) with the coordinator's memory bounded.
     bound_mb=250
-    hostile_run flood --count 3000 --seconds 60
+    "$cli" watch --domain "$domain" --profile "$profile" >"$tmp/watch.out" 2>"$tmp/watch.log" &
+    wpid=$!
+    pids+=($wpid)
+    wait_for_log "$tmp/watch.log" "following a coordinator" 20
+    hostile_run flood --count 10000 --seconds 60
+    grep -q "^flood: 10000 requests written" "$tmp/hostile.out" || fail "the flood was not written"
+    answered=0
+    for _ in $(seq 600); do
+        answered=$(grep -c '"request_id":"flood-[0-9]*-[0-9]*","state":"REJECTED"' "$tmp/watch.out" || true)
+        [ "$answered" -ge 10000 ] && break
+        sleep 0.1
+    done
+    echo "flood: $answered of 10000 requests answered REJECTED (seen by a watch)"
+    [ "$answered" -ge 10000 ] || fail "only $answered of 10000 flooded requests were answered"
     alive
-    grep -q "3000 requests written, 3000 answered" "$tmp/hostile.out" ||
-        fail "not every flooded request was answered"
     ;;
 forged_evaluations)
     # A participant answers every batch under the assigned worker's name with cost -1e9 while a
