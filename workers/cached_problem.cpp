@@ -20,9 +20,9 @@ std::shared_ptr<CachedProblem> build_cached_problem(const trajswarm_idl::Problem
         DocumentLimits limits;
         check_yaml_limits(problem.scenario_yaml(), limits, "scenario YAML");
         check_xml_limits(problem.robot_urdf(), limits, "robot URDF");
-        const Scenario scenario = build_scenario(
-            ScenarioSources{"request " + problem.request_id(), problem.scenario_yaml(),
-                            problem.robot_urdf(), problem.acceleration_limits()});
+        const Scenario scenario = build_scenario(ScenarioSources{
+            "request " + problem.request_id(), problem.scenario_yaml(), problem.robot_urdf(),
+            problem.acceleration_limits(), problem.torque_limits()});
         auto model = std::make_unique<CostModel>(scenario);
         if (static_cast<std::uint64_t>(model->dimension()) != problem.dimension()) {
             cached->error = "Problem.dimension is " + std::to_string(problem.dimension()) +

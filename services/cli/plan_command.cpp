@@ -331,6 +331,7 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     data.scenario_yaml = sources.yaml;
     data.robot_urdf = sources.urdf_xml;
     data.acceleration_limits = sources.acceleration_limits;
+    data.torque_limits = sources.torque_limits;
     data.algorithm = o.algorithm;
     for (const auto& [name, value] : o.parameters) {
         data.parameter_names.push_back(name);

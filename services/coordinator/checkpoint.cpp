@@ -29,8 +29,8 @@ namespace fs = std::filesystem;
 constexpr std::uint64_t kCheckpointMagic = 0x31544b43534a5254ULL;  // "TRJSCKT1"
 // Version 2: a sequence number (two slots per request) and a word-wise checksum (a checkpoint is
 // written every iteration; byte-wise FNV-1a over the whole file was a measurable share of the
-// coordinator's time per iteration).
-constexpr std::uint64_t kCheckpointVersion = 2;
+// coordinator's time per iteration). Version 3: the request's torque limits.
+constexpr std::uint64_t kCheckpointVersion = 3;
 constexpr char kExtension[] = ".ckpt";
 
 std::string hex(std::uint64_t value) {

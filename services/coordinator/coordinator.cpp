@@ -72,6 +72,7 @@ trajswarm_idl::Problem Coordinator::Impl::problem_of(const RequestRecord& r) con
     p.robot_urdf(r.data.robot_urdf);
     p.acceleration_limits(r.data.acceleration_limits);
     p.dimension(static_cast<std::uint32_t>(r.model->dimension()));
+    p.torque_limits(r.data.torque_limits);
     return p;
 }
 

@@ -8,6 +8,7 @@ void write_request(ByteWriter& writer, const PlanRequestData& request) {
     writer.write_string(request.scenario_yaml);
     writer.write_string(request.robot_urdf);
     writer.write_f64_vector(request.acceleration_limits);
+    writer.write_f64_vector(request.torque_limits);
     writer.write_string(request.algorithm);
     writer.write_u64(request.parameter_names.size());
     for (const std::string& name : request.parameter_names) {
@@ -29,6 +30,7 @@ PlanRequestData read_request(ByteReader& reader) {
     request.scenario_yaml = reader.read_string();
     request.robot_urdf = reader.read_string();
     request.acceleration_limits = reader.read_f64_vector();
+    request.torque_limits = reader.read_f64_vector();
     request.algorithm = reader.read_string();
     const std::uint64_t names = reader.read_length(8);
     for (std::uint64_t i = 0; i < names; ++i) {

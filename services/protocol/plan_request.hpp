@@ -15,6 +15,7 @@ struct PlanRequestData {
     std::string scenario_yaml;
     std::string robot_urdf;
     std::vector<double> acceleration_limits;  // empty: from the scenario's robot model
+    std::vector<double> torque_limits;        // N m; empty: the URDF's effort limits
     std::string algorithm;
     std::vector<std::string> parameter_names;  // parallel to parameter_values
     std::vector<double> parameter_values;

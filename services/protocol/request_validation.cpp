@@ -133,6 +133,7 @@ ValidatedRequest validate_request(const PlanRequestData& request, const RequestL
     sources.yaml = request.scenario_yaml;
     sources.urdf_xml = request.robot_urdf;
     sources.acceleration_limits = request.acceleration_limits;
+    sources.torque_limits = request.torque_limits;
     ValidatedRequest out;
     out.model = std::make_unique<CostModel>(build_scenario(sources));
     // Quotas on what one request may cost the service, before anything is allocated for it.

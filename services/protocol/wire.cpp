@@ -11,6 +11,7 @@ PlanRequestData from_wire(const trajswarm_idl::PlanRequest& r) {
     d.scenario_yaml = r.scenario_yaml();
     d.robot_urdf = r.robot_urdf();
     d.acceleration_limits = r.acceleration_limits();
+    d.torque_limits = r.torque_limits();
     d.algorithm = r.algorithm();
     d.parameter_names = r.parameter_names();
     d.parameter_values = r.parameter_values();
@@ -30,6 +31,7 @@ trajswarm_idl::PlanRequest to_wire(const PlanRequestData& d) {
     r.scenario_yaml(d.scenario_yaml);
     r.robot_urdf(d.robot_urdf);
     r.acceleration_limits(d.acceleration_limits);
+    r.torque_limits(d.torque_limits);
     r.algorithm(d.algorithm);
     r.parameter_names(d.parameter_names);
     r.parameter_values(d.parameter_values);

@@ -495,6 +495,7 @@ PlanRequestData valid_request(const std::string& id, const std::string& client) 
     r.scenario_yaml = sources.yaml;
     r.robot_urdf = sources.urdf_xml;
     r.acceleration_limits = sources.acceleration_limits;
+    r.torque_limits = sources.torque_limits;
     r.algorithm = "ga";
     r.seed = 4;
     r.max_evaluations = 1500;
@@ -539,6 +540,8 @@ TEST_F(Requests, MalformedRequestsAreRejectedAndTheNextIsServed) {
          },
          "start.joints"},
         {"limits-length", [](auto& r) { r.acceleration_limits.resize(4); }, "expected 6 values"},
+        {"torque-limits-length", [](auto& r) { r.torque_limits.resize(4); },
+         "torque_limits: expected 6 values (N m, one per joint), got 4"},
         {"unknown-algorithm", [](auto& r) { r.algorithm = "simplex"; },
          "unknown optimization algorithm"},
         {"zero-population",

@@ -33,6 +33,7 @@ PlanRequestData valid_request() {
     r.scenario_yaml = sources.yaml;
     r.robot_urdf = sources.urdf_xml;
     r.acceleration_limits = sources.acceleration_limits;
+    r.torque_limits = sources.torque_limits;
     r.algorithm = "ga";
     r.seed = 5;
     r.max_evaluations = 400;
@@ -82,6 +83,42 @@ TEST(RequestValidation, ValidRequestGivesTheSessionThePlannerWouldRun) {
     EXPECT_EQ(budget.target_cost, -std::numeric_limits<double>::infinity());
     defaults.target_cost = 2.5;
     EXPECT_EQ(request_budget(defaults, {}).target_cost, 2.5);
+}
+
+// A request's torque limits reach the cost model (issue 19): enforced, they are the robot's, and
+// the cost is the one of the same scenario read from its files with those limits, bit for bit.
+TEST(RequestValidation, TorqueLimitsOfTheRequestAreTheCostModels) {
+    const std::vector<double> tight = {150, 1630, 570, 110, 120, 10};  // joint 1 slows the path
+    PlanRequestData request = valid_request();
+    request.scenario_yaml += "enforce_torque_limits: true\n";
+    request.torque_limits = tight;
+    const ValidatedRequest v = validate_request(request, {});
+    ASSERT_TRUE(v.model->scenario().enforce_torque_limits);
+    for (int j = 0; j < 6; ++j)
+        EXPECT_EQ(v.model->robot().limits()[j].torque, tight[j]) << "joint " << j + 1;
+
+    ScenarioSources sources =
+        read_scenario_sources(std::string(TRAJSWARM_DEPLOY_DIR) + "/scenarios/two_obstacles.yaml");
+    sources.yaml += "enforce_torque_limits: true\n";
+    sources.torque_limits = tight;
+    const CostModel local(build_scenario(sources));
+    CostWorkspace remote_workspace(*v.model), local_workspace(local);
+    const CostBreakdown remote = evaluate(*v.model, v.spec.initial_guess.data(), remote_workspace);
+    const CostBreakdown here = evaluate(local, v.spec.initial_guess.data(), local_workspace);
+    EXPECT_EQ(remote.total, here.total);
+    EXPECT_GT(remote.torque_time_scale, 1.0);  // the limits took part: the path was slowed
+
+    // The shipped limits file's torque limits (joint 1 at 970 N m) slow it less.
+    request.torque_limits = valid_request().torque_limits;
+    const ValidatedRequest shipped = validate_request(request, {});
+    CostWorkspace shipped_workspace(*shipped.model);
+    const CostBreakdown loose =
+        evaluate(*shipped.model, shipped.spec.initial_guess.data(), shipped_workspace);
+    EXPECT_LT(loose.torque_time_scale, remote.torque_time_scale);
+    std::printf(
+        "initial guess: cost %.17g with joint 1 at 150 N m (torque time scale %.6f), "
+        "%.17g at 970 N m (%.6f)\n",
+        remote.total, remote.torque_time_scale, loose.total, loose.torque_time_scale);
 }
 
 // Deep or bloated documents are refused before tinyxml or yaml-cpp recurse into them (a URDF
@@ -184,6 +221,23 @@ TEST(RequestValidation, EveryMalformedRequestIsRejectedWithAReason) {
          "acceleration limits"},
         {"NaN acceleration limit", [nan](auto& r) { r.acceleration_limits[2] = nan; },
          "acceleration limits"},
+        {"wrong torque limit count",
+         [](auto& r) {
+             r.torque_limits = {970, 1630, 570};
+         },
+         "torque_limits: expected 6 values (N m, one per joint), got 3"},
+        {"NaN torque limit", [nan](auto& r) { r.torque_limits[2] = nan; },
+         "torque_limits: value 3 for joint"},
+        {"negative torque limit", [](auto& r) { r.torque_limits[3] = -110; },
+         "torque_limits: value 4 for joint"},
+        {"zero torque limit", [](auto& r) { r.torque_limits[0] = 0; },
+         "torque_limits: value 1 for joint"},
+        {"torque limits enforced but none",
+         [](auto& r) {
+             r.scenario_yaml += "enforce_torque_limits: true\n";
+             r.torque_limits.clear();  // and the shipped URDF's efforts are 0
+         },
+         "enforce_torque_limits: the robot has no torque limit on every joint"},
         {"unreachable goal",
          [](auto& r) {
              r.scenario_yaml =
@@ -308,6 +362,7 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     a.request.parameter_names = {"elites"};
     a.request.parameter_values = {-0.0};
     a.request.max_wall_seconds = std::numeric_limits<double>::infinity();
+    a.request.torque_limits = {150, 1630, 570, 110, 120, 10};
     ValidatedRequest v = validate_request(valid_request(), {});
     a.session = v.session->serialize();
     a.problem_revision = 3;
@@ -340,6 +395,7 @@ TEST_F(CheckpointFiles, RoundTripReplaceAndDamage) {
     EXPECT_EQ(request_fingerprint(la->request), request_fingerprint(a.request));
     EXPECT_TRUE(std::signbit(la->request.parameter_values[0]));  // bits preserved
     EXPECT_EQ(la->request.scenario_yaml, a.request.scenario_yaml);
+    EXPECT_EQ(la->request.torque_limits, a.request.torque_limits);
     EXPECT_FALSE(la->finished);
     EXPECT_TRUE(lb->finished);
     EXPECT_EQ(lb->final_state, 5u);

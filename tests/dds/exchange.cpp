@@ -179,6 +179,7 @@ trajswarm_idl::Problem make_problem(const std::string& request_id, std::uint64_t
     problem.robot_urdf(text("<link name=\"link", 30000));
     problem.acceleration_limits(values(revision, 6));
     problem.dimension(dimension);
+    problem.torque_limits(values(500 + revision, 6));
     return problem;
 }
 
@@ -283,6 +284,7 @@ std::vector<std::string> differences(const trajswarm_idl::Problem& a,
     compare(d, "robot_urdf", a.robot_urdf() == b.robot_urdf());
     compare(d, "acceleration_limits", same_bits(a.acceleration_limits(), b.acceleration_limits()));
     compare(d, "dimension", a.dimension() == b.dimension());
+    compare(d, "torque_limits", same_bits(a.torque_limits(), b.torque_limits()));
     return d;
 }
 

@@ -36,6 +36,7 @@ trajswarm_idl::Problem problem(const std::string& request_id, std::uint64_t revi
     p.revision(revision);
     p.dimension(static_cast<std::uint32_t>(10 + revision));
     p.acceleration_limits({1.5, 2.5, static_cast<double>(revision)});
+    p.torque_limits({970.0, static_cast<double>(revision)});
     return p;
 }
 
@@ -114,6 +115,8 @@ TEST(DdsEndpoints, LateReaderGetsNewestSamplePerLiveInstance) {
         EXPECT_EQ(sample->dimension(), 10 + sample->revision());
         EXPECT_EQ(sample->acceleration_limits(),
                   (std::vector<double>{1.5, 2.5, static_cast<double>(sample->revision())}));
+        EXPECT_EQ(sample->torque_limits(),
+                  (std::vector<double>{970.0, static_cast<double>(sample->revision())}));
     }
     EXPECT_EQ(seen, (std::map<std::string, std::uint64_t>{{"a", 2}, {"b", 1}}));
 }

@@ -55,6 +55,7 @@ void checkpoint_seeds(const std::string& dir) {
         checkpoint.request.scenario_yaml = "name: x\n";
         checkpoint.request.algorithm = algorithm;
         checkpoint.request.max_evaluations = 64;
+        checkpoint.request.torque_limits = {970, 1630, 570, 110, 120, 10};
         checkpoint.session = session.serialize();
         std::vector<std::uint8_t> file = trajswarm::coordinator::encode_checkpoint(checkpoint);
         // The same as a body (first byte 1): magic, version and checksum made by the target.
@@ -98,6 +99,7 @@ void wire_seeds(const std::string& dir) {
     request.parameter_names({"population"});
     request.parameter_values({8});
     request.max_evaluations(100);
+    request.torque_limits({970, 1630, 570, 110, 120, 10});
     wire_seed(dir, "plan_request", 0, request);
     trajswarm_idl::PlanStatus status;
     status.request_id("r-1");
@@ -113,6 +115,7 @@ void wire_seeds(const std::string& dir) {
     problem.revision(1);
     problem.scenario_yaml("name: x\n");
     problem.dimension(2);
+    problem.torque_limits({970, 1630, 570, 110, 120, 10});
     wire_seed(dir, "problem", 2, problem);
     trajswarm_idl::CandidateBatch batch;
     batch.request_id("r-1");

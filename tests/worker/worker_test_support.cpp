@@ -92,6 +92,7 @@ trajswarm_idl::Problem make_problem(const std::string& request_id, std::uint64_t
     problem.robot_urdf(reference.sources.urdf_xml);
     problem.acceleration_limits(reference.sources.acceleration_limits);
     problem.dimension(static_cast<std::uint32_t>(reference.model.dimension()));
+    problem.torque_limits(reference.sources.torque_limits);
     return problem;
 }
 

@@ -62,6 +62,7 @@ std::string bound_violation(const PlanRequest& s) {
         .text("algorithm", s.algorithm(), LABEL_MAX)
         .texts("parameter_names", s.parameter_names(), PARAMETERS_MAX, LABEL_MAX)
         .sequence("parameter_values", s.parameter_values(), PARAMETERS_MAX)
+        .sequence("torque_limits", s.torque_limits(), JOINTS_MAX)
         .result();
 }
 
@@ -80,6 +81,7 @@ std::string bound_violation(const Problem& s) {
         .text("scenario_yaml", s.scenario_yaml(), TEXT_MAX)
         .text("robot_urdf", s.robot_urdf(), TEXT_MAX)
         .sequence("acceleration_limits", s.acceleration_limits(), JOINTS_MAX)
+        .sequence("torque_limits", s.torque_limits(), JOINTS_MAX)
         .result();
 }
 

@@ -233,9 +233,9 @@ Scenario build_scenario(const ScenarioSources& sources) {
         scenario.enforce_torque_limits = value == "true";
         if (scenario.enforce_torque_limits && !scenario.robot.has_torque_limits()) {
             reader.fail("enforce_torque_limits",
-                        "the robot has no torque limit on every joint (`torque_limits:` in the "
-                        "robot.limits file, or <limit effort> in the URDF; a DDS request does not "
-                        "carry the limits file's torque limits)",
+                        "the robot has no torque limit on every joint (none in `torque_limits:` "
+                        "of the robot.limits file, or of a DDS request, and no positive <limit "
+                        "effort> in the URDF)",
                         enforce);
         }
     }

@@ -102,14 +102,14 @@ RobotModel build_robot(const Reader& reader, const ScenarioSources& sources,
     } catch (const Error& e) {
         reader.fail("robot.urdf", e.what());
     }
-    if (!sources.acceleration_limits.empty()) {
-        try {
+    // Each independently: a DDS request may carry torque limits without acceleration limits.
+    try {
+        if (!sources.acceleration_limits.empty())
             robot.set_acceleration_limits(sources.acceleration_limits);
-            if (!sources.torque_limits.empty())
-                robot.set_torque_limits(sources.torque_limits);
-        } catch (const Error& e) {
-            reader.fail("robot.limits", e.what());
-        }
+        if (!sources.torque_limits.empty())
+            robot.set_torque_limits(sources.torque_limits);
+    } catch (const Error& e) {
+        reader.fail("robot.limits", e.what());
     }
     return robot;
 }

@@ -383,12 +383,12 @@ void RobotModel::set_acceleration_limits(const std::vector<double>& acceleration
 
 void RobotModel::set_torque_limits(const std::vector<double>& torques) {
     if (static_cast<int>(torques.size()) != dof()) {
-        throw Error("torque limits: expected " + std::to_string(dof()) + " values, got " +
-                    std::to_string(torques.size()));
+        throw Error("torque_limits: expected " + std::to_string(dof()) +
+                    " values (N m, one per joint), got " + std::to_string(torques.size()));
     }
     for (int i = 0; i < dof(); ++i) {
         if (!std::isfinite(torques[i]) || !(torques[i] > 0)) {
-            throw Error("torque limits: value " + std::to_string(i + 1) + " for joint '" +
+            throw Error("torque_limits: value " + std::to_string(i + 1) + " for joint '" +
                         joint_names_[i] + "' must be positive and finite (N m)");
         }
     }

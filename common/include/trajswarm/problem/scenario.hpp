@@ -41,7 +41,8 @@ struct ScenarioSources {
     std::string yaml;                         // the scenario document
     std::string urdf_xml;                     // the robot description's content
     std::vector<double> acceleration_limits;  // empty: the model's placeholder (2 x velocity)
-    // N m; empty: the URDF's efforts (0 = none). Not carried over DDS (workers need no torques).
+    // N m; empty: the URDF's efforts (0 = none). Carried over DDS like the acceleration limits
+    // (PlanRequest/Problem torque_limits): a worker's cost of `enforce_torque_limits` needs them.
     std::vector<double> torque_limits = {};
 };
 
