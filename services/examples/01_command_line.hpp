@@ -78,20 +78,24 @@ std::string read_file(const std::string& path, const std::string& option) {
     return text.str();
 }
 
-// A robot limits file such as deploy/robots/kr15/kr15_limits.yaml, reduced to the one line this
-// example understands (it links no YAML library): `acceleration_limits: [a1, a2, ...]`, rad/s^2.
-std::vector<double> read_acceleration_limits(const std::string& path) {
+// A robot limits file such as deploy/robots/kr15/kr15_limits.yaml, reduced to the one-line lists
+// this example understands (it links no YAML library): `KEY: [v1, v2, ...]`, every value > 0.
+// Empty when the file has no line starting with `KEY:` and `required` is false.
+std::vector<double> read_limit_list(const std::string& path, const std::string& name,
+                                    bool required) {
     const std::string text = read_file(path, "--limits");
-    const std::string key = "acceleration_limits:";
+    const std::string key = name + ":";
     std::size_t at = text.find(key);
     while (at != std::string::npos && at != 0 && text[at - 1] != '\n') {
         at = text.find(key, at + 1);  // only at the start of a line (not in a comment)
     }
+    if (at == std::string::npos && !required) {
+        return {};
+    }
     const std::size_t open = at == std::string::npos ? at : text.find('[', at);
     const std::size_t close = open == std::string::npos ? open : text.find(']', open);
     if (close == std::string::npos || text.find('\n', at) < close) {
-        throw UsageError("--limits: '" + path +
-                         "' has no line 'acceleration_limits: [a1, a2, ...]'");
+        throw UsageError("--limits: '" + path + "' has no line '" + key + " [v1, v2, ...]'");
     }
     std::vector<double> limits;
     std::stringstream list(text.substr(open + 1, close - open - 1));
@@ -102,13 +106,23 @@ std::vector<double> read_acceleration_limits(const std::string& path) {
             first == std::string::npos ? "" : item.substr(first, last - first + 1);
         limits.push_back(parse_number(number, "--limits (" + path + ")"));
         if (!(limits.back() > 0.0)) {
-            throw UsageError("--limits (" + path + "): acceleration limits must be positive");
+            throw UsageError("--limits (" + path + "): " + name + " must be positive");
         }
     }
     if (limits.empty()) {
-        throw UsageError("--limits (" + path + "): the list of acceleration limits is empty");
+        throw UsageError("--limits (" + path + "): the list " + name + " is empty");
     }
     return limits;
+}
+
+// rad/s^2 per joint: the file must have them.
+std::vector<double> read_acceleration_limits(const std::string& path) {
+    return read_limit_list(path, "acceleration_limits", true);
+}
+
+// N m per joint: optional (without them the coordinator takes the URDF's effort limits).
+std::vector<double> read_torque_limits(const std::string& path) {
+    return read_limit_list(path, "torque_limits", false);
 }
 
 // "<prefix>-<host>-<pid>-<random hex>": unique enough that two runs never share a request id

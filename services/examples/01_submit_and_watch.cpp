@@ -243,6 +243,7 @@ trajswarm_idl::PlanRequest make_request(const Options& o) {
     request.robot_urdf(read_file(o.urdf_file, "--urdf"));
     if (!o.limits_file.empty()) {
         request.acceleration_limits(read_acceleration_limits(o.limits_file));
+        request.torque_limits(read_torque_limits(o.limits_file));
     } else {
         std::printf("note: no --limits; the coordinator uses placeholder acceleration limits\n");
     }
