@@ -94,14 +94,12 @@ PlanRequest parse_request(const PlanArguments& a) {
     request.scenario_file = a.scenario;
     request.out = a.out;
     PlanOptions& o = request.options;
+    // Empty: the scenario's `algorithm:` decides, once it is read (with_scenario_algorithm).
     const std::vector<std::string> algorithms = available_algorithms();
-    if (std::find(algorithms.begin(), algorithms.end(), a.algorithm) == algorithms.end()) {
-        std::string known;
-        for (const std::string& name : algorithms) {
-            known += (known.empty() ? "" : ", ") + name;
-        }
-        throw UsageError("--algorithm: unknown algorithm '" + a.algorithm + "' (known: " + known +
-                         ")");
+    if (!a.algorithm.empty() &&
+        std::find(algorithms.begin(), algorithms.end(), a.algorithm) == algorithms.end()) {
+        throw UsageError("--algorithm: unknown algorithm '" + a.algorithm +
+                         "' (known: " + available_algorithm_list() + ")");
     }
     o.algorithm = a.algorithm;
     o.seed = parse_count(a.seed, "--seed", 0);
@@ -131,6 +129,21 @@ PlanRequest parse_request(const PlanArguments& a) {
         throw UsageError("--timeout: must be a finite number of seconds >= 0 (0: none)");
     }
     return request;
+}
+
+// The engine: --algorithm if given, else the scenario's `algorithm:` key. Before anything is
+// planned or sent, so over DDS the request carries the resolved name (PlanRequest.algorithm).
+PlanOptions with_scenario_algorithm(PlanOptions options, const Scenario& scenario,
+                                    const std::string& scenario_file) {
+    try {
+        options.algorithm = choose_algorithm(options.algorithm, scenario.algorithm);
+    } catch (const Error& e) {
+        throw UsageError("--algorithm: scenario '" + scenario_file + "': " + e.what() +
+                         (scenario.algorithm.empty() && options.algorithm.empty()
+                              ? "; give --algorithm or add `algorithm: NAME` to the scenario"
+                              : ""));
+    }
+    return options;
 }
 
 // A carriage-return line on a terminal; otherwise a log line every few seconds. The last
@@ -249,9 +262,9 @@ int run_in_process(const PlanRequest& request, const PlanArguments& a) {
     // the run after the current iteration, and the best so far is written.
     coordinator::ShutdownSignal shutdown;
     const Scenario scenario = load_scenario(request.scenario_file, robot_search_path());
+    PlanOptions o = with_scenario_algorithm(request.options, scenario, request.scenario_file);
     prepare_output_directory(request.out);
     const CostModel model(scenario);
-    PlanOptions o = request.options;
     spdlog::info("plan: scenario '{}', {} seed {}, {} thread(s), at most {} evaluations{}{}",
                  scenario.name, o.algorithm, o.seed, o.threads, o.budget.max_evaluations,
                  o.budget.stall_iterations > 0
@@ -321,9 +334,9 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     const ScenarioSources sources =
         read_scenario_sources(request.scenario_file, robot_search_path());
     const Scenario scenario = build_scenario(sources);
+    const PlanOptions o = with_scenario_algorithm(request.options, scenario, request.scenario_file);
     prepare_output_directory(request.out);
     const CostModel model(scenario);
-    const PlanOptions& o = request.options;
 
     coordinator::PlanRequestData data;
     data.request_id = a.request_id.empty() ? fresh_id("plan") : a.request_id;
@@ -460,9 +473,9 @@ void add_plan_command(CLI::App& app, std::function<int()>& action) {
                   "coordinator over DDS)");
     sub->add_option("--scenario", a->scenario, "scenario YAML file")->required();
     sub->add_option("--algorithm", a->algorithm,
-                    "optimisation engine: " + available_algorithm_list() +
-                        " (parameters: --param, docs/algorithms.md)")
-        ->required();
+                    "optimisation engine, one of: " + available_algorithm_list() +
+                        " (default: the scenario's `algorithm:` key; parameters: --param, "
+                        "docs/algorithms.md)");
     sub->add_option("--seed", a->seed, "random seed (non-negative integer)")->required();
     sub->add_option("--threads", a->threads,
                     "evaluation threads (default: one per CPU this process may run on)");

@@ -9,8 +9,8 @@
 #include <cstring>
 
 #include "test_support.hpp"
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/planner.hpp"
 
 using namespace trajswarm;
@@ -206,4 +206,31 @@ TEST(Planner, RejectsBadOptions) {
     o = small_run("sa", 1, 1);
     o.parameters["cooling"] = 1.5;  // out of range
     EXPECT_THROW(plan(model, o), Error);
+}
+
+// The engine a plan runs: the request's, else the scenario's; a name that is no engine is refused
+// with the engines listed, from either side.
+TEST(Planner, ChooseAlgorithmPrefersTheRequestThenTheScenario) {
+    EXPECT_EQ(choose_algorithm("pso", ""), "pso");
+    EXPECT_EQ(choose_algorithm("", "cmaes"), "cmaes");
+    EXPECT_EQ(choose_algorithm("sa", "cmaes"), "sa");
+    const auto message = [](const std::string& requested, const std::string& scenario) {
+        try {
+            choose_algorithm(requested, scenario);
+        } catch (const Error& e) {
+            return std::string(e.what());
+        }
+        return std::string("no error");
+    };
+    const std::string engines = "(known: " + available_algorithm_list() + ")";
+    EXPECT_NE(message("tabu", "").find("unknown optimization algorithm 'tabu' " + engines),
+              std::string::npos);
+    EXPECT_NE(
+        message("ga", "tabu").find("the scenario's algorithm 'tabu' is not an engine " + engines),
+        std::string::npos);
+    EXPECT_NE(message("", "").find("no algorithm"), std::string::npos);
+    EXPECT_NE(message("", "").find(engines), std::string::npos);
+    for (const std::string& name : available_algorithms()) {
+        EXPECT_EQ(choose_algorithm("", name), name);
+    }
 }

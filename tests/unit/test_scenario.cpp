@@ -22,13 +22,13 @@
 #include <Eigen/Geometry>
 
 #include "test_support.hpp"
-#include "trajswarm/core/error.hpp"
-#include "trajswarm/robot/inverse_kinematics.hpp"
-#include "trajswarm/robot/kinematics.hpp"
-#include "trajswarm/path/nurbs.hpp"
 #include "trajswarm/collision/obstacle.hpp"
+#include "trajswarm/core/error.hpp"
+#include "trajswarm/path/nurbs.hpp"
 #include "trajswarm/path/path_model.hpp"
 #include "trajswarm/problem/scenario.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 namespace {
 
@@ -582,6 +582,18 @@ TEST(ScenarioErrors, OtherValueChecksNameTheirField) {
         "0.0]\n";
     twice.yaml = edit(twice.yaml, via, via + via);
     expect_error(twice, {"vias[1].name: duplicate via name 'transfer'"});
+}
+
+// `algorithm:` is kept as written (the planner checks the engine name: test_planner.cpp).
+TEST(ScenarioAlgorithm, IsReadAsWrittenAndMustBeANonEmptyText) {
+    EXPECT_EQ(trajswarm::build_scenario(shipped_sources("free")).algorithm, "");
+    const Scenario named =
+        trajswarm::build_scenario(edited("free", "name: free\n", "name: free\nalgorithm: cmaes\n"));
+    EXPECT_EQ(named.algorithm, "cmaes");
+    expect_error(edited("free", "name: free\n", "name: free\nalgorithm: \"\"\n"),
+                 {"algorithm: must not be empty"});
+    expect_error(edited("free", "name: free\n", "name: free\nalgorithm: [pso]\n"),
+                 {"algorithm: expected a text value"});
 }
 
 TEST(ScenarioErrors, ReadingReportsMissingFiles) {

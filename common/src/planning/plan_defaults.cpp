@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/core/random.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 
@@ -15,6 +17,36 @@ Bounds search_bounds(const PathModel& path) {
     bounds.lower.assign(lower.data(), lower.data() + lower.size());
     bounds.upper.assign(upper.data(), upper.data() + upper.size());
     return bounds;
+}
+
+namespace {
+
+bool is_engine(const std::string& name) {
+    const std::vector<std::string> engines = available_algorithms();
+    return std::find(engines.begin(), engines.end(), name) != engines.end();
+}
+
+}  // namespace
+
+std::string choose_algorithm(const std::string& requested, const std::string& scenario_default) {
+    if (!scenario_default.empty() && !is_engine(scenario_default)) {
+        throw Error("the scenario's algorithm '" + scenario_default +
+                    "' is not an engine (known: " + available_algorithm_list() + ")");
+    }
+    if (!requested.empty()) {
+        if (!is_engine(requested)) {
+            throw Error("unknown optimization algorithm '" + requested +
+                        "' (known: " + available_algorithm_list() + ")");
+        }
+        return requested;
+    }
+    if (scenario_default.empty()) {
+        throw Error(
+            "no algorithm: the request names none and the scenario has no `algorithm:` "
+            "key (known: " +
+            available_algorithm_list() + ")");
+    }
+    return scenario_default;
 }
 
 AlgorithmParameters planner_defaults(const std::string& algorithm) {

@@ -182,13 +182,16 @@ Scenario build_scenario(const ScenarioSources& sources) {
         reader.fail_plain("the document must be a mapping of the top-level keys");
     reader.check_keys(root, "",
                       {"name", "description", "robot", "tool", "start", "goal", "vias", "path",
-                       "weights", "penalties", "obstacles", "enforce_torque_limits"});
+                       "weights", "penalties", "obstacles", "enforce_torque_limits", "algorithm"});
 
     Scenario scenario;
     scenario.sources = sources;
     scenario.name = reader.name(reader.required(root, "", "name"), "name");
     if (const YAML::Node description = root["description"])
         scenario.description = reader.text(description, "description");
+    // Checked against the engines by the planner (choose_algorithm): the problem knows none.
+    if (const YAML::Node algorithm = root["algorithm"])
+        scenario.algorithm = reader.name(algorithm, "algorithm");
 
     // Robot: the file paths were resolved by read_scenario_sources; only the chain ends matter.
     if (const YAML::Node robot = root["robot"]) {

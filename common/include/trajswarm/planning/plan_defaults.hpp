@@ -22,6 +22,12 @@ inline Budget default_plan_budget() {
 // The search box of the decision vector: the path model's bounds.
 Bounds search_bounds(const PathModel& path);
 
+// The engine a plan runs: `requested` (the command line's or the request's) if not empty, else
+// `scenario_default` (the scenario's `algorithm:` key). Both, when given, must name an engine of
+// the registry: otherwise Error naming the culprit and listing the engines (a typo in a scenario
+// is reported even when the request overrides it). Error too when both are empty.
+std::string choose_algorithm(const std::string& requested, const std::string& scenario_default);
+
 // Planner defaults for an algorithm: the engine's defaults with the planner's own choices for this
 // problem on top (docs/algorithms.md): GA uses tournaments of 5 (engine default: 2).
 // Throws Error for an unknown algorithm.

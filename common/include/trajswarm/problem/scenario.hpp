@@ -68,6 +68,9 @@ Payload tip_payload(const struct Scenario& scenario);
 struct Scenario {
     std::string name;
     std::string description;
+    // `algorithm:`, the engine a plan uses when the request names none; empty: none. Checked
+    // against the engines by the planner (choose_algorithm in planning/plan_defaults.hpp).
+    std::string algorithm;
     ScenarioSources sources;  // kept so that a scenario can be sent as it was read
     RobotModel robot;
     std::string base_link = "base_link";
