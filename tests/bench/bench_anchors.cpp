@@ -12,7 +12,9 @@
 // cmaes (issue 16's setting) and force_bounds on for cmaes and xnes (the cost is only defined in
 // the box). An anchor that stops on its own tolerances (ftol, xtol) before the budget is spent is
 // evolved again from its final population until it is (pagmo's evolve without memory restarts
-// its adaptation), so every run is scored on the whole budget.
+// its adaptation), so every run is scored on the whole budget; one whose population has converged
+// (pagmo then returns before evaluating anything) is restarted with its best member and fresh
+// random members (same population size); the progress line counts those restarts.
 //
 // Per (scenario, budget): median, best and worst score over the seeds, feasible runs (best point
 // feasible), evaluations made, and for each of ours the two-sided Wilcoxon rank-sum p-value
@@ -41,10 +43,10 @@
 #include <pagmo/problem.hpp>
 
 #include "trajectory_problem.hpp"
-#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
-#include "trajswarm/planning/batch_runner.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
 
@@ -81,6 +83,7 @@ struct RunOutcome {
     std::uint64_t evaluations = 0;
     double wall_seconds = 0;
     unsigned evolve_calls = 0;  // anchors: evolve() calls needed to spend the budget
+    unsigned restarts = 0;      // anchors: restarts after converging (best kept, rest redrawn)
 };
 
 struct NamedScenario {
@@ -160,6 +163,7 @@ RunOutcome run_anchor(const CostModel& model, const Anchor& anchor, std::uint64_
         population.push_back(population.random_decision_vector());
     }
     unsigned call = 0;
+    RunOutcome outcome;
     while (trace->count < budget) {
         const std::uint64_t before = trace->count;
         const std::uint64_t rest = budget - trace->count;
@@ -170,10 +174,22 @@ RunOutcome run_anchor(const CostModel& model, const Anchor& anchor, std::uint64_
             make_anchor(anchor, generations, static_cast<unsigned>(seed * 1000 + call++));
         population = engine.evolve(population);
         if (trace->count == before) {
-            fail(anchor.label() + " made no evaluation in an evolve() call");
+            // Converged within ftol/xtol: pagmo then stops before its first generation, so an
+            // evolve from this population would never spend the budget. Restart as a user would:
+            // keep the best member, draw the others afresh (seeded from the run's seed).
+            if (++outcome.restarts > 100000) {
+                fail(anchor.label() + " made no evaluation after 100000 restarts");
+            }
+            pagmo::population fresh(population.get_problem(), 0u,
+                                    static_cast<unsigned>(seed * 1000 + call));
+            const auto best = population.best_idx();
+            fresh.push_back(population.get_x()[best], population.get_f()[best]);
+            while (fresh.size() < population_size) {
+                fresh.push_back(fresh.random_decision_vector());
+            }
+            population = std::move(fresh);
         }
     }
-    RunOutcome outcome;
     outcome.wall_seconds = seconds_since(start);
     outcome.cost = trace->best_cost;
     outcome.feasible = trace->best_feasible;
@@ -443,11 +459,14 @@ int run_benchmark(const Options& o) {
                     results[s][b][e].push_back(run);
                     std::fprintf(stderr,
                                  "[%4d/%d %7.0f s] %-14s %7llu evals  %-16s seed %2llu  cost "
-                                 "%10.4f%s  %6.2f s\n",
+                                 "%10.4f%s  %6.2f s%s\n",
                                  ++done, total, seconds_since(started), scenarios[s].name.c_str(),
                                  static_cast<unsigned long long>(o.budgets[b]), label.c_str(),
                                  static_cast<unsigned long long>(seed), run.cost,
-                                 run.feasible ? "" : " (infeasible)", run.wall_seconds);
+                                 run.feasible ? "" : " (infeasible)", run.wall_seconds,
+                                 run.restarts > 0
+                                     ? ("  " + std::to_string(run.restarts) + " restart(s)").c_str()
+                                     : "");
                 }
             }
         }
