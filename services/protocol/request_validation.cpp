@@ -89,6 +89,8 @@ PlanSessionSpec session_spec(const PlanRequestData& request, const CostModel& mo
     spec.seed = request.seed;
     spec.parameters = parameter_overrides(request);
     spec.bounds = search_bounds(model.path());
+    spec.has_path = true;  // as plan() does: a rich path may start with a coarse stage
+    spec.path = model.path().spec();
     const Eigen::VectorXd guess = model.path().initial_guess();
     spec.initial_guess.assign(guess.data(), guess.data() + guess.size());
     return spec;

@@ -326,6 +326,11 @@ void Optimizer::write_snapshot(ByteWriter& writer) const {
 }
 
 std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& bytes) {
+    return restore(bytes, &make_optimizer);
+}
+
+std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& bytes,
+                                              const Factory& make) {
     ByteReader reader(bytes);
     if (reader.read_u64() != kSnapshotMagic) {
         throw Error("restore: not a trajswarm optimizer snapshot");
@@ -345,7 +350,7 @@ std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& b
         std::string name = reader.read_string();
         parameters[name] = reader.read_f64();
     }
-    std::unique_ptr<Optimizer> optimizer = make_optimizer(algorithm, bounds, seed, parameters);
+    std::unique_ptr<Optimizer> optimizer = make(algorithm, bounds, seed, parameters);
     Optimizer& o = *optimizer;
 
     o.random_.read(reader);

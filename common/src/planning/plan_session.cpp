@@ -7,6 +7,7 @@
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/planning/coarse_to_fine.hpp"
 #include "trajswarm/planning/plan_defaults.hpp"
 #include "trajswarm/problem/cost_breakdown_fields.hpp"
 
@@ -14,7 +15,8 @@ namespace trajswarm {
 namespace {
 
 constexpr std::uint64_t kSessionMagic = 0x3153534e414c5054ULL;  // "TPLANSS1"
-constexpr std::uint64_t kSessionVersion = 1;
+// 2: the path spec follows the initial guess (coarse-to-fine); 1 (without it) is still read.
+constexpr std::uint64_t kSessionVersion = 2;
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 bool has_stop_rule(const Budget& budget) {
@@ -54,6 +56,55 @@ CostBreakdown read_breakdown(ByteReader& reader) {
     return b;
 }
 
+void write_vector3(ByteWriter& writer, const Eigen::Vector3d& v) {
+    writer.write_f64_vector({v.x(), v.y(), v.z()});
+}
+
+Eigen::Vector3d read_vector3(ByteReader& reader) {
+    const std::vector<double> v = reader.read_f64_vector();
+    if (v.size() != 3) {
+        throw Error("restore: corrupt plan session (path vector of " + std::to_string(v.size()) +
+                    " entries)");
+    }
+    return Eigen::Vector3d(v[0], v[1], v[2]);
+}
+
+void write_path(ByteWriter& writer, const PathSpec& path) {
+    writer.write_u64(path.imposed.size());
+    for (const Pose& pose : path.imposed) {
+        write_vector3(writer, pose.position);
+        const Eigen::Quaterniond& q = pose.orientation;
+        writer.write_f64_vector({q.w(), q.x(), q.y(), q.z()});
+    }
+    writer.write_u64(static_cast<std::uint64_t>(path.degree));
+    writer.write_u64(static_cast<std::uint64_t>(path.free_control_points));
+    write_vector3(writer, path.workspace_min);
+    write_vector3(writer, path.workspace_max);
+    writer.write_f64(path.weight_min);
+    writer.write_f64(path.weight_max);
+}
+
+PathSpec read_path(ByteReader& reader) {
+    PathSpec path;
+    path.imposed.resize(reader.read_length(64));
+    for (Pose& pose : path.imposed) {
+        pose.position = read_vector3(reader);
+        const std::vector<double> q = reader.read_f64_vector();
+        if (q.size() != 4) {
+            throw Error("restore: corrupt plan session (quaternion of " + std::to_string(q.size()) +
+                        " entries)");
+        }
+        pose.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    }
+    path.degree = static_cast<int>(reader.read_u64());
+    path.free_control_points = static_cast<int>(reader.read_u64());
+    path.workspace_min = read_vector3(reader);
+    path.workspace_max = read_vector3(reader);
+    path.weight_min = reader.read_f64();
+    path.weight_max = reader.read_f64();
+    return path;
+}
+
 }  // namespace
 
 PlanSession::PlanSession(const PlanSessionSpec& spec) : spec_(spec) {
@@ -63,9 +114,8 @@ PlanSession::PlanSession(const PlanSessionSpec& spec) : spec_(spec) {
             "plan: the budget sets no limit (max_evaluations, max_iterations, "
             "max_wall_seconds or stall_iterations)");
     }
-    const AlgorithmParameters parameters =
-        resolve_parameters(spec_.algorithm, spec_.parameters, spec_.budget);
-    optimizer_ = make_optimizer(spec_.algorithm, spec_.bounds, spec_.seed, parameters);
+    optimizer_ = make_plan_optimizer(spec_.algorithm, spec_.bounds, spec_.seed, spec_.parameters,
+                                     spec_.budget, spec_.has_path ? &spec_.path : nullptr);
     if (!spec_.initial_guess.empty()) {
         optimizer_->set_initial_guess(spec_.initial_guess);
     }
@@ -220,6 +270,10 @@ void PlanSession::write_snapshot(ByteWriter& writer) const {
     writer.write_f64_vector(spec_.bounds.lower);
     writer.write_f64_vector(spec_.bounds.upper);
     writer.write_f64_vector(spec_.initial_guess);
+    writer.write_u8(spec_.has_path ? 1 : 0);
+    if (spec_.has_path) {
+        write_path(writer, spec_.path);
+    }
 
     const std::size_t engine = writer.begin_section();  // read back by read_string()
     optimizer_->write_snapshot(writer);
@@ -242,7 +296,7 @@ std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t
         throw Error("restore: not a trajswarm plan session snapshot");
     }
     const std::uint64_t version = reader.read_u64();
-    if (version != kSessionVersion) {
+    if (version != kSessionVersion && version != 1) {
         throw Error("restore: unsupported plan session version " + std::to_string(version));
     }
     std::unique_ptr<PlanSession> session(new PlanSession(Restoring{}));
@@ -262,10 +316,19 @@ std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t
     s.spec_.bounds.lower = reader.read_f64_vector();
     s.spec_.bounds.upper = reader.read_f64_vector();
     s.spec_.initial_guess = reader.read_f64_vector();
+    if (version >= 2) {
+        s.spec_.has_path = reader.read_u8() != 0;
+        if (s.spec_.has_path) {
+            s.spec_.path = read_path(reader);
+        }
+    }
     validate_budget(s.spec_.budget);
 
     const std::string engine = reader.read_string();
-    s.optimizer_ = Optimizer::restore(std::vector<std::uint8_t>(engine.begin(), engine.end()));
+    s.optimizer_ =
+        Optimizer::restore(std::vector<std::uint8_t>(engine.begin(), engine.end()),
+                           plan_optimizer_factory(s.spec_.has_path ? &s.spec_.path : nullptr,
+                                                  s.spec_.parameters, s.spec_.budget));
     const std::uint64_t reason = reader.read_u64();
     if (reason > static_cast<std::uint64_t>(StopReason::finished)) {
         throw Error("restore: corrupt plan session (stop reason " + std::to_string(reason) + ")");

@@ -55,6 +55,8 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
     spec.parameters = options.parameters;
     spec.budget = options.budget;
     spec.bounds = search_bounds(model.path());
+    spec.has_path = true;  // a rich path may start with a coarse stage (coarse_to_fine.hpp)
+    spec.path = model.path().spec();
     if (options.use_initial_guess) {
         const Eigen::VectorXd guess = model.path().initial_guess();
         spec.initial_guess.assign(guess.data(), guess.data() + guess.size());

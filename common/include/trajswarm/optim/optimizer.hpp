@@ -25,6 +25,7 @@
 //    which none of them currently is. Stopping is the Budget's job (check_stop below).
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <map>
 #include <memory>
@@ -121,6 +122,14 @@ class Optimizer {
     void write_snapshot(ByteWriter& writer) const;
     // Throws Error on a snapshot that is truncated, corrupt or of an unknown algorithm.
     static std::unique_ptr<Optimizer> restore(const std::vector<std::uint8_t>& bytes);
+    // The same, the engine made by `make` (algorithm, bounds, seed, resolved parameters of the
+    // snapshot) instead of the registry: for engines composed outside optim/ (the planner's
+    // coarse-to-fine stages, planning/coarse_to_fine.hpp).
+    using Factory = std::function<std::unique_ptr<Optimizer>(
+        const std::string& algorithm, const Bounds& bounds, std::uint64_t seed,
+        const AlgorithmParameters& parameters)>;
+    static std::unique_ptr<Optimizer> restore(const std::vector<std::uint8_t>& bytes,
+                                              const Factory& make);
 
   protected:
     // Validates bounds and overrides against specs (throws Error naming the culprit).

@@ -8,6 +8,8 @@
 // stopped(). What the session adds to the bare optimiser (the rules of planner.hpp):
 //  - parameters are resolved with resolve_parameters (planner defaults, overrides, PSO's
 //    max_iterations from the budget); the engine is seeded with the initial guess if one is given;
+//  - on a path richer than coarse_control_points (and with the path in the spec), the engine is
+//    the coarse-to-fine composition of make_plan_optimizer (coarse_to_fine.hpp);
 //  - the evaluation budget is never exceeded: an iteration whose batch would take the count over
 //    max_evaluations is not handed out (stop reason max_evaluations);
 //  - results are buffered until the whole iteration is known and only then told to the optimiser
@@ -38,6 +40,10 @@ struct PlanSessionSpec {
     Budget budget;                      // must set at least one stop rule
     Bounds bounds;                      // the search box (search_bounds(path))
     std::vector<double> initial_guess;  // empty: the engine starts without one
+    // The path the decision vector describes (model.path().spec()): lets a rich path start with
+    // a coarse stage (coarse_to_fine.hpp). Without it the engine runs alone.
+    bool has_path = false;
+    PathSpec path;
 };
 
 class PlanSession {
