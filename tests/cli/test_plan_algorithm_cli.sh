@@ -62,15 +62,15 @@ expect_usage_error "the scenario's algorithm 'tabu' is not an engine" \
     plan "${small[@]}" --scenario "$tmp/scenarios/typo.yaml" --algorithm ga --out "$tmp/c"
 [ ! -e "$tmp/c" ] || fail "a refused plan created its output directory"
 
-# Over DDS the client resolves the name before sending: with no coordinator on the domain (224: no
+# Over DDS the client resolves the name before sending: with no coordinator on the domain (170: no
 # other test uses it) the request is logged with the scenario's engine, then given up (exit 5).
 set +e
-"$cli" plan --scenario "$tmp/scenarios/sa_default.yaml" --seed 1 --out "$tmp/dds" --domain 224 \
+"$cli" plan --scenario "$tmp/scenarios/sa_default.yaml" --seed 1 --out "$tmp/dds" --domain 170 \
     --coordinator-wait 1 >/dev/null 2>"$tmp/err"; rc=$?
 set -e
 [ "$rc" -eq 5 ] || fail "DDS plan without a coordinator exited $rc, expected 5: $(cat "$tmp/err")"
 grep -q "plan: scenario 'free', sa seed 1" "$tmp/err" \
     || fail "the DDS request was not made with the scenario's sa: $(cat "$tmp/err")"
 expect_usage_error "add \`algorithm: NAME\` to the scenario" \
-    plan --scenario "$free" --seed 1 --out "$tmp/dds2" --domain 224 --coordinator-wait 1
+    plan --scenario "$free" --seed 1 --out "$tmp/dds2" --domain 170 --coordinator-wait 1
 echo "OK"
