@@ -17,6 +17,7 @@
 #include "cli_common.hpp"
 #include "plan_client.hpp"
 #include "protocol/wire.hpp"
+#include "request_senders.hpp"
 #include "support/shutdown_signal.hpp"
 #include "trajswarm/dds/reader.hpp"
 
@@ -262,6 +263,12 @@ int run_watch(const WatchArguments& a) {
     std::uint64_t best_evaluations = 0;
     bool best_seen = false;
     bool matched = false;
+    // Each request's statuses, progress and bests are believed from one participant only (its
+    // coordinator); a best that arrives before any status of its request waits for it.
+    RequestSenders senders;
+    std::map<std::pair<std::string, dds::ParticipantId>, trajswarm_idl::BestTrajectory> early_bests;
+    constexpr std::size_t kMaxEarlyBests = 256;
+    std::uint64_t reported_ignored = 0;
     const bool text = a.format == "text";
     TextDisplay display;
     auto show_status = [&](const trajswarm_idl::PlanStatus& s) {
@@ -276,32 +283,65 @@ int run_watch(const WatchArguments& a) {
             matched = true;  // from now on no update of a running request is missed
             spdlog::info("watch: following a coordinator (domain {})", a.dds.domain);
         }
-        if (auto s = statuses.take(milliseconds(50))) {
+        auto show_best = [&](const trajswarm_idl::BestTrajectory& b) {
+            if (!text)
+                print(best_json(b));
+            best_seen = true;
+            best_evaluations = b.evaluations();
+        };
+        if (auto received = statuses.take_received(milliseconds(50))) {
+            const trajswarm_idl::PlanStatus* s = &received->sample;
+            const bool believed =
+                wanted(s->request_id()) &&
+                senders.accept_status(s->request_id(), received->sender, Clock::now());
             // A rejected duplicate of the id is shown but does not end the watched request.
             const bool ends = !a.request_id.empty() && coordinator::is_terminal(s->state()) &&
                               !coordinator::is_duplicate_rejection(*s);
-            if (wanted(s->request_id()) && !ends) {
+            if (believed && !ends) {
                 show_status(*s);
-            } else if (wanted(s->request_id()) && !ending) {
+            } else if (believed && !ending) {
                 ending = *s;
                 ending_since = Clock::now();
             }
-        }
-        for (const auto& b : bests.take_all()) {
-            if (wanted(b.request_id())) {
-                if (!text)
-                    print(best_json(b));
-                best_seen = true;
-                best_evaluations = b.evaluations();
+            if (believed) {
+                const auto early = early_bests.find({s->request_id(), received->sender});
+                if (early != early_bests.end()) {
+                    show_best(early->second);
+                    early_bests.erase(early);
+                }
             }
         }
-        for (const auto& p : progress.take_all()) {
-            if (wanted(p.request_id())) {
+        for (auto& b : bests.take_all_received()) {
+            if (!wanted(b.sample.request_id()))
+                continue;
+            switch (senders.check(b.sample.request_id(), b.sender)) {
+                case RequestSenders::Verdict::kBound:
+                    show_best(b.sample);
+                    break;
+                case RequestSenders::Verdict::kUnbound:
+                    if (early_bests.size() < kMaxEarlyBests)
+                        early_bests[{b.sample.request_id(), b.sender}] = std::move(b.sample);
+                    break;
+                case RequestSenders::Verdict::kForeign:
+                    break;
+            }
+        }
+        for (const auto& received : progress.take_all_received()) {
+            const trajswarm_idl::Progress& p = received.sample;
+            if (wanted(p.request_id()) &&
+                senders.check(p.request_id(), received.sender) == RequestSenders::Verdict::kBound) {
                 if (text)
                     display.progress(p);
                 else
                     print(progress_json(p));
             }
+        }
+        if (senders.ignored() > reported_ignored && reported_ignored < 3) {
+            reported_ignored = senders.ignored();
+            spdlog::warn(
+                "watch: ignored {} sample(s) about requests from another participant than "
+                "the coordinator that answered for them",
+                reported_ignored);
         }
         if (ending) {
             const bool has_decision =

@@ -183,16 +183,38 @@ bool matched(dds::DataReader* reader) {
            status.current_count > 0;
 }
 
-// Takes every received sample of our request. Other requests' samples (the topics are shared by
-// every client) and invalid samples (notices of disposed instances) are dropped.
+// Who speaks for our request: the participant (GUID prefix) that sent its first status, the
+// coordinator. Without DDS Security anyone on the domain can write samples with our request id
+// (a forged SUCCEEDED, say); only the coordinator's are believed.
+struct Coordinator {
+    bool known = false;
+    eprosima::fastrtps::rtps::GuidPrefix_t prefix;
+    std::size_t ignored = 0;  // samples about our request from anyone else
+};
+
+// Takes every received sample of our request from the coordinator (the first sender of a status
+// binds it when `binds`). Other requests' samples (the topics are shared by every client), other
+// senders' and invalid samples (notices of disposed instances) are dropped.
 template <typename T>
-std::vector<T> take_ours(dds::DataReader* reader, const std::string& request_id) {
+std::vector<T> take_ours(dds::DataReader* reader, const std::string& request_id,
+                         Coordinator& coordinator, bool binds) {
     std::vector<T> ours;
     T sample;
     dds::SampleInfo info;
     while (reader->take_next_sample(&sample, &info) == ReturnCode::RETCODE_OK) {
-        if (info.valid_data && sample.request_id() == request_id)
+        if (!info.valid_data || sample.request_id() != request_id)
+            continue;
+        const auto& sender = info.sample_identity.writer_guid().guidPrefix;
+        if (!coordinator.known && binds) {
+            coordinator.known = true;
+            coordinator.prefix = sender;
+        }
+        if (coordinator.known && sender == coordinator.prefix)
             ours.push_back(sample);
+        else if (coordinator.known && coordinator.ignored++ == 0)
+            std::fprintf(stderr,
+                         "ignored a sample about our request from another participant "
+                         "than the coordinator\n");
     }
     return ours;
 }
@@ -347,12 +369,15 @@ Outcome watch(const Options& o, const Endpoints& e, Clock::time_point start) {
         waitset.attach_condition(reader->get_statuscondition());
     }
     Outcome out;
+    Coordinator coordinator;
     auto handle_progress_and_bests = [&] {
-        for (const auto& progress : take_ours<trajswarm_idl::Progress>(e.progress, o.request_id)) {
+        for (const auto& progress :
+             take_ours<trajswarm_idl::Progress>(e.progress, o.request_id, coordinator, false)) {
             ++out.progress_count;
             print_progress(progress);
         }
-        for (auto& best : take_ours<trajswarm_idl::BestTrajectory>(e.bests, o.request_id)) {
+        for (auto& best :
+             take_ours<trajswarm_idl::BestTrajectory>(e.bests, o.request_id, coordinator, false)) {
             ++out.best_count;
             print_best(best);
             out.last_best = std::move(best);
@@ -367,7 +392,8 @@ Outcome watch(const Options& o, const Endpoints& e, Clock::time_point start) {
         dds::ConditionSeq active;
         waitset.wait(active, eprosima::fastrtps::Duration_t(0, 200000000));  // data, or 200 ms
         handle_progress_and_bests();
-        for (const auto& status : take_ours<trajswarm_idl::PlanStatus>(e.statuses, o.request_id)) {
+        for (const auto& status :
+             take_ours<trajswarm_idl::PlanStatus>(e.statuses, o.request_id, coordinator, true)) {
             if (!status.client_id().empty() && status.client_id() != o.client_id) {
                 // Another client used our request id. If the coordinator turned *its* request
                 // away, that status is not about ours: skip it. Otherwise the id was taken

@@ -25,6 +25,9 @@ add_custom_command(
   COMMENT "fastddsgen: the hostile program's unbounded copy of the wire types"
   VERBATIM)
 add_executable(trajswarm_hostile hostile.cpp ${HOSTILE_GENERATED})
+# Never two fastddsgen at once: both inputs are named trajswarm.idl, and two runs in parallel
+# (-j2, after an IDL change) left the main types' header empty (seen twice).
+add_dependencies(trajswarm_hostile trajswarm_idl)
 target_include_directories(trajswarm_hostile SYSTEM PRIVATE ${HOSTILE_IDL_DIR})
 target_link_libraries(trajswarm_hostile PRIVATE fastrtps fastcdr Threads::Threads)
 # Generated code is not ours to keep warning-free.

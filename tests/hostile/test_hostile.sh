@@ -173,9 +173,14 @@ forged_evaluations)
 forged_status|problem_revision)
     # While a victim plans: forged SUCCEEDED statuses for its request (it must take only the
     # coordinator's), or its Problem re-published with a higher revision (workers must keep the
-    # coordinator's). Either way its result is the in-process one.
+    # coordinator's). Either way its result is the in-process one. A `trajswarm watch` of every
+    # request shows only the coordinator's statuses: one SUCCEEDED for the victim's request.
     bound_mb=200
     name="${attack/_/-}"
+    "$cli" watch --domain "$domain" --profile "$profile" >"$tmp/watch.out" 2>"$tmp/watch.log" &
+    wpid=$!
+    pids+=($wpid)
+    wait_for_log "$tmp/watch.log" "following a coordinator" 20
     "$hostile" "$name" --seconds 60 --domain "$domain" --profile "$profile" \
         >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
     hpid=$!
@@ -188,6 +193,12 @@ forged_status|problem_revision)
     if [ "$attack" = forged_status ]; then
         grep -q "ignored a status for our request from" "$tmp/victim.log" ||
             fail "the victim saw no forged status: did the attack reach it?"
+        victim_id="$(sed -n 's/^request id: \([^ ]*\).*/\1/p' "$tmp/victim.log" | head -1)"
+        sleep 1
+        succeeded=$(grep -c "\"request_id\":\"$victim_id\",\"state\":\"SUCCEEDED\"" "$tmp/watch.out" || true)
+        [ "$succeeded" = 1 ] ||
+            fail "watch showed $succeeded SUCCEEDED statuses for '$victim_id' (forged ones believed?)"
+        grep -q "watch: ignored" "$tmp/watch.log" || fail "the watch saw no forged status"
     else
         grep -q "ignored a Problem for" "$tmp/worker1.log" "$tmp/worker2.log" ||
             fail "no worker saw a forged Problem: did the attack reach it?"
