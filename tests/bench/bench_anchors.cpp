@@ -66,11 +66,21 @@ struct Anchor {
     std::string label() const { return algorithm + ":" + population; }
 };
 
+// One of ours: an engine and overrides of the planner's parameters, e.g. "cmaes:lambda=28"
+// (parameters after the engine, each NAME=VALUE, separated by ':').
+struct OurEngine {
+    std::string algorithm;
+    AlgorithmParameters overrides;
+    std::string text;  // as given, the report's label
+    const std::string& label() const { return text; }
+};
+
 struct Options {
     std::vector<std::uint64_t> budgets{9901, 20000, 100000};
     int seeds = 10;
     std::uint64_t first_seed = 1;
-    std::vector<std::string> ours{"ga", "pso", "sa", "cmaes"};
+    std::vector<OurEngine> ours{
+        {"ga", {}, "ga"}, {"pso", {}, "pso"}, {"sa", {}, "sa"}, {"cmaes", {}, "cmaes"}};
     std::vector<Anchor> anchors{{"cmaes", "default"}, {"cmaes", "2x"},  {"xnes", "default"},
                                 {"de1220", "15"},     {"de1220", "30"}, {"sade", "15"}};
     std::vector<std::string> shipped{"free", "one_obstacle", "two_obstacles"};
@@ -127,15 +137,16 @@ void fail(const std::string& message) {
     std::exit(2);
 }
 
-RunOutcome run_ours(const CostModel& model, const std::string& algorithm, std::uint64_t seed,
+RunOutcome run_ours(const CostModel& model, const OurEngine& engine, std::uint64_t seed,
                     std::uint64_t budget, BatchRunner& runner) {
+    const std::string& algorithm = engine.algorithm;
     EvaluationTrace trace(budget);
     const Clock::time_point start = Clock::now();
     Budget stop;
     stop.max_evaluations = budget;
     Bounds bounds{to_std(model.path().lower_bounds()), to_std(model.path().upper_bounds())};
-    std::unique_ptr<Optimizer> optimizer =
-        make_optimizer(algorithm, bounds, seed, resolve_parameters(algorithm, {}, stop));
+    std::unique_ptr<Optimizer> optimizer = make_optimizer(
+        algorithm, bounds, seed, resolve_parameters(algorithm, engine.overrides, stop));
     optimizer->set_initial_guess(to_std(model.path().initial_guess()));
     runner.run(*optimizer, stop,
                [&] { return std::make_unique<bench::TracedCostEvaluator>(model, trace); });
@@ -145,7 +156,8 @@ RunOutcome run_ours(const CostModel& model, const std::string& algorithm, std::u
     outcome.feasible = trace.best_feasible;
     outcome.evaluations = trace.count;
     if (trace.count < budget) {
-        fail("our " + algorithm + " made only " + std::to_string(trace.count) + " evaluations");
+        fail("our " + engine.label() + " made only " + std::to_string(trace.count) +
+             " evaluations");
     }
     return outcome;
 }
@@ -272,7 +284,9 @@ void usage(const char* program) {
         "  --budgets LIST      comma-separated evaluation budgets (default 9901,20000,100000)\n"
         "  --seeds N           runs per scenario, budget and engine (default 10)\n"
         "  --first-seed N      seeds are N, N+1, ... (default 1)\n"
-        "  --ours LIST         our engines, subset of %s (default all)\n"
+        "  --ours LIST         our engines, subset of %s (default all), each optionally\n"
+        "                      with planner parameters ENGINE:NAME=VALUE[:NAME=VALUE...],\n"
+        "                      e.g. cmaes,cmaes:lambda=28\n"
         "  --anchors LIST      pagmo anchors ALGORITHM:POPULATION, ALGORITHM one of cmaes, xnes,\n"
         "                      de1220, sade; POPULATION a number, 'default' (4 + floor(3 ln n))\n"
         "                      or '2x' (default cmaes:default,cmaes:2x,xnes:default,de1220:15,\n"
@@ -320,12 +334,34 @@ Options parse_options(int argc, char** argv) {
         } else if (flag == "--first-seed") {
             o.first_seed = parse_count(argv[0], flag, value);
         } else if (flag == "--ours") {
-            o.ours = split(value, ',');
+            o.ours.clear();
             const std::vector<std::string> known = available_algorithms();
-            for (const std::string& a : o.ours) {
-                if (std::find(known.begin(), known.end(), a) == known.end()) {
-                    bad_usage(argv[0], "unknown engine '" + a + "'");
+            for (const std::string& text : split(value, ',')) {
+                const std::vector<std::string> parts = split(text, ':');
+                if (parts.empty() ||
+                    std::find(known.begin(), known.end(), parts[0]) == known.end()) {
+                    bad_usage(argv[0], "unknown engine in '" + text + "'");
                 }
+                OurEngine engine{parts[0], {}, text};
+                for (std::size_t k = 1; k < parts.size(); ++k) {
+                    const std::size_t equals = parts[k].find('=');
+                    char* end = nullptr;
+                    const std::string number =
+                        equals == std::string::npos ? "" : parts[k].substr(equals + 1);
+                    const double v = std::strtod(number.c_str(), &end);
+                    if (equals == 0 || number.empty() || *end != '\0' || !std::isfinite(v)) {
+                        bad_usage(argv[0],
+                                  "'" + parts[k] + "' in '" + text + "' is not NAME=NUMBER");
+                    }
+                    engine.overrides[parts[k].substr(0, equals)] = v;
+                }
+                try {  // unknown names and values out of range: refused before any run
+                    make_optimizer(engine.algorithm, Bounds{{0.0}, {1.0}}, 1,
+                                   resolve_parameters(engine.algorithm, engine.overrides, {}));
+                } catch (const std::exception& error) {
+                    bad_usage(argv[0], "'" + text + "': " + error.what());
+                }
+                o.ours.push_back(engine);
             }
         } else if (flag == "--anchors") {
             o.anchors.clear();
@@ -451,7 +487,7 @@ int run_benchmark(const Options& o) {
                 for (std::size_t e = 0; e < engines; ++e) {
                     const bool ours = e < o.ours.size();
                     const std::string label =
-                        ours ? o.ours[e] : o.anchors[e - o.ours.size()].label();
+                        ours ? o.ours[e].label() : o.anchors[e - o.ours.size()].label();
                     const RunOutcome run =
                         ours ? run_ours(*scenarios[s].model, o.ours[e], seed, o.budgets[b], runner)
                              : run_anchor(*scenarios[s].model, o.anchors[e - o.ours.size()], seed,
@@ -500,7 +536,7 @@ int run_benchmark(const Options& o) {
             for (std::size_t e = 0; e < engines; ++e) {
                 const bool ours = e < o.ours.size();
                 const Summary sum = summarise(cell[e]);
-                const std::string label = ours ? "ours " + o.ours[e]
+                const std::string label = ours ? "ours " + o.ours[e].label()
                                                : "pagmo " + o.anchors[e - o.ours.size()].label() +
                                                      (e == best_anchor ? " *" : "");
                 std::string evaluations = std::to_string(sum.min_evaluations);
