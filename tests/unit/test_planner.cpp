@@ -187,6 +187,26 @@ TEST(Planner, PsoInertiaScheduleFollowsTheBudget) {
     EXPECT_EQ(resolve_parameters("sa", {}, budget), planner_defaults("sa"));
 }
 
+TEST(Planner, CmaPopulationFollowsTheBudget) {
+    // max_evaluations / 235 within [14, 42]: 42 at the measured 9,901 and 20,000, the engine's 14
+    // for the shipped scenarios at the measured 2,000.
+    const auto lambda = [](std::uint64_t evaluations, const AlgorithmParameters& overrides) {
+        Budget budget;
+        budget.max_evaluations = evaluations;
+        return resolve_parameters("cmaes", overrides, budget).at("lambda");
+    };
+    EXPECT_EQ(lambda(20000, {}), 42);
+    EXPECT_EQ(lambda(9901, {}), 42);
+    EXPECT_EQ(lambda(9870, {}), 42);
+    EXPECT_EQ(lambda(9869, {}), 41);
+    EXPECT_EQ(lambda(4000, {}), 17);
+    EXPECT_EQ(lambda(2000, {}), 14);
+    EXPECT_EQ(lambda(0, {}), 0);  // no max_evaluations: the engine's 4 + floor(3 ln n)
+    EXPECT_EQ(lambda(20000, {{"lambda", 0}}), 0);
+    EXPECT_EQ(lambda(20000, {{"lambda", 20}}), 20);
+    EXPECT_EQ(planner_defaults("cmaes"), default_parameters("cmaes"));
+}
+
 TEST(Planner, RejectsBadOptions) {
     const CostModel& model = one_obstacle_model();
     PlanOptions o = small_run("ga", 1, 1);

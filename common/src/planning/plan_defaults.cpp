@@ -102,6 +102,21 @@ AlgorithmParameters resolve_parameters(const std::string& algorithm,
             parameters["cooling"] = portable_pow(kFinalTemperatureRatio, 1.0 / iterations);
         }
     }
+    if (algorithm == "cmaes" && overrides.count("lambda") == 0) {
+        // A larger population when the budget allows it: lambda = max_evaluations / 235 (at
+        // least 235 generations), within [14, 42] (the engine's 4 + floor(3 ln n) and three
+        // times it for the shipped scenarios' n = 33). Measured on those scenarios, seeds 1..10
+        // (docs/algorithms.md): at 9,901 and 20,000 evaluations 42 put our best median at or
+        // below the best pagmo anchor's in 4 of 6 cells, 14 and 28 in 3; at 2,000 and 4,000 the
+        // engine's 14 was 5 to 54% lower than 42. Without max_evaluations: the engine's value.
+        constexpr double kGenerationsAtLeast = 235;
+        parameters["lambda"] =
+            budget.max_evaluations > 0
+                ? std::clamp(
+                      std::floor(static_cast<double>(budget.max_evaluations) / kGenerationsAtLeast),
+                      14.0, 42.0)
+                : 0.0;
+    }
     return parameters;
 }
 
