@@ -215,6 +215,56 @@ TEST(CmaEsSnapshot, CorruptSnapshotsAreRejected) {
     }
 }
 
+TEST(CmaEsWarmStart, FirstGenerationIsDrawnFromTheGivenDistribution) {
+    // Box [-1, 3]^3 (range 4): mean u = (0.5, 0.25, 0.75), i.e. x = (1, 0, 2); sigma 0.01 and
+    // C = diag(1, 4, 1e-6) with a correlation of 0.5 between coordinates 0 and 1 (normalised).
+    const Bounds bounds = box(3, -1, 3);
+    auto optimizer = make_optimizer("cmaes", bounds, 11, {{"lambda", 4000}});
+    Eigen::Vector3d mean(0.5, 0.25, 0.75);
+    Eigen::Matrix3d covariance;
+    covariance << 1, 1, 0, 1, 4, 0, 0, 0, 1e-6;
+    as_cma(*optimizer).warm_start(mean, 0.01, covariance);
+    EXPECT_EQ(as_cma(*optimizer).sigma(), 0.01);
+    // A snapshot before the first ask carries the warm start.
+    auto restored = Optimizer::restore(optimizer->serialize());
+    const std::vector<Candidate> batch = optimizer->ask();
+    EXPECT_EQ(restored->ask()[17].x, batch[17].x);
+    ASSERT_EQ(batch.size(), 4000u);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    for (const Candidate& c : batch) {
+        const Eigen::Vector3d u((c.x[0] + 1) / 4, (c.x[1] + 1) / 4, (c.x[2] + 1) / 4);
+        sum += u;
+        outer += (u - mean) * (u - mean).transpose();
+    }
+    const Eigen::Vector3d sample_mean = sum / 4000.0;
+    const Eigen::Matrix3d sample_covariance = outer / 4000.0 / (0.01 * 0.01);
+    EXPECT_NEAR(sample_mean(0), 0.5, 0.001);  // standard error 0.01 / sqrt(4000) = 1.6e-4
+    EXPECT_NEAR(sample_mean(1), 0.25, 0.002);
+    EXPECT_NEAR(sample_mean(2), 0.75, 1e-5);
+    EXPECT_NEAR(sample_covariance(0, 0), 1.0, 0.1);  // relative standard error 2.2%
+    EXPECT_NEAR(sample_covariance(1, 1), 4.0, 0.4);
+    EXPECT_NEAR(sample_covariance(0, 1), 1.0, 0.15);
+    EXPECT_NEAR(sample_covariance(2, 2), 1e-6, 1e-7);
+    // Without the warm start the first candidate would be the mean itself: here none is.
+    EXPECT_NE(batch[0].x[2], 2.0);
+
+    // Refused: after the first ask, wrong sizes, a mean outside the box, a bad step or
+    // covariance.
+    auto fresh = [&] { return make_optimizer("cmaes", bounds, 11); };
+    EXPECT_THROW(as_cma(*optimizer).warm_start(mean, 0.01, covariance), Error);
+    EXPECT_THROW(as_cma(*fresh()).warm_start(Eigen::Vector2d(0.5, 0.5), 0.01, covariance), Error);
+    EXPECT_THROW(as_cma(*fresh()).warm_start(Eigen::Vector3d(0.5, 1.5, 0.5), 0.01, covariance),
+                 Error);
+    EXPECT_THROW(as_cma(*fresh()).warm_start(mean, 0.0, covariance), Error);
+    Eigen::Matrix3d indefinite = covariance;
+    indefinite(2, 2) = -1e-6;
+    EXPECT_THROW(as_cma(*fresh()).warm_start(mean, 0.01, indefinite), Error);
+    Eigen::Matrix3d asymmetric = covariance;
+    asymmetric(0, 1) = 0.5;
+    EXPECT_THROW(as_cma(*fresh()).warm_start(mean, 0.01, asymmetric), Error);
+}
+
 TEST(CmaEsRestarts, AStalledRunRestartsWithTwiceThePopulation) {
     // Rastrigin in 10-D with a small initial step: each run ends in a local minimum, tol_fun or
     // stagnation fires, and the next run has twice the population (IPOP).
@@ -437,7 +487,7 @@ TEST(CmaEsPlanner, PlansTheFreeScenarioReproduciblyOnAnyThreadCount) {
     EXPECT_TRUE(same_bits(one.best_cost, two.best_cost));
     EXPECT_TRUE(same_bits(one.cost.total, one.best_cost));
     EXPECT_LE(one.evaluations, 2000u);
-    EXPECT_GT(one.evaluations, 2000u - 14u);
+    EXPECT_GT(one.evaluations, 2000u - 14u);  // lambda 14 for this budget
     EXPECT_EQ(one.evaluations_to_first_feasible, 1);  // the initial guess, candidate 0
     EXPECT_TRUE(one.cost.feasible);
     // Better than the initial guess, which is the first candidate.

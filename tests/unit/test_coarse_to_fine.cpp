@@ -201,8 +201,11 @@ TEST(CoarseToFine, CoarseStageProposesRefinedCoarseCurvesThenTheFineStageTakesOv
         SCOPED_TRACE(algorithm);
         std::vector<std::vector<double>> first;
         std::vector<std::pair<std::uint64_t, std::size_t>> batches;
-        const std::unique_ptr<PlanSession> done =
-            run(rich_spec(algorithm, 32, 3000), 0, &first, &batches);
+        PlanSessionSpec spec = rich_spec(algorithm, 32, 3000);
+        if (algorithm == "cmaes") {
+            spec.parameters["lambda"] = 0;  // the engine's, per dimension (planner's: 42)
+        }
+        const std::unique_ptr<PlanSession> done = run(spec, 0, &first, &batches);
         // Candidate 0 is the coarse initial guess refined: the coarse polyline path, exactly.
         const PathModel coarse(with_points(8)), fine(with_points(32));
         PathRefinement refinement(coarse, fine);
@@ -249,6 +252,64 @@ TEST(CoarseToFine, SameSeedSameRunAndRestoreMidStageChangesNothing) {
         PlanSessionSpec other = spec;
         other.seed = 8;
         EXPECT_NE(run(other)->optimizer().best().x, reference->optimizer().best().x);
+    }
+}
+
+// Normalised spread of a batch: the root mean square distance of its points from their mean,
+// per coordinate, in fractions of the box; and the mean itself.
+std::pair<double, std::vector<double>> spread(const std::vector<Candidate>& batch,
+                                              const Bounds& box) {
+    const std::size_t n = box.lower.size();
+    std::vector<double> mean(n, 0.0);
+    for (const Candidate& c : batch)
+        for (std::size_t d = 0; d < n; ++d)
+            mean[d] += c.x[d] / static_cast<double>(batch.size());
+    double sum = 0.0;
+    for (const Candidate& c : batch)
+        for (std::size_t d = 0; d < n; ++d) {
+            const double u = (c.x[d] - mean[d]) / (box.upper[d] - box.lower[d]);
+            sum += u * u;
+        }
+    return {std::sqrt(sum / static_cast<double>(batch.size() * n)), mean};
+}
+
+// CMA-ES's fine stage continues the coarse run's distribution (fine_warm_start 1, the default):
+// its first batch lies around the last coarse batch, spread like it, where a fresh engine
+// (fine_warm_start 0) samples with fine_sigma0 (0.05 of the range) around the best point.
+TEST(CoarseToFine, CmaFineStageContinuesTheCoarseDistribution) {
+    const PlanSessionSpec spec = rich_spec("cmaes", 16, 6000);
+    for (double warm : {1.0, 0.0}) {
+        SCOPED_TRACE(warm);
+        std::unique_ptr<Optimizer> engine =
+            make_plan_optimizer("cmaes", spec.bounds, 7, {{"fine_warm_start", warm}, {"lambda", 0}},
+                                spec.budget, &spec.path);
+        std::vector<Candidate> last_coarse, first_fine;
+        while (first_fine.empty()) {
+            const std::vector<Candidate> batch = engine->ask();
+            (batch.size() == 14 ? last_coarse : first_fine) = batch;
+            std::vector<std::uint64_t> ids;
+            std::vector<double> costs;
+            for (const Candidate& c : batch) {
+                ids.push_back(c.id);
+                costs.push_back(synthetic(c.x).total);
+            }
+            engine->tell(ids, costs);
+        }
+        ASSERT_EQ(first_fine.size(), 16u);        // 4 + floor(3 ln 65)
+        EXPECT_GT(engine->evaluations(), 3000u);  // the coarse half, then this batch
+        const auto [coarse_spread, coarse_mean] = spread(last_coarse, spec.bounds);
+        const auto [fine_spread, fine_mean] = spread(first_fine, spec.bounds);
+        const auto distance =
+            spread({Candidate{0, coarse_mean}, Candidate{1, fine_mean}}, spec.bounds).first;
+        EXPECT_LT(coarse_spread, 0.01);  // measured 0.0078
+        if (warm == 1.0) {
+            EXPECT_GT(fine_spread, 0.5 * coarse_spread);
+            EXPECT_LT(fine_spread, 2.0 * coarse_spread);
+            EXPECT_LT(distance, coarse_spread);
+        } else {
+            EXPECT_GT(fine_spread, 0.03);
+            EXPECT_LT(fine_spread, 0.06);
+        }
     }
 }
 

@@ -8,6 +8,7 @@
 
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/algorithms/cma_es.hpp"
 #include "trajswarm/planning/path_refinement.hpp"
 #include "trajswarm/planning/plan_defaults.hpp"
 
@@ -17,6 +18,8 @@ namespace {
 constexpr const char* kCoarsePoints = "coarse_control_points";
 constexpr const char* kCoarseFraction = "coarse_fraction";
 constexpr const char* kFineSigma0 = "fine_sigma0";
+constexpr const char* kFineWarmStart = "fine_warm_start";
+constexpr const char* kFineIsotropicShare = "fine_isotropic_share";
 
 const std::vector<ParameterSpec> kPlannerSpecs = {
     {kCoarsePoints, 8, 0, 1000, true,
@@ -24,11 +27,18 @@ const std::vector<ParameterSpec> kPlannerSpecs = {
     {kCoarseFraction, 0.5, 0.01, 0.99, false,
      "share of max_evaluations the coarse stage may spend"},
     {kFineSigma0, 0.05, 1e-9, 1, false,
-     "CMA-ES's sigma0 in the fine stage, around the coarse best (the run's sigma0 would lose it)"},
+     "CMA-ES's sigma0 in the fine stage when it does not continue the coarse run's distribution"},
+    {kFineWarmStart, 1, 0, 1, true,
+     "CMA-ES's fine stage continues the coarse run's mean, step and covariance (1) or starts "
+     "afresh at the best point with fine_sigma0 (0)"},
+    {kFineIsotropicShare, 0.1, 1e-6, 10, false,
+     "warm start: isotropic variance added to the mapped covariance, a share of its mean "
+     "variance (the directions the coarse layout cannot express)"},
 };
 
 bool is_planner_parameter(const std::string& name) {
-    return name == kCoarsePoints || name == kCoarseFraction || name == kFineSigma0;
+    return name == kCoarsePoints || name == kCoarseFraction || name == kFineSigma0 ||
+           name == kFineWarmStart || name == kFineIsotropicShare;
 }
 
 AlgorithmParameters engine_overrides(const AlgorithmParameters& overrides) {
@@ -192,15 +202,77 @@ class CoarseToFine : public Optimizer {
         rest.max_evaluations =
             budget_.max_evaluations > evaluations() ? budget_.max_evaluations - evaluations() : 1;
         AlgorithmParameters fine = resolve_parameters(name(), overrides_, rest);
-        if (name() == "cmaes") {
+        auto* coarse_cma = dynamic_cast<const CmaEs*>(coarse_.get());
+        const bool warm =
+            coarse_cma != nullptr && coarse_->evaluations() > 0 && parameter(kFineWarmStart) != 0.0;
+        if (name() == "cmaes" && !warm) {
             fine["sigma0"] = parameter(kFineSigma0);  // search around the coarse best
         }
         fine_ = make_optimizer(name(), bounds(), fine_stage_seed(seed()), fine);
-        if (!guess.empty()) {
+        if (warm) {
+            warm_start_fine_cma(*coarse_cma, dynamic_cast<CmaEs&>(*fine_));
+        } else if (!guess.empty()) {
             fine_->set_initial_guess(guess);
         }
         coarse_.reset();
         stage_ = 1;
+    }
+
+    // The coarse CMA-ES run's distribution mapped into the fine decision vector: the refinement
+    // x_fine = refine(x_coarse) linearised at the coarse mean (central differences, J in
+    // normalised coordinates), mean refine(m), step sigma, covariance J C J^T plus an isotropic
+    // share of its mean variance for the directions the coarse layout cannot take. Knot
+    // insertion is linear in the homogeneous control points, so J is exact up to the weights'
+    // rational terms and clamping.
+    void warm_start_fine_cma(const CmaEs& coarse, CmaEs& fine) {
+        const Bounds coarse_box = search_bounds(coarse_model_);
+        const Bounds& fine_box = bounds();
+        const std::size_t nc = coarse_box.lower.size();
+        const std::size_t nf = dimension();
+        std::vector<double> xc(nc), xf(nf), plus(nf), minus(nf);
+        const auto to_x = [&](const Eigen::VectorXd& u, std::vector<double>& x) {
+            for (std::size_t d = 0; d < nc; ++d) {
+                x[d] = coarse_box.lower[d] + u(static_cast<Eigen::Index>(d)) *
+                                                 (coarse_box.upper[d] - coarse_box.lower[d]);
+            }
+        };
+        const auto fine_range = [&](std::size_t i) {
+            return fine_box.upper[i] - fine_box.lower[i];
+        };
+        to_x(coarse.mean(), xc);
+        refinement_.refine(xc.data(), xf.data());
+        Eigen::VectorXd mean(static_cast<Eigen::Index>(nf));
+        for (std::size_t i = 0; i < nf; ++i) {
+            const double u = fine_range(i) > 0 ? (xf[i] - fine_box.lower[i]) / fine_range(i) : 0.5;
+            mean(static_cast<Eigen::Index>(i)) = std::min(1.0, std::max(0.0, u));
+        }
+        constexpr double h = 1e-6;  // normalised coarse step of the differences
+        Eigen::MatrixXd jacobian =
+            Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(nf), static_cast<Eigen::Index>(nc));
+        for (std::size_t j = 0; j < nc; ++j) {
+            Eigen::VectorXd u = coarse.mean();
+            u(static_cast<Eigen::Index>(j)) += h;
+            to_x(u, xc);
+            refinement_.refine(xc.data(), plus.data());
+            u(static_cast<Eigen::Index>(j)) -= 2 * h;
+            to_x(u, xc);
+            refinement_.refine(xc.data(), minus.data());
+            for (std::size_t i = 0; i < nf; ++i) {
+                if (fine_range(i) > 0) {
+                    jacobian(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+                        (plus[i] - minus[i]) / (2 * h * fine_range(i));
+                }
+            }
+        }
+        Eigen::MatrixXd covariance = jacobian * coarse.covariance() * jacobian.transpose();
+        covariance = 0.5 * (covariance + covariance.transpose()).eval();
+        double extra =
+            parameter(kFineIsotropicShare) * covariance.trace() / static_cast<double>(nf);
+        if (!(extra > 0.0)) {
+            extra = 1.0;
+        }
+        covariance.diagonal().array() += extra;
+        fine.warm_start(mean, coarse.sigma(), covariance);
     }
 
     AlgorithmParameters overrides_;  // the engine's, as the request gave them
@@ -227,7 +299,9 @@ int coarse_stage_control_points(const PathSpec* path, const AlgorithmParameters&
                                 const Budget& budget) {
     const int at_most = static_cast<int>(planner_parameter(overrides, kPlannerSpecs[0]));
     planner_parameter(overrides, kPlannerSpecs[1]);  // validated even when unused
-    planner_parameter(overrides, kPlannerSpecs[2]);
+    for (std::size_t k = 2; k < kPlannerSpecs.size(); ++k) {
+        planner_parameter(overrides, kPlannerSpecs[k]);
+    }
     if (path == nullptr || budget.max_evaluations == 0 || at_most == 0 ||
         path->free_control_points <= at_most) {
         return 0;

@@ -65,8 +65,8 @@
 
 #include <Eigen/Core>
 
-#include "trajswarm/optim/optimizer.hpp"
 #include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
+#include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 
@@ -97,6 +97,18 @@ class CmaEs : public Optimizer {
     CmaRestartReason last_stop_reason() const { return last_stop_reason_; }
     double sigma() const { return sigma_; }  // current step, normalised coordinates
     std::uint64_t generation() const { return generation_; }  // of the current run
+    // The current run's mean and covariance C, in normalised coordinates.
+    const Eigen::VectorXd& mean() const { return mean_; }
+    const Eigen::MatrixXd& covariance() const { return covariance_; }
+
+    // Starts the first run from this distribution instead of (initial guess or uniform, sigma0,
+    // C = I): mean, step and covariance in normalised coordinates (cma_es_warm_start.cpp). For a
+    // search that continues another one (coarse-to-fine: a coarse run's state mapped through the
+    // refinement). Only before the first ask; the candidates are drawn around `mean` (no initial
+    // guess is evaluated first). A later IPOP restart starts afresh as usual. Throws Error for a
+    // wrong size, a mean outside [0, 1]^n, a step outside (0, 1e6] or a covariance that is not
+    // finite, symmetric and positive definite.
+    void warm_start(const Eigen::VectorXd& mean, double sigma, const Eigen::MatrixXd& covariance);
 
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
