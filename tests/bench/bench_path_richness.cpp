@@ -3,12 +3,16 @@
 // replaced by each of --points, per engine and seed; reports per (engine, points) the median,
 // best and worst final cost and the feasible runs, as markdown on stdout (progress on stderr).
 // `--param NAME=VALUE` applies to every run (e.g. coarse_control_points=0: no coarse stage).
+// After the table, the verdict of issue 16's line "the best median cost with more points is no
+// worse than with the fewest", per engine and for the best median over the engines.
 // Not a Google Benchmark program: it reports optimisation results.
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -50,6 +54,38 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// "no worse" compares the printed medians (4 decimals), as a reader of the table would.
+double shown(double value) {
+    return std::round(value * 1e4) / 1e4;
+}
+
+void print_verdict(const std::string& what, const std::vector<int>& points,
+                   const std::vector<double>& medians) {
+    std::printf("- %s:", what.c_str());
+    for (std::size_t k = 1; k < points.size(); ++k) {
+        const bool ok = shown(medians[k]) <= shown(medians[0]);
+        std::printf("%s %d points %.4f vs %.4f at %d: %s (%+.1f%%)", k > 1 ? ";" : "", points[k],
+                    medians[k], medians[0], points[0], ok ? "no worse" : "**worse**",
+                    100.0 * (medians[k] - medians[0]) / medians[0]);
+    }
+    std::printf(".\n");
+}
+
+void print_verdicts(const std::vector<std::string>& algorithms, const std::vector<int>& points,
+                    const std::vector<std::vector<double>>& medians) {
+    if (points.size() < 2 || algorithms.empty())
+        return;
+    std::printf("\nMedian with more points against the median with %d:\n\n", points[0]);
+    std::vector<double> best(points.size(), std::numeric_limits<double>::infinity());
+    for (std::size_t a = 0; a < algorithms.size(); ++a) {
+        print_verdict(algorithms[a], points, medians[a]);
+        for (std::size_t k = 0; k < points.size(); ++k)
+            best[k] = std::min(best[k], medians[a][k]);
+    }
+    if (algorithms.size() > 1)
+        print_verdict("best median over the engines", points, best);
 }
 
 }  // namespace
@@ -103,7 +139,10 @@ int main(int argc, char** argv) {
         std::printf(
             "| engine | free control points | dimension | median | best | worst | feasible |\n");
         std::printf("|---|---|---|---|---|---|---|\n");
-        for (const std::string& algorithm : algorithms) {
+        // medians[a][k]: engine a, points[k].
+        std::vector<std::vector<double>> medians(algorithms.size());
+        for (std::size_t a = 0; a < algorithms.size(); ++a) {
+            const std::string& algorithm = algorithms[a];
             for (int p : points) {
                 Scenario scenario = base;
                 scenario.path.free_control_points = p;
@@ -123,13 +162,15 @@ int main(int argc, char** argv) {
                                  algorithm.c_str(), p, seed, result.cost.total,
                                  result.cost.feasible ? "" : " (infeasible)", result.wall_seconds);
                 }
+                medians[a].push_back(median(costs));
                 std::printf("| %s | %d | %d | %.4f | %.4f | %.4f | %d/%d |\n", algorithm.c_str(), p,
-                            model.dimension(), median(costs),
+                            model.dimension(), medians[a].back(),
                             *std::min_element(costs.begin(), costs.end()),
                             *std::max_element(costs.begin(), costs.end()), feasible, seeds);
                 std::fflush(stdout);
             }
         }
+        print_verdicts(algorithms, points, medians);
     } catch (const Error& e) {
         std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
         return 2;
