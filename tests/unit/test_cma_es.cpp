@@ -487,7 +487,7 @@ TEST(CmaEsPlanner, PlansTheFreeScenarioReproduciblyOnAnyThreadCount) {
     EXPECT_TRUE(same_bits(one.best_cost, two.best_cost));
     EXPECT_TRUE(same_bits(one.cost.total, one.best_cost));
     EXPECT_LE(one.evaluations, 2000u);
-    EXPECT_GT(one.evaluations, 2000u - 14u);  // lambda 14 for this budget
+    EXPECT_GT(one.evaluations, 2000u - 14u);          // lambda 14 for this budget
     EXPECT_EQ(one.evaluations_to_first_feasible, 1);  // the initial guess, candidate 0
     EXPECT_TRUE(one.cost.feasible);
     // Better than the initial guess, which is the first candidate.
