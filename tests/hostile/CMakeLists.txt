@@ -35,7 +35,7 @@ set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w"
 
 set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision
   second_coordinator vanished_client spoofed_heartbeats forged_batches duplicate_id forged_cancel
-  flood)
+  flood heavy)
 # 190-199, then 160-169 (200 and up belong to other tests).
 set(HOSTILE_DOMAIN 190)
 foreach(attack ${HOSTILE_ATTACKS})

@@ -18,6 +18,7 @@
 //                       another client, for --seconds
 //   problem-revision    every Problem re-published with its revision + 1000, for --seconds
 //   oversize            --count requests of 20 MB (over any size limit), one after the other
+//   heavy               one request of --scenario with a GA population of 4,096
 //   spoofed-heartbeats  "stopping" heartbeats under every worker's name, every 20 ms
 //   forged-batches      batches of made-up candidates for every Problem seen, every 5 ms
 //   duplicate-id        every running request of another client submitted again under its id
@@ -385,6 +386,24 @@ void reuse_ids(const Options& o, Session& s, bool cancel) {
                 count, victims.size());
 }
 
+// One request of --scenario (the test gives it 1,000 control points) with a GA population of
+// 4,096: far more work per iteration than the coordinator accepts. Prints the answer.
+void heavy(const Options& o, Session& s) {
+    auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    trajswarm_idl::PlanRequest r = request_for(o, "hostile-heavy");
+    r.parameter_names({"population"});
+    r.parameter_values({4096.0});
+    r.max_evaluations(100000000);
+    const auto start = Clock::now();
+    requests->write(&r);
+    const auto seen = wait_terminal(statuses, {"hostile-heavy"}, o.seconds);
+    std::printf("heavy: answered: %s (%.3f s)\n",
+                seen.empty() ? "no" : seen.begin()->second.c_str(),
+                std::chrono::duration<double>(Clock::now() - start).count());
+}
+
 void oversize(const Options& o, Session& s) {
     auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
     auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
@@ -451,6 +470,8 @@ int main(int argc, char** argv) {
             problem_revision(o, session);
         else if (o.attack == "oversize")
             oversize(o, session);
+        else if (o.attack == "heavy")
+            heavy(o, session);
         else if (o.attack == "spoofed-heartbeats")
             spoofed_heartbeats(o, session);
         else if (o.attack == "forged-batches")

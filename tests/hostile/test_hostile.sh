@@ -279,6 +279,18 @@ vanished_client)
     wait_for_log "$tmp/coordinator.log" "request 'vanishing' CANCELLED" 10
     alive
     ;;
+heavy)
+    # One request of 1,000 control points (dimension 4,001) and population 4,096: refused by the
+    # work quota before anything is allocated for its run (it once took the coordinator to 1.9 GB
+    # and slowed every other client 10-15x).
+    bound_mb=200
+    sed 's/free_control_points: 8 /free_control_points: 1000 /' "$scenario" >"$tmp/heavy.yaml"
+    grep -q "free_control_points: 1000" "$tmp/heavy.yaml" || fail "could not make the heavy scenario"
+    hostile_run heavy --scenario "$tmp/heavy.yaml" --urdf "$urdf" --seconds 30
+    alive
+    grep -q "answered: 2 quota: work per iteration" "$tmp/hostile.out" ||
+        fail "the heavy request was not refused by the work quota"
+    ;;
 oversize)
     # Eight requests of 20 MB: refused, and their memory released (peak well under 8 x 20 MB).
     bound_mb=150
