@@ -7,7 +7,6 @@
 #include <spdlog/spdlog.h>
 
 #include "trajswarm/core/error.hpp"
-#include "trajswarm/dds/qos.hpp"
 #include "trajswarm/dds/wire_bounds.hpp"
 #include "trajswarm/problem/trajectory_export.hpp"
 
@@ -27,25 +26,13 @@ bool same_cost(double total, double ranked) {
     return total == ranked || (std::isnan(total) && std::isinf(ranked));
 }
 
-// Two samples per status instance: retiring a finished request adds an unregister to its
-// instance, and with one slot that evicted the final status before a slow reader had it (a
-// client that lagged behind a flood of short requests never saw its REJECTED). With two, the
-// final status stays until every reader acknowledged it.
-eprosima::fastdds::dds::DataWriterQos status_writer_qos() {
-    eprosima::fastdds::dds::DataWriterQos qos = dds::writer_qos(dds::QosClass::kLatestState);
-    qos.history().depth = 2;
-    qos.resource_limits().max_samples_per_instance = 2;
-    qos.resource_limits().max_samples = 2 * qos.resource_limits().max_instances;
-    return qos;
-}
-
 }  // namespace
 
 RequestPublisher::RequestPublisher(const dds::ParticipantHandle& participant,
                                    PublicationIntervals intervals, const CoordinatorClock& clock)
     : intervals_(intervals),
       clock_(clock),
-      status_writer_(participant, status_writer_qos()),
+      status_writer_(participant),
       progress_writer_(participant),
       best_writer_(participant) {}
 

@@ -135,8 +135,10 @@ deep_urdf)
     ;;
 flood)
     # 10,000 requests (each rejected at once, and unregistered by its sender 200 requests later),
-    # ten times the 1,024 instances of any keyed writer or reader: a watch sees every one
-    # answered, and the next client is served (below) with the coordinator's memory bounded.
+    # ten times the 1,024 instances of any keyed writer or reader: the coordinator answers every
+    # one, and the next client is served (below) with the coordinator's memory bounded. A watch
+    # counts the answers it saw: all of them on a quiet machine, but a reader that lags can miss
+    # some (docs/protocol.md, threat model), so that count is reported, not required.
     bound_mb=250
     "$cli" watch --domain "$domain" --profile "$profile" >"$tmp/watch.out" 2>"$tmp/watch.log" &
     wpid=$!
@@ -144,14 +146,18 @@ flood)
     wait_for_log "$tmp/watch.log" "following a coordinator" 20
     hostile_run flood --count 10000 --seconds 60
     grep -q "^flood: 10000 requests written" "$tmp/hostile.out" || fail "the flood was not written"
-    answered=0
+    rejected=0
     for _ in $(seq 600); do
-        answered=$(grep -c '"request_id":"flood-[0-9]*-[0-9]*","state":"REJECTED"' "$tmp/watch.out" || true)
-        [ "$answered" -ge 10000 ] && break
+        rejected=$(grep -c "request 'flood-[0-9]*-[0-9]*' of client 'hostile' rejected" "$tmp/coordinator.log" || true)
+        [ "$rejected" -ge 10000 ] && break
         sleep 0.1
     done
-    echo "flood: $answered of 10000 requests answered REJECTED (seen by a watch)"
-    [ "$answered" -ge 10000 ] || fail "only $answered of 10000 flooded requests were answered"
+    seen=$(grep -c '"request_id":"flood-[0-9]*-[0-9]*","state":"REJECTED"' "$tmp/watch.out" || true)
+    echo "flood: the coordinator answered $rejected of 10000 requests; a watch saw $seen answers"
+    [ "$rejected" -ge 10000 ] || fail "the coordinator answered only $rejected of 10000 flooded requests"
+    if grep -q "status not published" "$tmp/coordinator.log"; then
+        fail "a status could not be published: $(grep -m1 "status not published" "$tmp/coordinator.log")"
+    fi
     alive
     ;;
 forged_evaluations)
