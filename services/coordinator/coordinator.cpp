@@ -33,6 +33,10 @@ constexpr double kTickSeconds = 0.05;
 constexpr double kMaxBatchSeconds = 3600.0;
 // Cancels kept for requests not seen yet: a bound, so that a flood of them cannot grow memory.
 constexpr std::size_t kMaxEarlyCancels = 1024;
+// A finished request waits at most this long (s) for its readers' acknowledgments before it is
+// retired anyway, and none waits once this many instances are held: the writers must never fill.
+constexpr double kMaxAcknowledgmentWaitSeconds = 30.0;
+constexpr std::size_t kForcedRetirementCount = dds::kMaxKeyedInstances * 7 / 8;
 
 PublicationIntervals intervals_of(const CoordinatorConfig& c) {
     PublicationIntervals intervals;
@@ -493,7 +497,10 @@ void Coordinator::Impl::cancel_orphans(double t) {
 // Finished requests' status, best and progress instances are retired (unregistered) after the
 // retention time, and the oldest first whenever more than max_retained_requests are kept: every
 // keyed writer holds at most kMaxKeyedInstances instances, and a full one refuses every new
-// request's status (what 1,024 requests did to a coordinator before).
+// request's status (what 1,024 requests did to a coordinator before). A request is retired only
+// once every reader acknowledged its final status (the unregister would evict it from the
+// writer's only slot), unless that takes longer than kMaxAcknowledgmentWaitSeconds (a reader
+// that never acknowledges is unmatched after its lease anyway) or the writers are near full.
 void Coordinator::Impl::retire_finished(double t) {
     while (!finished_order.empty()) {
         const auto it = requests.find(finished_order.front());
@@ -504,6 +511,11 @@ void Coordinator::Impl::retire_finished(double t) {
         const bool expired = t - it->second.finished_at > config.retention_seconds;
         if (!expired && finished_order.size() <= config.max_retained_requests) {
             break;
+        }
+        const bool overdue = t - it->second.finished_at > kMaxAcknowledgmentWaitSeconds;
+        const bool near_full = finished_order.size() + running.size() >= kForcedRetirementCount;
+        if (!overdue && !near_full && !publisher.delivered(it->second)) {
+            break;  // a reader still lags: the oldest stays, and so does every younger one
         }
         publisher.retire(it->second);
         finished_order.pop_front();

@@ -224,4 +224,10 @@ void RequestPublisher::retire(RequestRecord& r) {
     }
 }
 
+bool RequestPublisher::delivered(const RequestRecord& r) {
+    trajswarm_idl::BestTrajectory best;
+    best.request_id(r.data.request_id);
+    return status_writer_.acknowledged(r.last_status) && best_writer_.acknowledged(best);
+}
+
 }  // namespace trajswarm::coordinator

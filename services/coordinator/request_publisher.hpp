@@ -38,6 +38,9 @@ class RequestPublisher {
     void publish_due(RequestRecord& r, std::size_t active_workers);
     // r's status, best and progress instances unregistered: a finished request that is retired.
     void retire(RequestRecord& r);
+    // True once every reader acknowledged r's last status and best: retiring r then loses no
+    // final answer of a reader that lags.
+    bool delivered(const RequestRecord& r);
 
     // The status of r in `state`: its session's iteration and evaluations if it has one, and the
     // summary with `summary_wall_seconds` as the wall time when that is given.

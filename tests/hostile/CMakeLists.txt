@@ -35,12 +35,7 @@ set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w"
 
 set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision
   second_coordinator vanished_client spoofed_heartbeats forged_batches duplicate_id forged_cancel
-  heavy)
-# The flood attack (10,000 requests) is not in ctest: it passed on a quiet machine (all 10,000
-# answered, 54-57 MB) but failed under load (a lagging reader misses final statuses; once the
-# coordinator had not logged every answer within 60 s, not understood). By hand:
-#   bash tests/hostile/test_hostile.sh flood 164 build/services/trajswarm \
-#       build/tests/hostile/trajswarm_hostile deploy
+  heavy flood)
 # 190-199, then 160-169 (200 and up belong to other tests).
 set(HOSTILE_DOMAIN 190)
 foreach(attack ${HOSTILE_ATTACKS})

@@ -11,7 +11,7 @@
 //                       problem and plan_status, every 20 ms for --seconds
 //   deep-urdf           one request whose URDF nests --depth elements; prints the status
 //   flood               --count requests with distinct ids (rejected: unknown algorithm), one per
-//                       ms at most, each unregistered 200 requests later
+//                       ms at most, each unregistered once answered, at most 500 unanswered
 //   forged-evaluations  reads every worker's batches (partition "*") and answers each at once
 //                       under the assigned worker's name with cost -1e9, for --seconds
 //   forged-status       a SUCCEEDED status with a made-up decision for every running request of
@@ -163,27 +163,58 @@ void deep_urdf(const Options& o, Session& s) {
 // requests later: like a stream of short-lived clients. Who answered what is for another reader
 // to see (the test's `trajswarm watch`): this program's reader of the unbounded types is not a
 // fair witness of many thousands of samples.
+// Requests are written one per ms; each is unregistered as soon as its answer is seen, and
+// writing waits while kFloodWindow are unanswered: a sender cannot lose its own requests (its
+// KEEP_LAST writer would replace an unread request with the unregister), so every request
+// reaches the coordinator however slow it is, and the attack stays "10,000 requests over a
+// coordinator's life" (holding more than 1,024 alive at once is another attack, and not one the
+// coordinator can refuse: docs/protocol.md, threat model).
 void flood(const Options& o, Session& s) {
+    constexpr std::size_t kFloodWindow = 500;
     auto* requests = s.writer<trajswarm_idl::PlanRequestPubSubType>("trajswarm/plan_request", true);
+    auto* statuses = s.reader<trajswarm_idl::PlanStatusPubSubType>("trajswarm/plan_status", true);
+    wait_matched(statuses);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     trajswarm_idl::PlanRequest r;
     r.client_id("hostile");
     r.algorithm("bogus");  // rejected at once
     const std::string prefix = "flood-" + std::to_string(::getpid()) + "-";
+    std::set<std::string> unanswered;
+    long answered = 0;
+    const auto collect_answers = [&] {
+        for (const auto& st : take_all<trajswarm_idl::PlanStatus>(statuses)) {
+            const auto it = unanswered.find(st.request_id().to_string());
+            if (it == unanswered.end() || st.state() != trajswarm_idl::REJECTED)
+                continue;
+            trajswarm_idl::PlanRequest key;
+            key.request_id(*it);
+            requests->unregister_instance(&key, dds::HANDLE_NIL);
+            unanswered.erase(it);
+            ++answered;
+        }
+    };
     const auto start = Clock::now();
     long written = 0;
     for (long i = 0; i < o.count && !timed_out(start, o.seconds); ++i) {
         r.request_id(prefix + std::to_string(i));
-        written += requests->write(&r) ? 1 : 0;
-        if (i >= 200) {
-            trajswarm_idl::PlanRequest key;
-            key.request_id(prefix + std::to_string(i - 200));
-            requests->unregister_instance(&key, dds::HANDLE_NIL);
+        if (requests->write(&r)) {
+            ++written;
+            unanswered.insert(r.request_id().to_string());
         }
         std::this_thread::sleep_until(start + std::chrono::milliseconds(i + 1));
+        collect_answers();
+        while (unanswered.size() >= kFloodWindow && !timed_out(start, o.seconds)) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+            collect_answers();
+        }
     }
     std::printf("flood: %ld requests written in %.1f s (ids %s0...)\n", written,
                 std::chrono::duration<double>(Clock::now() - start).count(), prefix.c_str());
+    while (!unanswered.empty() && !timed_out(start, o.seconds)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        collect_answers();
+    }
+    std::printf("flood: %ld answers seen by the sender\n", answered);
 }
 
 void forged_evaluations(const Options& o, Session& s) {

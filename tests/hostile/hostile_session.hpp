@@ -70,7 +70,8 @@ dds::DataReaderQos reader_qos(bool durable) {
     qos.resource_limits().max_samples_per_instance = durable ? 1 : 512;
     qos.resource_limits().max_samples = 100000 * (durable ? 1 : 512);
     qos.resource_limits().allocated_samples = 16;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
+    // Not DYNAMIC_RESERVE_MEMORY_MODE: a reader in that mode (Fast DDS 2.9.1) stopped receiving
+    // after about 290 PlanStatus samples, measured with the flood attack.
     return qos;
 }
 

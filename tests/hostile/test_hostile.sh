@@ -134,27 +134,31 @@ deep_urdf)
         "$tmp/hostile.out" || fail "the rejection took 2 s or more"
     ;;
 flood)
-    # 10,000 requests (each rejected at once, and unregistered by its sender 200 requests later),
-    # ten times the 1,024 instances of any keyed writer or reader: the coordinator answers every
-    # one, and the next client is served (below) with the coordinator's memory bounded. A watch
-    # counts the answers it saw: all of them on a quiet machine, but a reader that lags can miss
-    # some (docs/protocol.md, threat model), so that count is reported, not required.
+    # 10,000 requests over the coordinator's life (each rejected at once, and unregistered by its
+    # sender once answered), ten times the 1,024 instances of any keyed writer or reader: the
+    # coordinator answers every one, a watch sees every answer (a finished request is retired
+    # only once its readers acknowledged its final status, so a watch that lags loses none), and
+    # the next client is served (below) with the coordinator's memory bounded.
     bound_mb=250
     "$cli" watch --domain "$domain" --profile "$profile" >"$tmp/watch.out" 2>"$tmp/watch.log" &
     wpid=$!
     pids+=($wpid)
     wait_for_log "$tmp/watch.log" "following a coordinator" 20
-    hostile_run flood --count 10000 --seconds 60
+    hostile_run flood --count 10000 --seconds 150
     grep -q "^flood: 10000 requests written" "$tmp/hostile.out" || fail "the flood was not written"
     rejected=0
+    seen=0
     for _ in $(seq 600); do
         rejected=$(grep -c "request 'flood-[0-9]*-[0-9]*' of client 'hostile' rejected" "$tmp/coordinator.log" || true)
-        [ "$rejected" -ge 10000 ] && break
+        seen=$(grep -c '"request_id":"flood-[0-9]*-[0-9]*","state":"REJECTED"' "$tmp/watch.out" || true)
+        [ "$rejected" -ge 10000 ] && [ "$seen" -ge 10000 ] && break
         sleep 0.1
     done
-    seen=$(grep -c '"request_id":"flood-[0-9]*-[0-9]*","state":"REJECTED"' "$tmp/watch.out" || true)
-    echo "flood: the coordinator answered $rejected of 10000 requests; a watch saw $seen answers"
+    echo "flood: the coordinator answered $rejected of 10000 requests; a watch saw $seen answers; $(grep -m1 "answers seen by the sender" "$tmp/hostile.out")"
     [ "$rejected" -ge 10000 ] || fail "the coordinator answered only $rejected of 10000 flooded requests"
+    [ "$seen" -ge 10000 ] || fail "a watch saw only $seen of the 10000 answers"
+    grep -q "^flood: 10000 answers seen by the sender" "$tmp/hostile.out" ||
+        fail "the sender did not see every answer: $(grep "answers seen" "$tmp/hostile.out")"
     if grep -q "status not published" "$tmp/coordinator.log"; then
         fail "a status could not be published: $(grep -m1 "status not published" "$tmp/coordinator.log")"
     fi

@@ -102,6 +102,18 @@ class Writer {
         }
     }
 
+    // Keyed topics: true once every matched reader acknowledged the samples of `sample`'s
+    // instance (at once, without waiting). Retiring an instance before that can evict a sample
+    // a slow reader has not had: the unregister takes the instance's only KEEP_LAST slot.
+    bool acknowledged(const T& sample) {
+        const auto code = writer_->wait_for_acknowledgments(
+            const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL,
+            eprosima::fastrtps::Duration_t(0, 0));
+        // PRECONDITION_NOT_MET: the writer does not know the instance (nothing left to lose).
+        return code == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK ||
+               code == eprosima::fastrtps::types::ReturnCode_t::RETCODE_PRECONDITION_NOT_MET;
+    }
+
     // True once `count` readers are matched. Write to VOLATILE topics only after this.
     bool wait_for_readers(std::size_t count, std::chrono::milliseconds timeout) const {
         return listener_.matched.wait_for(count, timeout);
