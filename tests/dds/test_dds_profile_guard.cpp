@@ -334,15 +334,52 @@ TEST_F(ProfileGuard, DiscoveryServerClientOnAnAddressNotHereIsRefused) {
                               "which no interface that is up has on this host"});
 }
 
-// The same addresses with SIMPLE discovery are a plain non-loopback profile: refused.
-TEST_F(ProfileGuard, LanAddressesWithoutDiscoveryServerAreRefused) {
+// The same addresses with SIMPLE discovery and named peers: the other LAN opt-in (what the
+// secure LAN profiles use), checked like a Discovery Server profile.
+TEST_F(ProfileGuard, NamedLanPeersAreAccepted) {
     const auto settings = write_profile(
         {kLanUdp,
          std::string(kLanMetatraffic) +
              "<initialPeersList><locator><udpv4><address>198.51.100.1</address></udpv4></locator>"
              "</initialPeersList>",
          std::string(kUserTransport) + kNoBuiltin});
-    expect_refused(settings, {settings.profile_path, "198.51.100.2", "not a 127.x address"});
+    ASSERT_FALSE(settings.allow_non_loopback);
+    const auto qos = load_participant_qos(settings);
+    const auto& builtin = qos.wire_protocol().builtin;
+    EXPECT_EQ(builtin.discovery_config.discoveryProtocol, DiscoveryProtocol_t::SIMPLE);
+    ASSERT_EQ(builtin.initialPeersList.size(), 1u);
+    EXPECT_EQ(IPLocator::toIPv4string(*builtin.initialPeersList.begin()), "198.51.100.1");
+    // Accepted by the policy, but this host has not the address: no participant.
+    expect_refused(settings, {settings.profile_path, "whitelists 198.51.100.2",
+                              "which no interface that is up has on this host"});
+}
+
+TEST_F(ProfileGuard, NamedLanPeersWithoutInitialPeersAreRefused) {
+    const auto settings =
+        write_profile({kLanUdp, kLanMetatraffic, std::string(kUserTransport) + kNoBuiltin});
+    expect_refused(settings, {settings.profile_path, "without initialPeersList", "multicast"});
+}
+
+TEST_F(ProfileGuard, NamedLanPeersWithAMulticastPeerAreRefused) {
+    const auto settings = write_profile(
+        {kLanUdp,
+         std::string(kLanMetatraffic) +
+             "<initialPeersList><locator><udpv4><address>239.255.0.1</address></udpv4></locator>"
+             "</initialPeersList>",
+         std::string(kUserTransport) + kNoBuiltin});
+    expect_refused(settings, {settings.profile_path, "initialPeersList", "239.255.0.1"});
+}
+
+TEST_F(ProfileGuard, NamedLanPeersWithAMulticastLocatorAreRefused) {
+    const auto settings = write_profile(
+        {kLanUdp,
+         std::string(kLanMetatraffic) +
+             "<initialPeersList><locator><udpv4><address>198.51.100.1</address></udpv4></locator>"
+             "</initialPeersList>"
+             "<metatrafficMulticastLocatorList><locator><udpv4><address>239.255.0.1</address>"
+             "</udpv4></locator></metatrafficMulticastLocatorList>",
+         std::string(kUserTransport) + kNoBuiltin});
+    expect_refused(settings, {settings.profile_path, "metatrafficMulticastLocatorList"});
 }
 
 TEST_F(ProfileGuard, DiscoveryServerClientWithBuiltinTransportsIsRefused) {
@@ -513,6 +550,38 @@ TEST_F(GeneratedLanProfile, ServerProfileIsAcceptedWithTheServerIdPrefix) {
     ASSERT_EQ(listening.size(), 1u);
     EXPECT_EQ(IPLocator::toIPv4string(*listening.begin()), "198.51.100.1");
     EXPECT_EQ(IPLocator::getPhysicalPort(*listening.begin()), 14520u);
+}
+
+TEST_F(GeneratedLanProfile, NamedPeersProfileIsAcceptedAndListsEveryPeerOnce) {
+    std::string xml = generate("--peers 198.51.100.2 198.51.100.1 198.51.100.2 198.51.100.7");
+    ASSERT_EQ(exit_status_, 0) << xml;
+    xml = replace_all(xml, "\"trajswarm_participant\"", "\"generated_lan_peers\"");
+    xml = replace_all(xml, ">trajswarm_udp_lan<", ">generated_lan_peers_udp<");
+    const auto settings = write_file("generated_lan_peers", xml);
+    const auto qos = load_participant_qos(settings);
+    EXPECT_FALSE(qos.transport().use_builtin_transports);
+    ASSERT_EQ(qos.transport().user_transports.size(), 1u);
+    const auto* udp =
+        dynamic_cast<UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get());
+    ASSERT_NE(udp, nullptr);
+    EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"198.51.100.2"});
+    const auto& builtin = qos.wire_protocol().builtin;
+    EXPECT_EQ(builtin.discovery_config.discoveryProtocol, DiscoveryProtocol_t::SIMPLE);
+    std::vector<std::string> peers;
+    for (const auto& peer : builtin.initialPeersList)
+        peers.push_back(IPLocator::toIPv4string(peer));
+    EXPECT_EQ(peers, (std::vector<std::string>{"198.51.100.2", "198.51.100.1", "198.51.100.7"}));
+    ASSERT_EQ(builtin.metatrafficUnicastLocatorList.size(), 1u);
+    EXPECT_EQ(IPLocator::toIPv4string(*builtin.metatrafficUnicastLocatorList.begin()),
+              "198.51.100.2");
+    EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
+    for (const char* arguments : {"--peers 198.51.100.2", "--peers 198.51.100.2 239.255.0.1",
+                                  "--peers 0.0.0.0 198.51.100.1",
+                                  "--server --peers 198.51.100.1 198.51.100.2"}) {
+        const std::string output = generate(arguments);
+        EXPECT_NE(exit_status_, 0) << arguments << ": " << output;
+        EXPECT_EQ(output.find("<profiles"), std::string::npos) << arguments;
+    }
 }
 
 TEST_F(GeneratedLanProfile, GeneratorRefusesAddressesThatAreNotOneInterface) {

@@ -15,11 +15,13 @@
 # request on the host; the veth links carried the traffic (rx/tx counters of every namespace
 # moved).
 # Exit 77 (ctest: skipped) when network namespaces cannot be created, with the reason.
-# With --secure: the same on the secure LAN profiles (DDS Security; certificates, governance and
-# permissions made in the test's temporary directory by deploy/dds/security/make_security.sh).
-# Not a ctest test: with Debian 12's Fast DDS 2.9.1 it fails (participants authenticate through
-# the server, then "Security manager returns an error" for the secure builtin endpoints and no
-# worker joins; docs/deploy.md, "DDS Security"). Run it by hand on a newer Fast DDS.
+# With --secure: the same with DDS Security (certificates, governance and permissions made in the
+# test's temporary directory by deploy/dds/security/make_security.sh) on the secure named-peers
+# LAN profiles (`make_security.sh profile ... lan-peers`): SIMPLE discovery by unicast to the
+# three hosts' addresses, no Discovery Server (through one, Debian 12's Fast DDS 2.9.1 never
+# completes secure endpoint discovery: docs/deploy.md, "DDS Security"). It also checks that a
+# participant without a certificate, on the plain named-peers profile of the client's host,
+# is not answered.
 # Usage: test_lan_namespaces.sh TRAJSWARM DEPLOY_DIR [--secure]
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
@@ -149,12 +151,17 @@ done
 if [ "$secure" = --secure ]; then
     security="$deploy/dds/security/make_security.sh"
     bash "$security" init "$tmp/security" 2>/dev/null || fail "make_security.sh init"
-    for role in discovery client coordinator worker; do
+    for role in client coordinator worker; do
         bash "$security" issue "$tmp/security" "$role" "$role" 2>/dev/null || fail "issue $role"
     done
-    bash "$security" profile "$tmp/security" discovery lan-server 10.250.0.1 "$port" >"$tmp/server.xml"
-    # The clients' profiles follow once the server has said its GUID prefix (with DDS Security
-    # it is derived from the server's certificate).
+    peers=(10.250.0.1 10.250.0.2 10.250.0.3)
+    for client in "client 10.250.0.1 client_ds" "coordinator 10.250.0.2 client_coord" \
+        "worker 10.250.0.3 client_work"; do
+        set -- $client
+        bash "$security" profile "$tmp/security" "$1" lan-peers "$2" "${peers[@]}" \
+            >"$tmp/$3.xml" || fail "secure profile of $1"
+    done
+    "$deploy/dds/make_lan_profile.sh" --peers 10.250.0.1 "${peers[@]}" >"$tmp/plain_ds.xml"
 else
     "$deploy/dds/make_lan_profile.sh" --server 10.250.0.1 "$port" >"$tmp/server.xml"
     "$deploy/dds/make_lan_profile.sh" 10.250.0.1 "$port" 10.250.0.1 >"$tmp/client_ds.xml"
@@ -168,25 +175,27 @@ host_before="$(host_tx)"
 unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER
 
 # --- the deployment --------------------------------------------------------------------------
+# Every frame between the hosts crosses the hub: count those that carry the scenario's name in
+# clear (the request and the Problem carry the scenario text). Plain LAN: some must; secure: none.
+readonly needle="name: two_obstacles"
+ip netns exec "$ns_hub" "$py" "$(dirname "${BASH_SOURCE[0]}")/sniff_for_text.py" "$needle" \
+    "$tmp/sniff.txt" 2>"$tmp/sniff.log" &
+sniff_pid=$!
+pids+=($sniff_pid)
+for _ in $(seq 50); do [ -f "$tmp/sniff.txt.ready" ] && break; sleep 0.1; done
+[ -f "$tmp/sniff.txt.ready" ] || fail "the frame counter did not start: $(cat "$tmp/sniff.log")"
+
 started_cluster=$(now_ms)
-ip netns exec "$ns_ds" fastdds discovery -x "trajswarm_discovery_server@$tmp/server.xml" \
-    >"$tmp/discovery.log" 2>&1 &
-pids+=($!)
-for _ in $(seq 100); do
-    grep -q "Server is running" "$tmp/discovery.log" && break
-    kill -0 "${pids[-1]}" 2>/dev/null || fail "the discovery server exited"
-    sleep 0.1
-done
-grep -q "Server is running" "$tmp/discovery.log" || fail "the discovery server did not start"
-if [ "$secure" = --secure ]; then
-    prefix="$(sed -n 's/.*Server GUID prefix: *\([0-9a-f.]*\).*/\1/p' "$tmp/discovery.log")"
-    [ -n "$prefix" ] || fail "the discovery server did not print its GUID prefix"
-    for client in "client 10.250.0.1 client_ds" "coordinator 10.250.0.2 client_coord" \
-        "worker 10.250.0.3 client_work"; do
-        set -- $client
-        bash "$security" profile "$tmp/security" "$1" lan 10.250.0.1 "$port" "$2" \
-            --server-prefix "$prefix" >"$tmp/$3.xml" || fail "secure profile of $1"
+if [ "$secure" != --secure ]; then
+    ip netns exec "$ns_ds" fastdds discovery -x "trajswarm_discovery_server@$tmp/server.xml" \
+        >"$tmp/discovery.log" 2>&1 &
+    pids+=($!)
+    for _ in $(seq 100); do
+        grep -q "Server is running" "$tmp/discovery.log" && break
+        kill -0 "${pids[-1]}" 2>/dev/null || fail "the discovery server exited"
+        sleep 0.1
     done
+    grep -q "Server is running" "$tmp/discovery.log" || fail "the discovery server did not start"
 fi
 
 ip netns exec "$ns_coord" "$cli" coordinator --domain "$domain" --profile "$tmp/client_coord.xml" \
@@ -206,6 +215,15 @@ done
 [ "$(grep -c "worker 'lan-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] ||
     fail "the coordinator did not see both workers within 30 s"
 echo "discovery: the coordinator sees both workers $(seconds_since "$started_cluster") s after start"
+
+if [ "$secure" = --secure ]; then
+    # A participant without a certificate, next to the client: the coordinator must not answer it.
+    ip netns exec "$ns_ds" "$cli" plan "${request[@]}" --timeout 15 --coordinator-wait 10 \
+        --domain "$domain" --profile "$tmp/plain_ds.xml" --out "$tmp/plain" \
+        >"$tmp/plain.json" 2>"$tmp/plain.log" &
+    plain_pid=$!
+    pids+=($plain_pid)
+fi
 
 started_lan=$(now_ms)
 # In the background, so that INT/TERM reach the trap at once. Every wait of this test is bounded
@@ -245,8 +263,28 @@ for file in trajectory.csv history.csv; do
     cmp -s "$tmp/one_host/$file" "$tmp/lan/$file" || fail "$file differs from the one-host run"
 done
 echo "results: trajectory.csv and history.csv identical to the one-host run"
+if [ "$secure" = --secure ]; then
+    plain_status=0
+    wait "$plain_pid" || plain_status=$?
+    [ "$plain_status" != 0 ] || fail "a plan without a certificate was served"
+    grep -q "no coordinator has answered" "$tmp/plain.log" ||
+        fail "the uncertified plan did not fail for want of a coordinator: $(tail -2 "$tmp/plain.log")"
+    accepted="$(grep -c "' accepted: " "$tmp/coordinator.log" || true)"
+    [ "$accepted" = 1 ] || fail "the coordinator accepted $accepted requests, not only the secure client's"
+    echo "security: a plan without a certificate got no answer (exit $plain_status)"
+fi
 
 # --- where the packets went -------------------------------------------------------------------
+kill -TERM "$sniff_pid"
+wait "$sniff_pid" || fail "the frame counter failed: $(cat "$tmp/sniff.log")"
+read -r _ frames _ with_text <"$tmp/sniff.txt"
+echo "hub: $frames frames, $with_text carrying '$needle' in clear"
+[ "$frames" -gt 100 ] || fail "the hub saw only $frames frames: the count proves nothing"
+if [ "$secure" = --secure ]; then
+    [ "$with_text" = 0 ] || fail "$with_text frames carried the scenario in clear under DDS Security"
+else
+    [ "$with_text" -gt 0 ] || fail "no frame carried the scenario in clear: the secure check would prove nothing"
+fi
 # The links carried the deployment's traffic, in every namespace and both directions.
 for ns in "${hosts[@]}"; do
     read -r rx0 tx0 <<<"${links_before[$ns]}"

@@ -165,7 +165,28 @@ void check_discovery_server_transport(const TransportDescriptorInterface& descri
     }
 }
 
-// The Discovery Server (LAN) policy: unicast only, to and from explicitly named addresses.
+// The other LAN opt-in: SIMPLE discovery sent only to named peers (make_lan_profile.sh --peers),
+// recognised by a UDPv4 transport whitelisted to an address that is not loopback. What DDS
+// Security across hosts needs with Fast DDS 2.9, whose Discovery Server cannot carry secure
+// endpoint discovery.
+bool uses_explicit_lan_peers(const DomainParticipantQos& qos) {
+    if (qos.wire_protocol().builtin.discovery_config.discoveryProtocol !=
+        DiscoveryProtocol_t::SIMPLE)
+        return false;
+    for (const auto& descriptor : qos.transport().user_transports) {
+        const auto* udp = dynamic_cast<const UDPv4TransportDescriptor*>(descriptor.get());
+        if (udp == nullptr)
+            continue;
+        for (const std::string& address : udp->interfaceWhiteList) {
+            if (!is_loopback_ipv4(address))
+                return true;
+        }
+    }
+    return false;
+}
+
+// The LAN policy (a Discovery Server, or named peers): unicast only, to and from explicitly
+// named addresses.
 void check_discovery_server_policy(const DomainParticipantQos& qos, const std::string& source) {
     const auto& transport = qos.transport();
     for (std::size_t i = 0; i < transport.user_transports.size(); ++i) {
@@ -304,6 +325,16 @@ void check_transport_policy(const DomainParticipantQos& qos, const std::string& 
     if (allow_non_loopback)
         return;
     if (uses_explicit_discovery_servers(qos)) {
+        check_discovery_server_policy(qos, source);
+        return;
+    }
+    if (uses_explicit_lan_peers(qos)) {
+        if (qos.wire_protocol().builtin.initialPeersList.empty()) {
+            throw DdsError(source +
+                           ": SIMPLE discovery on a LAN address without initialPeersList; Fast "
+                           "DDS would then discover by multicast. Name the peers' addresses "
+                           "(make_lan_profile.sh --peers)");
+        }
         check_discovery_server_policy(qos, source);
         return;
     }

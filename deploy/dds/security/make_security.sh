@@ -18,13 +18,16 @@
 #   make_security.sh profile DIR NAME loopback > secure-loopback.xml
 #   make_security.sh profile DIR NAME lan SERVER_IP SERVER_PORT LOCAL_IP --server-prefix P > secure-lan.xml
 #   make_security.sh profile DIR NAME lan-server SERVER_IP SERVER_PORT > secure-discovery.xml
-#       NAME's Fast DDS profile: deploy/dds/loopback.xml, or make_lan_profile.sh's LAN client or
-#       Discovery Server profile, with the security plugins (PKI-DH, Access-Permissions,
+#   make_security.sh profile DIR NAME lan-peers LOCAL_IP PEER_IP [PEER_IP ...] > secure-lan.xml
+#       NAME's Fast DDS profile: deploy/dds/loopback.xml, or make_lan_profile.sh's LAN client,
+#       Discovery Server or named-peers profile, with the security plugins (PKI-DH, Access-Permissions,
 #       AES-GCM-GMAC) and the absolute paths of NAME's files. Give it to trajswarm coordinator,
 #       worker, plan, watch, cancel with --profile (or TRAJSWARM_DDS_PROFILE); the Discovery
 #       Server one to `fastdds discovery -x trajswarm_discovery_server@FILE`. With DDS Security
 #       the server's GUID prefix is derived from its certificate: start it first and give the
 #       "Server GUID prefix" it prints as P (the same for every start with that certificate).
+#       With Debian 12's Fast DDS 2.9.1 only lan-peers works across hosts: through a Discovery
+#       Server the secure endpoint discovery never completes (docs/deploy.md).
 #   make_security.sh demo DIR
 #       init, then issue coordinator, worker and client (one certificate per role, NAME = ROLE)
 #       and write DIR/ROLE/loopback.xml for each: a one-host secure set-up (tests, benchmarks).
@@ -331,7 +334,11 @@ cmd_profile() {
         [ $# -eq 2 ] || usage
         "$deploy_dds/make_lan_profile.sh" --server "$@" | add_security "$dir" "$name"
         ;;
-    *) fail "profile kind '$kind' is not loopback, lan or lan-server" ;;
+    lan-peers)
+        [ $# -ge 2 ] || usage
+        "$deploy_dds/make_lan_profile.sh" --peers "$@" | add_security "$dir" "$name"
+        ;;
+    *) fail "profile kind '$kind' is not loopback, lan, lan-server or lan-peers" ;;
     esac
 }
 

@@ -28,8 +28,9 @@ eprosima::fastdds::dds::DomainParticipantQos load_participant_qos(const DdsSetti
 // Throws DdsError (naming `source`) unless the QoS uses no builtin transports and at least one user
 // transport. Unless allow_non_loopback: with SIMPLE discovery, also unless every transport is
 // shared memory or UDPv4 whitelisted to 127.x, every locator and initial peer is loopback or
-// shared memory, no multicast locator is set and ROS_DISCOVERY_SERVER is unset; a Discovery
-// Server profile (the LAN opt-in) may name non-loopback addresses, but only definite unicast
+// shared memory, no multicast locator is set and ROS_DISCOVERY_SERVER is unset; a LAN profile
+// (the opt-in: a Discovery Server one, or SIMPLE discovery with a UDPv4 transport whitelisted to
+// a LAN address and initial peers) may name non-loopback addresses, but only definite unicast
 // ones (see DdsSettings::allow_non_loopback).
 void check_transport_policy(const eprosima::fastdds::dds::DomainParticipantQos& qos,
                             const std::string& source, bool allow_non_loopback);
