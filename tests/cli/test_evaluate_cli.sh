@@ -32,13 +32,6 @@ set -e
 [ "$rc" -eq 2 ] || fail "short vector exit $rc"
 grep -q "expected $dim values" "$tmp/err" || fail "short vector message: $(cat "$tmp/err")"
 
-expect_usage_error() {
-    set +e
-    "$cli" "$@" >/dev/null 2>"$tmp/err"; rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -s "$tmp/err" ] || fail "'$*' printed no message"
-}
 echo 'not json' > "$tmp/bad.json"
 echo '{"y": [1]}' > "$tmp/nox.json"
 echo '["a"]' > "$tmp/str.json"

@@ -104,13 +104,6 @@ echo "$err" | grep -q "infeasible" || fail "infeasible export message: $err"
     || fail "--force did not export"
 [ -s "$tmp/forced/ts_two_obstacles_joint_trajectory.yaml" ] || fail "--force wrote nothing"
 
-expect_usage_error() {
-    set +e
-    err=$("$cli" "$@" 2>&1 >/dev/null); rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -n "$err" ] || fail "'$*' printed no message"
-}
 expect_usage_error export --result "$tmp/none" --format krl
 expect_usage_error export --result "$tmp/result" --format pdf
 expect_usage_error export --result "$tmp/result"

@@ -4,40 +4,22 @@
 # 0 keeps it. And `watch` JSON best lines carry the timed joint samples: the final one equals the
 # plan's trajectory.csv (times and q1..q6). DDS domain 208 (no other test uses it).
 # Usage: test_keep_finished_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d /tmp/trajswarm_keep_finished.XXXXXX)
-pids=()
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
+dds_test=1
 coordinator_pid=
-cleanup() {
-    for pid in "${pids[@]}" $coordinator_pid; do kill -TERM "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}" $coordinator_pid; do wait "$pid" 2>/dev/null || true; done
-    rm -rf "$tmp"
-    fastdds shm clean >/dev/null 2>&1 || true
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
 export TRAJSWARM_DOMAIN=208
 request=(--scenario "$deploy/scenarios/free.yaml" --algorithm pso --max-evaluations 1500)
 
-wait_for() {  # FILE PATTERN PID WHAT
-    for _ in $(seq 300); do
-        grep -qs "$2" "$1" && return 0
-        kill -0 "$3" 2>/dev/null || fail "$4 exited: $(cat "$1")"
-        sleep 0.1
-    done
-    fail "$4 did not log '$2' within 30 s: $(cat "$1")"
-}
 start_coordinator() {  # LOG ARGS...
     local log="$1"; shift
     "$cli" coordinator --state-dir "$tmp/state" "$@" 2>"$log" &
     coordinator_pid=$!
-    wait_for "$log" "coordinator serving" "$coordinator_pid" coordinator
+    pids+=("$coordinator_pid")
+    wait_for_process_log "$log" "coordinator serving" "$coordinator_pid" coordinator
 }
 stop_coordinator() {
     kill -TERM "$coordinator_pid"; wait "$coordinator_pid" || fail "coordinator exited $?"
+    forget_pid "$coordinator_pid"
     coordinator_pid=
 }
 records() { ls "$tmp/state" | grep -v '\.1\.ckpt$' | grep -c '\.ckpt$' || true; }  # requests
@@ -49,18 +31,18 @@ help=$("$cli" coordinator --help)
 echo "$help" | grep -q -- "--keep-finished TEXT=1d " || fail "--help lacks --keep-finished's default 1d: $help"
 
 "$cli" worker --threads 1 --name keep 2>"$tmp/worker.log" &
-pids+=($!); wait_for "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
+pids+=($!); wait_for_process_log "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
 
 # While running: a record older than --keep-finished 3s goes; watch gets the joints meanwhile.
 start_coordinator "$tmp/c1.log" --keep-finished 3s
 "$cli" watch --request keep-1 >"$tmp/watch.out" 2>"$tmp/watch.log" &
 watch_pid=$!; pids+=($watch_pid)
-wait_for "$tmp/watch.log" "following a coordinator" "$watch_pid" watch
+wait_for_process_log "$tmp/watch.log" "following a coordinator" "$watch_pid" watch
 rc=0
 "$cli" plan "${request[@]}" --seed 1 --request-id keep-1 --out "$tmp/run1" >/dev/null 2>"$tmp/plan1.log" || rc=$?
 [ "$rc" -eq 0 ] || [ "$rc" -eq 3 ] || fail "plan keep-1: exit $rc: $(tail -3 "$tmp/plan1.log")"
 [ "$(records)" -ge 1 ] || fail "no record of the finished request"
-wait_for "$tmp/c1.log" "request 'keep-1': finished record removed (--keep-finished 3 s)" "$coordinator_pid" coordinator
+wait_for_process_log "$tmp/c1.log" "request 'keep-1': finished record removed (--keep-finished 3 s)" "$coordinator_pid" coordinator
 [ "$(records)" -eq 0 ] || fail "records left after --keep-finished 3s: $(ls "$tmp/state")"
 wait "$watch_pid" || fail "watch exited $?"
 "$py" - "$tmp/watch.out" "$tmp/run1/trajectory.csv" <<'PY' || fail "watch best lines: $(head -c 600 "$tmp/watch.out")"

@@ -4,13 +4,7 @@
 # request's algorithm); --algorithm overrides it; a name that is no engine, or no name at all, is
 # refused (exit 2) with the engines listed. About 2 s.
 # Usage: test_plan_algorithm_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-fail() { echo "FAIL: $*" >&2; exit 1; }
-tmp=$(mktemp -d /tmp/trajswarm_plan_algorithm_cli.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 engines="ga, pso, sa, cmaes"  # the registry's order (algorithm_registry.cpp)
 
 "$cli" plan --help >"$tmp/help" || fail "plan --help exited $?"

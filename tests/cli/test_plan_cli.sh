@@ -3,13 +3,7 @@
 # re-evaluation of result.json with `trajswarm evaluate --x`, thread-count independence, exit 2
 # for bad input.
 # Usage: test_plan_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-fail() { echo "FAIL: $*" >&2; exit 1; }
-tmp=$(mktemp -d /tmp/trajswarm_plan_cli.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 # A small plan: one line of JSON on stdout, logs (no carriage returns: not a terminal) on stderr.
 "$cli" plan --in-process --scenario "$deploy/scenarios/one_obstacle.yaml" --algorithm pso \
@@ -155,13 +149,14 @@ grep -Eq "is not available|beyond the largest" "$tmp/err" \
     || fail "no reason for an absent CPU: $(cat "$tmp/err")"
 expect_usage_error coordinator --domain 212 --state-dir "$tmp/state" --cpus x
 # Runs "$@" in the background, logging to $tmp/service.log, and waits up to 30 s for PATTERN
-# in that log; sets service_pid. The EXIT trap stops it; stop_service stops it and checks exit 0.
+# in that log; sets service_pid (in pids, so the EXIT trap stops it); stop_service stops it and
+# checks exit 0.
 start_service() {
     local pattern="$1"
     shift
     "$cli" "$@" 2>"$tmp/service.log" &
     service_pid=$!
-    trap 'kill "$service_pid" 2>/dev/null && wait "$service_pid" 2>/dev/null; rm -rf "$tmp"' EXIT
+    pids+=("$service_pid")
     for _ in $(seq 300); do
         grep -q "$pattern" "$tmp/service.log" && return 0
         kill -0 "$service_pid" 2>/dev/null || fail "'$*' exited: $(cat "$tmp/service.log")"
@@ -172,7 +167,7 @@ start_service() {
 stop_service() {
     kill -TERM "$service_pid"
     wait "$service_pid" || fail "'$1' exited $? on SIGTERM"
-    trap 'rm -rf "$tmp"' EXIT
+    forget_pid "$service_pid"
 }
 # --cpus pins every thread of the worker, Fast DDS's included; --threads 0 then means one thread
 # per CPU given.

@@ -6,18 +6,7 @@
 # reported (and to an independent re-evaluation of result.json's x). SIGTERM, --timeout and
 # --max-wall-seconds do the same with their own stop reasons. No DDS.
 # Usage: test_plan_interrupt_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d /tmp/trajswarm_interrupt.XXXXXX)
-pids=()
-cleanup() {
-    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 scenario="$deploy/scenarios/two_obstacles.yaml"
 # A budget that takes minutes: only a stop from outside ends these runs within the test.
 long=(--scenario "$scenario" --algorithm pso --seed 4 --threads 1 --max-evaluations 5000000)
@@ -27,17 +16,6 @@ sleep 5 & probe=$!
 ignored=$(sed -n 's/^SigIgn:\s*//p' "/proc/$probe/status")
 kill "$probe"; wait "$probe" 2>/dev/null || true
 (( (16#$ignored & 2) != 0 )) || fail "background jobs do not start with SIGINT ignored here (SigIgn $ignored): the test would prove nothing"
-
-# Waits at most 20 s for PID to exit; sets rc to its exit status.
-wait_exit() {
-    for _ in $(seq 200); do
-        kill -0 "$1" 2>/dev/null || break
-        sleep 0.1
-    done
-    kill -0 "$1" 2>/dev/null && fail "$2 still runs 20 s after it was told to stop"
-    rc=0
-    wait "$1" || rc=$?
-}
 
 # check_run DIR LOG STDOUT REASON: the files of a run stopped early, against its log.
 check_run() {
@@ -68,23 +46,19 @@ print(f"{reason}: iteration {iteration}, {evaluations} evaluations, cost {cost!r
 PY
 }
 
-# SIGINT after 2 s.
-"$cli" plan --in-process "${long[@]}" --out "$tmp/int" >"$tmp/int.out" 2>"$tmp/int.log" &
-pid=$!; pids+=($pid)
-sleep 2
-kill -INT "$pid"
-wait_exit "$pid" "plan --in-process after SIGINT"
-[ "$rc" -eq 4 ] || fail "SIGINT: exit $rc, expected 4: $(tail -5 "$tmp/int.log")"
-check_run "$tmp/int" "$tmp/int.log" "$tmp/int.out" interrupted
-
-# SIGTERM after 1 s.
-"$cli" plan --in-process "${long[@]}" --out "$tmp/term" >"$tmp/term.out" 2>"$tmp/term.log" &
-pid=$!; pids+=($pid)
-sleep 1
-kill -TERM "$pid"
-wait_exit "$pid" "plan --in-process after SIGTERM"
-[ "$rc" -eq 4 ] || fail "SIGTERM: exit $rc, expected 4: $(tail -5 "$tmp/term.log")"
-check_run "$tmp/term" "$tmp/term.log" "$tmp/term.out" interrupted
+# signalled_run NAME SIGNAL SECONDS: the long plan in the background, sent SIGNAL after SECONDS:
+# exit 4 and the files of an interrupted run, in $tmp/NAME.
+signalled_run() {
+    "$cli" plan --in-process "${long[@]}" --out "$tmp/$1" >"$tmp/$1.out" 2>"$tmp/$1.log" &
+    pid=$!; pids+=($pid)
+    sleep "$3"
+    kill "-$2" "$pid"
+    wait_exit "$pid" "plan --in-process after SIG$2"
+    [ "$rc" -eq 4 ] || fail "SIG$2: exit $rc, expected 4: $(tail -5 "$tmp/$1.log")"
+    check_run "$tmp/$1" "$tmp/$1.log" "$tmp/$1.out" interrupted
+}
+signalled_run int INT 2
+signalled_run term TERM 1
 
 # --timeout and --max-wall-seconds end the run themselves.
 rc=0

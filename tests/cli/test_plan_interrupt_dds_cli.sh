@@ -7,46 +7,17 @@
 # their own stop reasons. The plan prints its request id first; `watch` in the background stops
 # on SIGINT. DDS domain 213 (no other test uses it).
 # Usage: test_plan_interrupt_dds_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d /tmp/trajswarm_interrupt_dds.XXXXXX)
-pids=()
-cleanup() {
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-    rm -rf "$tmp"
-    fastdds shm clean >/dev/null 2>&1 || true
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
+dds_test=1
 export TRAJSWARM_DOMAIN=213
 scenario="$deploy/scenarios/two_obstacles.yaml"
 long=(--scenario "$scenario" --algorithm pso --seed 4 --max-evaluations 5000000)
 
-wait_for() {  # FILE PATTERN PID WHAT
-    for _ in $(seq 300); do
-        grep -qs "$2" "$1" && return 0
-        kill -0 "$3" 2>/dev/null || fail "$4 exited: $(cat "$1")"
-        sleep 0.1
-    done
-    fail "$4 did not log '$2' within 30 s: $(cat "$1")"
-}
-wait_exit() {  # PID WHAT: at most 20 s; sets rc
-    for _ in $(seq 200); do
-        kill -0 "$1" 2>/dev/null || break
-        sleep 0.1
-    done
-    kill -0 "$1" 2>/dev/null && fail "$2 still runs 20 s after it was told to stop"
-    rc=0
-    wait "$1" || rc=$?
-}
 
 "$cli" coordinator --state-dir "$tmp/state" 2>"$tmp/coordinator.log" &
-pids+=($!); wait_for "$tmp/coordinator.log" "coordinator serving" "${pids[-1]}" coordinator
+pids+=($!); wait_for_process_log "$tmp/coordinator.log" "coordinator serving" "${pids[-1]}" coordinator
 "$cli" worker --threads 1 --name interrupt 2>"$tmp/worker.log" &
-pids+=($!); wait_for "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
+pids+=($!); wait_for_process_log "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
 
 # check_run NAME REASON [WATCH_OUT]: the files of a run stopped early; with WATCH_OUT, its cost is
 # the last best watch received.
@@ -86,10 +57,10 @@ PY
 id="interrupt-$$"
 "$cli" watch --request "$id" >"$tmp/int.watch" 2>"$tmp/watch.log" &
 watch_pid=$!; pids+=($watch_pid)
-wait_for "$tmp/watch.log" "following a coordinator" "$watch_pid" watch
+wait_for_process_log "$tmp/watch.log" "following a coordinator" "$watch_pid" watch
 "$cli" plan "${long[@]}" --request-id "$id" --out "$tmp/int" >"$tmp/int.out" 2>"$tmp/int.log" &
 pid=$!; pids+=($pid)
-wait_for "$tmp/int.log" "request '$id' RUNNING" "$pid" plan
+wait_for_process_log "$tmp/int.log" "request '$id' RUNNING" "$pid" plan
 sleep 2
 kill -INT "$pid"
 wait_exit "$pid" "plan after SIGINT"
@@ -102,7 +73,7 @@ check_run int interrupted "$tmp/int.watch"
 "$cli" plan "${long[@]}" --request-id "cancel-$$" --out "$tmp/cancel" >"$tmp/cancel.out" \
     2>"$tmp/cancel.log" &
 pid=$!; pids+=($pid)
-wait_for "$tmp/cancel.log" "RUNNING" "$pid" plan
+wait_for_process_log "$tmp/cancel.log" "RUNNING" "$pid" plan
 # Without the request's token (another user's token directory), or with a wrong one, a cancel
 # from another participant does not count (docs/protocol.md, "Who may cancel").
 rc=0
@@ -132,7 +103,7 @@ check_run wall max_wall_seconds
 # watch started in the background (SIGINT ignored on entry) stops on SIGINT.
 "$cli" watch >/dev/null 2>"$tmp/watch_all.log" &
 pid=$!; pids+=($pid)
-wait_for "$tmp/watch_all.log" "following a coordinator" "$pid" watch
+wait_for_process_log "$tmp/watch_all.log" "following a coordinator" "$pid" watch
 kill -INT "$pid"
 wait_exit "$pid" "watch after SIGINT"
 [ "$rc" -eq 0 ] || fail "watch after SIGINT: exit $rc, expected 0"

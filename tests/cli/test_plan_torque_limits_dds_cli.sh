@@ -12,23 +12,9 @@ set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 cli="$1"
 deploy="$2"
-py=/usr/bin/python3
 readonly domain=209
 readonly dds=(--domain "$domain" --profile "$deploy/dds/loopback.xml")
-tmp=$(mktemp -d /tmp/trajswarm_torque_dds.XXXXXX)
-pids=()
-fail() { echo "FAIL: $*" >&2; exit 1; }
-cleanup() {
-    local status=$?
-    trap - EXIT
-    stop_processes "${pids[@]}"
-    fastdds shm clean >/dev/null 2>&1 || true
-    [ "$status" = 0 ] || show_logs 25 "$tmp"/*.log
-    rm -rf "$tmp"
-    exit "$status"
-}
-trap cleanup EXIT
-unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
+start_process_test trajswarm_torque_dds 25
 
 # The scenario of test_plan_torque_limits_cli.sh's "slowed" case, in $tmp/NAME/.
 write_case() {  # name, limits file lines

@@ -5,19 +5,8 @@
 # nothing written). The defaults are in --help. DDS domains 214 and 215 (no other test uses
 # them).
 # Usage: test_plan_waits_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-tmp=$(mktemp -d /tmp/trajswarm_waits.XXXXXX)
-pids=()
-cleanup() {
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-    rm -rf "$tmp"
-    fastdds shm clean >/dev/null 2>&1 || true
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
+dds_test=1
 request=(--scenario "$deploy/scenarios/free.yaml" --algorithm ga --seed 1 --max-evaluations 2000)
 
 help=$("$cli" plan --help)

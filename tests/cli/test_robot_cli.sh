@@ -1,10 +1,7 @@
 #!/usr/bin/env bash
 # `trajswarm robot`: fk/ik JSON contracts, the round trip, exit codes for bad input.
 # Usage: test_robot_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-py=/usr/bin/python3
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 # FK at q = 0 is the notes' check point; JSON keys in the documented order.
 out=$("$cli" robot fk --joints 0,0,0,0,0,0)
@@ -52,13 +49,6 @@ set -e
 rm -f /tmp/trajswarm_cli_err.$$
 
 # Malformed input: message on stderr, exit 2.
-expect_usage_error() {
-    set +e
-    err=$("$cli" "$@" 2>&1 >/dev/null); rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -n "$err" ] || fail "'$*' printed no message"
-}
 expect_usage_error robot fk --joints 0,1,2
 expect_usage_error robot fk --joints 0,1,2,3,4,5,6
 expect_usage_error robot fk --joints 0,1,2,nan,4,5

@@ -2,13 +2,7 @@
 # `trajswarm robot`: info in radians (and --degrees), the KUKA A1-A6 mapping of the shipped KR15
 # (kr15_kuka.yaml) checked against the DH table's own geometry, fk/ik --kuka round trips.
 # Usage: test_robot_kuka_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-fail() { echo "FAIL: $*" >&2; exit 1; }
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 
 # info: radians by default, degrees on request; the same limits both ways.
 "$cli" robot info > "$tmp/rad.txt"

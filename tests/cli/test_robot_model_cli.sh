@@ -6,14 +6,8 @@
 # layout); an unknown name lists the places searched and the models known; `model` with `urdf`
 # is an error; relative urdf paths still resolve from the scenario's folder. No DDS.
 # Usage: test_robot_model_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d /tmp/trajswarm_robot_model.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 unset TRAJSWARM_ROBOT_PATH
-fail() { echo "FAIL: $*" >&2; exit 1; }
 
 # The copy: robot.urdf and robot.limits replaced by the model's name.
 mkdir -p "$tmp/elsewhere"

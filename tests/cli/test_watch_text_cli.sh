@@ -4,41 +4,21 @@
 # final state and best cost, equal to the plan's result.json. Every process takes its domain from
 # TRAJSWARM_DOMAIN=216 (no other test uses it), so the variable is also tested end to end.
 # Usage: test_watch_text_cli.sh TRAJSWARM DEPLOY_DIR
-set -euo pipefail
-cli="$1"
-deploy="$2"
-py=/usr/bin/python3
-tmp=$(mktemp -d /tmp/trajswarm_watch_text.XXXXXX)
-pids=()
-cleanup() {
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-    rm -rf "$tmp"
-}
-trap cleanup EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "${BASH_SOURCE[0]}")/../support/cli_test_preamble.sh"
 export TRAJSWARM_DOMAIN=216
 
-wait_for() {  # FILE PATTERN PID WHAT
-    for _ in $(seq 300); do
-        grep -q "$2" "$1" && return 0
-        kill -0 "$3" 2>/dev/null || fail "$4 exited: $(cat "$1")"
-        sleep 0.1
-    done
-    fail "$4 did not log '$2' within 30 s: $(cat "$1")"
-}
 
 "$cli" coordinator --state-dir "$tmp/state" 2>"$tmp/coordinator.log" &
-pids+=($!); wait_for "$tmp/coordinator.log" "coordinator serving" "${pids[-1]}" coordinator
+pids+=($!); wait_for_process_log "$tmp/coordinator.log" "coordinator serving" "${pids[-1]}" coordinator
 grep -q "domain 216" "$tmp/coordinator.log" || fail "coordinator not on TRAJSWARM_DOMAIN: $(cat "$tmp/coordinator.log")"
 "$cli" worker --threads 1 --name watch-text 2>"$tmp/worker.log" &
-pids+=($!); wait_for "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
+pids+=($!); wait_for_process_log "$tmp/worker.log" "evaluation thread" "${pids[-1]}" worker
 
 id="watch-text-$$"
 "$cli" watch --format text --request "$id" >"$tmp/watch.out" 2>"$tmp/watch.log" &
 watch_pid=$!
 pids+=($watch_pid)
-wait_for "$tmp/watch.log" "following a coordinator (domain 216)" "$watch_pid" watch
+wait_for_process_log "$tmp/watch.log" "following a coordinator (domain 216)" "$watch_pid" watch
 
 "$cli" plan --scenario "$deploy/scenarios/two_obstacles.yaml" --algorithm pso --seed 2 \
     --max-evaluations 16000 --request-id "$id" --out "$tmp/run" >/dev/null 2>"$tmp/plan.log" \

@@ -24,36 +24,8 @@ readonly profile="$deploy/dds/loopback.xml"
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly robot=(--urdf "$deploy/robots/kr15/kr15.urdf" --limits "$deploy/robots/kr15/kr15_limits.yaml")
 readonly request=(--algorithm ga --seed 7 --max-evaluations 2000)
-py=/usr/bin/python3
-tmp="$(mktemp -d /tmp/trajswarm_example.XXXXXX)"
-pids=()
-
-fail() {
-    echo "FAIL: $*" >&2
-    exit 1
-}
-
-# Every process we started, by PID: TERM, up to 10 s to finish, then KILL. Then the shared-memory
-# segments a killed process may leave, and the temporary directory.
-cleanup() {
-    local status=$?
-    trap - EXIT
-    trap '' INT TERM  # a second signal must not cut the cleanup short
-    stop_processes "${pids[@]}"
-    fastdds shm clean >/dev/null 2>&1 || true
-    if [ "$status" != 0 ]; then
-        show_logs 25 "$tmp"/*.log "$tmp"/*.out
-    fi
-    rm -rf "$tmp"
-    exit "$status"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-# Nothing may steer the processes to another profile or to discovery servers.
-unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
+start_process_test trajswarm_example 25
 [ -r "$profile" ] || fail "no loopback profile at $profile"
-now_ms() { date +%s%3N; }
-seconds_since() { awk -v t0="$1" -v t1="$(now_ms)" 'BEGIN { printf "%.1f", (t1 - t0) / 1000 }'; }
 started=$(now_ms)
 
 # --- bad input: a message and exit 2 (files and numbers are checked before DDS starts) --------
@@ -111,13 +83,8 @@ for n in 1 2; do
         >"$tmp/worker$n.log" 2>&1 &
     pids+=($!)
 done
-for _ in $(seq 300); do
-    [ "$(grep -c "worker 'example-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] && break
-    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null || fail "a process exited early"; done
-    sleep 0.1
-done
-[ "$(grep -c "worker 'example-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] ||
-    fail "the coordinator did not see both workers within 30 s"
+wait_for_count "$tmp/coordinator.log" "worker 'example-worker-[12]' joined" 2 \
+    "the coordinator did not see both workers within 30 s"
 
 # In the background so that INT/TERM reach the trap at once; bounded by its own --timeout.
 client_started=$(now_ms)

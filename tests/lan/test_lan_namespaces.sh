@@ -26,7 +26,6 @@ source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 cli="$1"
 deploy="$2"
 secure="${3:-}"
-readonly skip_code=77
 readonly port=11811
 # Any domain is private here: the namespaces have their own port space, and the LAN profile has
 # no shared-memory transport (the only thing namespaces would share). 240-249, the domains this
@@ -35,15 +34,6 @@ readonly domain=232
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly request=(--scenario "$scenario" --algorithm ga --seed 3 --max-evaluations 2000)
 py=/usr/bin/python3
-
-skip() {
-    echo "SKIPPED: $*"
-    exit "$skip_code"
-}
-fail() {
-    echo "FAIL: $*" >&2
-    exit 1
-}
 
 [ "$(id -u)" = 0 ] || skip "creating network namespaces needs root (uid is $(id -u))"
 command -v ip >/dev/null || skip "iproute2 ('ip') is not installed"
@@ -106,8 +96,6 @@ multicast_sent() {
 }
 
 # --- one-host reference (no DDS at all: --in-process is bit-identical by design) -------------
-now_ms() { date +%s%3N; }
-seconds_since() { awk -v t0="$1" -v t1="$(now_ms)" 'BEGIN { printf "%.1f", (t1 - t0) / 1000 }'; }
 started=$(now_ms)
 "$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/one_host" >"$tmp/one_host.json" \
     2>"$tmp/one_host.log" || fail "in-process plan exited $?"
@@ -198,13 +186,8 @@ for n in 1 2; do
     pids+=($!)
 done
 # Both workers discovered through the server (only the server knows where they are).
-for _ in $(seq 300); do
-    [ "$(grep -c "worker 'lan-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] && break
-    for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null || fail "a process exited early"; done
-    sleep 0.1
-done
-[ "$(grep -c "worker 'lan-worker-[12]' joined" "$tmp/coordinator.log")" -ge 2 ] ||
-    fail "the coordinator did not see both workers within 30 s"
+wait_for_count "$tmp/coordinator.log" "worker 'lan-worker-[12]' joined" 2 \
+    "the coordinator did not see both workers within 30 s"
 echo "discovery: the coordinator sees both workers $(seconds_since "$started_cluster") s after start"
 
 started_lan=$(now_ms)

@@ -17,17 +17,8 @@
 # Exit 77 (ctest: skipped) with the reason without root, namespaces or a creatable link.
 # Usage: test_detects.sh GUARD_PY STATE_DIR
 set -euo pipefail
-readonly skip_code=77
+source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
 py=/usr/bin/python3
-
-skip() {
-    echo "SKIPPED: $*"
-    exit "$skip_code"
-}
-fail() {
-    echo "FAIL: $*" >&2
-    exit 1
-}
 
 if [ "${1:-}" != --in-namespace ]; then
     guard="$1"
