@@ -42,6 +42,7 @@
 #include <pagmo/population.hpp>
 #include <pagmo/problem.hpp>
 
+#include "bench_command_line.hpp"
 #include "trajectory_problem.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
@@ -265,15 +266,9 @@ double rank_sum_p_value(const std::vector<double>& a, const std::vector<double>&
     return std::min(1.0, 2.0 * std::min(low, high) / total);
 }
 
+// Empty parts of a list are skipped ("a,,b" is a, b).
 std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts;
-    std::stringstream stream(text);
-    std::string part;
-    while (std::getline(stream, part, separator)) {
-        if (!part.empty())
-            parts.push_back(part);
-    }
-    return parts;
+    return bench::split(text, separator, bench::EmptyParts::skip);
 }
 
 void usage(const char* program) {
@@ -298,41 +293,19 @@ void usage(const char* program) {
         program, available_algorithm_list().c_str());
 }
 
-[[noreturn]] void bad_usage(const char* program, const std::string& message) {
-    std::fprintf(stderr, "bench_anchors: %s\n", message.c_str());
-    usage(program);
-    std::exit(2);
-}
-
-std::uint64_t parse_count(const char* program, const std::string& flag, const std::string& text) {
-    char* end = nullptr;
-    const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || text[0] == '-') {
-        bad_usage(program, flag + " needs a non-negative integer, got '" + text + "'");
-    }
-    return value;
-}
-
 Options parse_options(int argc, char** argv) {
+    const bench::CommandLine args("bench_anchors", usage, argc, argv);
     Options o;
-    for (int i = 1; i < argc; ++i) {
-        const std::string flag = argv[i];
-        if (flag == "--help" || flag == "-h") {
-            usage(argv[0]);
-            std::exit(0);
-        }
-        if (i + 1 >= argc)
-            bad_usage(argv[0], "missing value after " + flag);
-        const std::string value = argv[++i];
+    args.for_each_flag([&](const std::string& flag, const std::string& value) {
         if (flag == "--budgets") {
             o.budgets.clear();
             for (const std::string& b : split(value, ',')) {
-                o.budgets.push_back(parse_count(argv[0], flag, b));
+                o.budgets.push_back(args.count(flag, b));
             }
         } else if (flag == "--seeds") {
-            o.seeds = static_cast<int>(parse_count(argv[0], flag, value));
+            o.seeds = static_cast<int>(args.count(flag, value, 1));
         } else if (flag == "--first-seed") {
-            o.first_seed = parse_count(argv[0], flag, value);
+            o.first_seed = args.count(flag, value);
         } else if (flag == "--ours") {
             o.ours.clear();
             const std::vector<std::string> known = available_algorithms();
@@ -340,7 +313,7 @@ Options parse_options(int argc, char** argv) {
                 const std::vector<std::string> parts = split(text, ':');
                 if (parts.empty() ||
                     std::find(known.begin(), known.end(), parts[0]) == known.end()) {
-                    bad_usage(argv[0], "unknown engine in '" + text + "'");
+                    args.bad_usage("unknown engine in '" + text + "'");
                 }
                 OurEngine engine{parts[0], {}, text};
                 for (std::size_t k = 1; k < parts.size(); ++k) {
@@ -350,8 +323,7 @@ Options parse_options(int argc, char** argv) {
                         equals == std::string::npos ? "" : parts[k].substr(equals + 1);
                     const double v = std::strtod(number.c_str(), &end);
                     if (equals == 0 || number.empty() || *end != '\0' || !std::isfinite(v)) {
-                        bad_usage(argv[0],
-                                  "'" + parts[k] + "' in '" + text + "' is not NAME=NUMBER");
+                        args.bad_usage("'" + parts[k] + "' in '" + text + "' is not NAME=NUMBER");
                     }
                     engine.overrides[parts[k].substr(0, equals)] = v;
                 }
@@ -359,7 +331,7 @@ Options parse_options(int argc, char** argv) {
                     make_optimizer(engine.algorithm, Bounds{{0.0}, {1.0}}, 1,
                                    resolve_parameters(engine.algorithm, engine.overrides, {}));
                 } catch (const std::exception& error) {
-                    bad_usage(argv[0], "'" + text + "': " + error.what());
+                    args.bad_usage("'" + text + "': " + error.what());
                 }
                 o.ours.push_back(engine);
             }
@@ -371,11 +343,11 @@ Options parse_options(int argc, char** argv) {
                               colon == std::string::npos ? "default" : text.substr(colon + 1)};
                 const std::vector<std::string> known{"cmaes", "xnes", "de1220", "sade"};
                 if (std::find(known.begin(), known.end(), anchor.algorithm) == known.end()) {
-                    bad_usage(argv[0], "unknown anchor '" + anchor.algorithm + "'");
+                    args.bad_usage("unknown anchor '" + anchor.algorithm + "'");
                 }
                 if (anchor.population != "default" && anchor.population != "2x" &&
-                    parse_count(argv[0], "--anchors", anchor.population) < 2) {
-                    bad_usage(argv[0], "an anchor's population must be at least 2");
+                    args.count("--anchors", anchor.population) < 2) {
+                    args.bad_usage("an anchor's population must be at least 2");
                 }
                 o.anchors.push_back(anchor);
             }
@@ -384,15 +356,14 @@ Options parse_options(int argc, char** argv) {
         } else if (flag == "--scenario-dir") {
             o.scenario_dirs.push_back(value);
         } else {
-            bad_usage(argv[0], "unknown option " + flag);
+            return false;
         }
-    }
-    if (o.seeds < 1)
-        bad_usage(argv[0], "--seeds must be at least 1");
+        return true;
+    });
     if (o.budgets.empty())
-        bad_usage(argv[0], "--budgets is empty");
+        args.bad_usage("--budgets is empty");
     if (o.ours.empty() || o.anchors.empty())
-        bad_usage(argv[0], "--ours and --anchors need one");
+        args.bad_usage("--ours and --anchors need one");
     return o;
 }
 

@@ -36,10 +36,11 @@
 #include <pagmo/problem.hpp>
 #include <pagmo/types.hpp>
 
+#include "bench_command_line.hpp"
 #include "trajectory_problem.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
-#include "trajswarm/planning/batch_runner.hpp"
 #include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/batch_runner.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
@@ -269,13 +270,9 @@ std::string our_settings(const std::string& algorithm, const AlgorithmParameters
     return out.str();
 }
 
+// Empty parts of a list are kept ("ga,,pso" names an empty algorithm, refused).
 std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts;
-    std::stringstream stream(text);
-    std::string part;
-    while (std::getline(stream, part, separator))
-        parts.push_back(part);
-    return parts;
+    return bench::split(text, separator, bench::EmptyParts::keep);
 }
 
 void usage(const char* program) {
@@ -292,66 +289,43 @@ void usage(const char* program) {
                  program);
 }
 
-[[noreturn]] void bad_usage(const char* program, const std::string& message) {
-    std::fprintf(stderr, "bench_pagmo_comparison: %s\n", message.c_str());
-    usage(program);
-    std::exit(2);
-}
-
-std::uint64_t parse_count(const char* program, const std::string& flag, const char* text) {
-    char* end = nullptr;
-    const unsigned long long value = std::strtoull(text, &end, 10);
-    if (end == text || *end != '\0' || text[0] == '-') {
-        bad_usage(program, flag + " needs a non-negative integer, got '" + text + "'");
-    }
-    return value;
-}
-
 Options parse_options(int argc, char** argv) {
+    const bench::CommandLine args("bench_pagmo_comparison", usage, argc, argv);
     Options options;
-    for (int i = 1; i < argc; ++i) {
-        const std::string flag = argv[i];
-        if (flag == "--help" || flag == "-h") {
-            usage(argv[0]);
-            std::exit(0);
-        }
-        if (i + 1 >= argc)
-            bad_usage(argv[0], "missing value after " + flag);
-        const char* value = argv[++i];
+    args.for_each_flag([&](const std::string& flag, const std::string& value) {
         if (flag == "--budget") {
-            options.budget = parse_count(argv[0], flag, value);
+            options.budget = args.count(flag, value);
         } else if (flag == "--seeds") {
-            options.seeds = static_cast<int>(parse_count(argv[0], flag, value));
+            options.seeds = static_cast<int>(args.count(flag, value, 1));
         } else if (flag == "--first-seed") {
-            options.first_seed = parse_count(argv[0], flag, value);
+            options.first_seed = args.count(flag, value);
         } else if (flag == "--algorithms") {
             options.algorithms = split(value, ',');
             for (const std::string& algorithm : options.algorithms) {
                 if (algorithm != "ga" && algorithm != "pso" && algorithm != "sa") {
-                    bad_usage(argv[0], "unknown algorithm '" + algorithm + "'");
+                    args.bad_usage("unknown algorithm '" + algorithm + "'");
                 }
             }
         } else if (flag == "--set") {
             const std::string text = value;
             const std::size_t colon = text.find(':'), equals = text.find('=');
             if (colon == std::string::npos || equals == std::string::npos || equals < colon) {
-                bad_usage(argv[0], "--set needs ALGORITHM:NAME=VALUE, got '" + text + "'");
+                args.bad_usage("--set needs ALGORITHM:NAME=VALUE, got '" + text + "'");
             }
             char* end = nullptr;
             const double number = std::strtod(text.c_str() + equals + 1, &end);
             if (end == text.c_str() + equals + 1 || *end != '\0') {
-                bad_usage(argv[0], "--set needs a number after '=', got '" + text + "'");
+                args.bad_usage("--set needs a number after '=', got '" + text + "'");
             }
             options.overrides[text.substr(0, colon)][text.substr(colon + 1, equals - colon - 1)] =
                 number;
         } else {
-            bad_usage(argv[0], "unknown option " + flag);
+            return false;
         }
-    }
-    if (options.seeds < 1)
-        bad_usage(argv[0], "--seeds must be at least 1");
+        return true;
+    });
     if (options.algorithms.empty())
-        bad_usage(argv[0], "--algorithms is empty");
+        args.bad_usage("--algorithms is empty");
     return options;
 }
 
