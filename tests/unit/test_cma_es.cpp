@@ -29,10 +29,7 @@
 namespace trajswarm {
 namespace {
 
-using test::box;
-using test::rastrigin;
-using test::rosenbrock;
-using test::sphere;
+using namespace test;  // sphere, rosenbrock, rastrigin, box: test_functions.hpp
 
 using CostFunction = std::function<double(const std::vector<double>&)>;
 

@@ -22,10 +22,7 @@
 namespace trajswarm {
 namespace {
 
-using test::box;
-using test::rastrigin;
-using test::rosenbrock;
-using test::sphere;
+using namespace test;  // sphere, rosenbrock, rastrigin, box: test_functions.hpp
 
 using CostFunction = std::function<double(const std::vector<double>&)>;
 constexpr double kInf = std::numeric_limits<double>::infinity();

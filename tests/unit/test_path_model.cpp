@@ -29,7 +29,6 @@ using trajswarm::test::throws_error_containing;
 using Eigen::Quaterniond;
 using Eigen::Vector3d;
 using Eigen::VectorXd;
-using trajswarm::Error;
 using trajswarm::NurbsCurve;
 using trajswarm::PathModel;
 using trajswarm::PathSpec;

@@ -10,8 +10,8 @@
 
 #include "allocation_counter.hpp"
 #include "test_support.hpp"
-#include "trajswarm/core/error.hpp"
 #include "trajswarm/collision/fcl_distance.hpp"
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 
 using namespace trajswarm;
@@ -57,14 +57,28 @@ Obstacle sphere_obstacle(const std::string& name, Eigen::Vector3d centre, double
     return o;
 }
 
+// The cost of the path's initial guess (the straight polyline through the imposed poses).
+CostBreakdown evaluate_initial_guess(const CostModel& model, CostWorkspace& ws) {
+    const Eigen::VectorXd x = model.path().initial_guess();
+    return evaluate(model, x.data(), ws);
+}
+
+// A path through an obstacle: infeasible, with colliding samples, an obstacle term and a
+// negative clearance.
+void expect_through_an_obstacle(const CostBreakdown& c) {
+    EXPECT_FALSE(c.feasible);
+    EXPECT_GT(c.colliding_samples, 0);
+    EXPECT_GT(c.obstacle, 0);
+    EXPECT_LT(c.min_clearance, 0);
+}
+
 }  // namespace
 
 TEST(TrajectoryCost, BreakdownIsTheWeightedSumAndPassesThroughImposedPoses) {
     const Scenario sc = scenario_through(kStart, kVia, kGoal);
     const CostModel model(sc);
     CostWorkspace ws(model);
-    const Eigen::VectorXd x = model.path().initial_guess();
-    const CostBreakdown c = evaluate(model, x.data(), ws);
+    const CostBreakdown c = evaluate_initial_guess(model, ws);
     const CostWeights& w = sc.weights;
     EXPECT_DOUBLE_EQ(c.total,
                      w.execution_time * c.execution_time + w.joint_distance * c.joint_distance +
@@ -103,12 +117,8 @@ TEST(TrajectoryCost, ObstacleOnThePathMakesItInfeasible) {
         {sphere_obstacle("ball", via_position + Eigen::Vector3d(0, 0, 0.3), 0.12)});
     const CostModel model(sc);
     CostWorkspace ws(model);
-    const Eigen::VectorXd x = model.path().initial_guess();
-    const CostBreakdown c = evaluate(model, x.data(), ws);
-    EXPECT_FALSE(c.feasible);
-    EXPECT_GT(c.colliding_samples, 0);
-    EXPECT_GT(c.obstacle, 0);
-    EXPECT_LT(c.min_clearance, 0);
+    const CostBreakdown c = evaluate_initial_guess(model, ws);
+    expect_through_an_obstacle(c);
     EXPECT_GE(c.penalty, sc.penalties.collision * c.colliding_samples);
 }
 
@@ -272,12 +282,8 @@ TEST(TrajectoryCost, DefaultGuessCollidesInObstacleScenariosAndADetourIsFeasible
         const Scenario sc = shipped(name);
         const CostModel model(sc);
         CostWorkspace ws(model);
-        const Eigen::VectorXd guess = model.path().initial_guess();
-        const CostBreakdown initial = evaluate(model, guess.data(), ws);
-        EXPECT_FALSE(initial.feasible);
-        EXPECT_GT(initial.obstacle, 0);
-        EXPECT_GT(initial.colliding_samples, 0);
-        EXPECT_LT(initial.min_clearance, 0);
+        const CostBreakdown initial = evaluate_initial_guess(model, ws);
+        expect_through_an_obstacle(initial);
         const Eigen::VectorXd detour = lifted_guess(model, 0.95);
         const CostBreakdown lifted = evaluate(model, detour.data(), ws);
         EXPECT_TRUE(lifted.feasible);
@@ -288,8 +294,7 @@ TEST(TrajectoryCost, DefaultGuessCollidesInObstacleScenariosAndADetourIsFeasible
     const Scenario free = shipped("free");
     const CostModel model(free);
     CostWorkspace ws(model);
-    const Eigen::VectorXd guess = model.path().initial_guess();
-    const CostBreakdown c = evaluate(model, guess.data(), ws);
+    const CostBreakdown c = evaluate_initial_guess(model, ws);
     EXPECT_TRUE(c.feasible);
     EXPECT_EQ(c.obstacle, 0);
 }
