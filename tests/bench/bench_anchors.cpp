@@ -43,6 +43,7 @@
 #include <pagmo/problem.hpp>
 
 #include "bench_command_line.hpp"
+#include "seed_summary.hpp"
 #include "trajectory_problem.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
@@ -209,12 +210,6 @@ RunOutcome run_anchor(const CostModel& model, const Anchor& anchor, std::uint64_
     outcome.evaluations = trace->count;
     outcome.evolve_calls = call;
     return outcome;
-}
-
-double median(std::vector<double> values) {
-    std::sort(values.begin(), values.end());
-    const std::size_t n = values.size();
-    return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
 // Two-sided Wilcoxon rank-sum (Mann-Whitney) p-value of samples a and b, exact and conditional
@@ -397,28 +392,6 @@ std::vector<NamedScenario> load_scenarios(const Options& o) {
     return scenarios;
 }
 
-struct Summary {
-    double median_cost, best_cost, worst_cost;
-    int feasible;
-    std::uint64_t min_evaluations, max_evaluations;
-};
-
-Summary summarise(const std::vector<RunOutcome>& runs) {
-    std::vector<double> costs;
-    Summary s{};
-    s.min_evaluations = std::numeric_limits<std::uint64_t>::max();
-    for (const RunOutcome& run : runs) {
-        costs.push_back(run.cost);
-        s.feasible += run.feasible ? 1 : 0;
-        s.min_evaluations = std::min(s.min_evaluations, run.evaluations);
-        s.max_evaluations = std::max(s.max_evaluations, run.evaluations);
-    }
-    s.median_cost = median(costs);
-    s.best_cost = *std::min_element(costs.begin(), costs.end());
-    s.worst_cost = *std::max_element(costs.begin(), costs.end());
-    return s;
-}
-
 std::vector<double> costs_of(const std::vector<RunOutcome>& runs) {
     std::vector<double> costs;
     for (const RunOutcome& run : runs)
@@ -493,7 +466,8 @@ int run_benchmark(const Options& o) {
             const auto& cell = results[s][b];
             std::size_t best_anchor = o.ours.size();
             for (std::size_t e = o.ours.size(); e < engines; ++e) {
-                if (summarise(cell[e]).median_cost < summarise(cell[best_anchor]).median_cost) {
+                if (bench::summarise_seeds(cell[e]).median_cost <
+                    bench::summarise_seeds(cell[best_anchor]).median_cost) {
                     best_anchor = e;
                 }
             }
@@ -503,10 +477,10 @@ int run_benchmark(const Options& o) {
             std::printf(
                 "| engine | median | best | worst | feasible | evaluations | vs best "
                 "anchor: median | p |\n|---|---|---|---|---|---|---|---|\n");
-            const Summary reference = summarise(cell[best_anchor]);
+            const bench::SeedSummary reference = bench::summarise_seeds(cell[best_anchor]);
             for (std::size_t e = 0; e < engines; ++e) {
                 const bool ours = e < o.ours.size();
-                const Summary sum = summarise(cell[e]);
+                const bench::SeedSummary sum = bench::summarise_seeds(cell[e]);
                 const std::string label = ours ? "ours " + o.ours[e].label()
                                                : "pagmo " + o.anchors[e - o.ours.size()].label() +
                                                      (e == best_anchor ? " *" : "");

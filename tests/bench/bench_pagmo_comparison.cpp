@@ -37,6 +37,7 @@
 #include <pagmo/types.hpp>
 
 #include "bench_command_line.hpp"
+#include "seed_summary.hpp"
 #include "trajectory_problem.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/optimizer.hpp"
@@ -202,34 +203,16 @@ RunOutcome run_pagmo(const CostModel& model, const std::string& algorithm,
     return outcome;
 }
 
-double median(std::vector<double> values) {
-    std::sort(values.begin(), values.end());
-    const std::size_t n = values.size();
-    return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-struct Summary {
-    double median_cost, best_cost, worst_cost, median_wall;
-    int feasible;
-    std::uint64_t min_evaluations, max_evaluations;
+// The seeds' summary and the median wall time of their runs.
+struct Summary : bench::SeedSummary {
+    double median_wall;
 };
 
 Summary summarise(const std::vector<RunOutcome>& runs) {
-    std::vector<double> costs, walls;
-    Summary s{};
-    s.min_evaluations = std::numeric_limits<std::uint64_t>::max();
-    for (const RunOutcome& run : runs) {
-        costs.push_back(run.cost);
+    std::vector<double> walls;
+    for (const RunOutcome& run : runs)
         walls.push_back(run.wall_seconds);
-        s.feasible += run.feasible ? 1 : 0;
-        s.min_evaluations = std::min(s.min_evaluations, run.evaluations);
-        s.max_evaluations = std::max(s.max_evaluations, run.evaluations);
-    }
-    s.median_cost = median(costs);
-    s.best_cost = *std::min_element(costs.begin(), costs.end());
-    s.worst_cost = *std::max_element(costs.begin(), costs.end());
-    s.median_wall = median(walls);
-    return s;
+    return Summary{bench::summarise_seeds(runs), bench::median(walls)};
 }
 
 std::string evaluation_range(const Summary& s) {
@@ -499,10 +482,10 @@ int run_benchmark(const Options& options) {
                     all.push_back(run.*measure.field);
                 }
             }
-            std::printf(" %.2f%% |", 100.0 * median(per_algorithm));
+            std::printf(" %.2f%% |", 100.0 * bench::median(per_algorithm));
         }
         const auto over = std::count_if(all.begin(), all.end(), [](double f) { return f > 0.02; });
-        std::printf(" %.2f%% | %.2f%% | %d/%zu |\n", 100.0 * median(all),
+        std::printf(" %.2f%% | %.2f%% | %d/%zu |\n", 100.0 * bench::median(all),
                     100.0 * *std::max_element(all.begin(), all.end()), static_cast<int>(over),
                     all.size());
     }
