@@ -26,6 +26,20 @@
 namespace trajswarm {
 namespace {
 using namespace scenario_detail;
+
+// The top-level mapping of a scenario document.
+YAML::Node load_document(const Reader& reader, const std::string& yaml) {
+    YAML::Node root;
+    try {
+        root = YAML::Load(yaml);
+    } catch (const YAML::Exception& e) {
+        reader.fail_plain(std::string("YAML syntax error: ") + e.what());
+    }
+    if (!root.IsMap())
+        reader.fail_plain("the document must be a mapping of the top-level keys");
+    return root;
+}
+
 }  // namespace
 
 Payload tip_payload(const Scenario& scenario) {
@@ -100,14 +114,7 @@ ScenarioSources read_scenario_sources(const std::string& path,
     sources.label = path;
     sources.yaml = read_text(path, "");
 
-    YAML::Node root;
-    try {
-        root = YAML::Load(sources.yaml);
-    } catch (const YAML::Exception& e) {
-        reader.fail_plain(std::string("YAML syntax error: ") + e.what());
-    }
-    if (!root.IsMap())
-        reader.fail_plain("the document must be a mapping of the top-level keys");
+    const YAML::Node root = load_document(reader, sources.yaml);
     const YAML::Node robot = reader.required(root, "", "robot");
     reader.expect_map(robot, "robot");
 
@@ -170,141 +177,160 @@ ScenarioSources read_scenario_sources(const std::string& path,
     return sources;
 }
 
-Scenario build_scenario(const ScenarioSources& sources) {
-    const Reader reader(sources.label);
-    YAML::Node root;
-    try {
-        root = YAML::Load(sources.yaml);
-    } catch (const YAML::Exception& e) {
-        reader.fail_plain(std::string("YAML syntax error: ") + e.what());
-    }
-    if (!root.IsMap())
-        reader.fail_plain("the document must be a mapping of the top-level keys");
-    reader.check_keys(root, "",
-                      {"name", "description", "robot", "tool", "start", "goal", "vias", "path",
-                       "weights", "penalties", "obstacles", "enforce_torque_limits", "algorithm"});
+namespace {
 
-    Scenario scenario;
-    scenario.sources = sources;
+// name, description and algorithm. The algorithm is checked against the engines by the planner
+// (choose_algorithm): the problem knows none.
+void parse_identity(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
     scenario.name = reader.name(reader.required(root, "", "name"), "name");
     if (const YAML::Node description = root["description"])
         scenario.description = reader.text(description, "description");
-    // Checked against the engines by the planner (choose_algorithm): the problem knows none.
     if (const YAML::Node algorithm = root["algorithm"])
         scenario.algorithm = reader.name(algorithm, "algorithm");
+}
 
-    // Robot: the file paths were resolved by read_scenario_sources; only the chain ends matter.
+// robot: the file paths were resolved by read_scenario_sources; only the chain ends matter here.
+// Then the model itself, which must have 6 joints.
+void parse_robot(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
     if (const YAML::Node robot = root["robot"]) {
         reader.expect_map(robot, "robot");
         reader.check_keys(robot, "robot", {"model", "urdf", "limits", "base_link", "tip_link"});
-        if (const YAML::Node model = robot["model"])
-            reader.text(model, "robot.model");
-        if (const YAML::Node urdf = robot["urdf"])
-            reader.text(urdf, "robot.urdf");
-        if (const YAML::Node limits = robot["limits"])
-            reader.text(limits, "robot.limits");
+        for (const char* file : {"model", "urdf", "limits"}) {
+            if (const YAML::Node value = robot[file])
+                reader.text(value, join_path("robot", file));
+        }
         if (const YAML::Node base = robot["base_link"])
             scenario.base_link = reader.name(base, "robot.base_link");
         if (const YAML::Node tip = robot["tip_link"])
             scenario.tip_link = reader.name(tip, "robot.tip_link");
     }
-    scenario.robot = build_robot(reader, sources, scenario.base_link, scenario.tip_link);
-    const RobotModel& robot = scenario.robot;
-    if (robot.dof() != 6) {
-        reader.fail("robot.urdf", "the chain has " + std::to_string(robot.dof()) +
+    scenario.robot = build_robot(reader, scenario.sources, scenario.base_link, scenario.tip_link);
+    if (scenario.robot.dof() != 6) {
+        reader.fail("robot.urdf", "the chain has " + std::to_string(scenario.robot.dof()) +
                                       " joints; the planner needs 6");
     }
-    if (const YAML::Node tool = root["tool"]) {
-        scenario.tool = parse_tool(reader, tool);
-        scenario.has_tool = true;
-        try {
-            scenario.robot.attach_tool(scenario.tool.tcp_from_flange, scenario.tool.spheres,
-                                       scenario.tool.name);
-        } catch (const Error& e) {
-            reader.fail("tool", e.what(), tool);
-        }
-    }
-    if (const YAML::Node enforce = root["enforce_torque_limits"]) {
-        const std::string value =
-            enforce.IsScalar() && enforce.Tag() != "!" ? enforce.Scalar() : std::string();
-        if (value != "true" && value != "false") {
-            reader.fail("enforce_torque_limits",
-                        "expected true or false, got " +
-                            (value.empty() ? std::string("something else") : "'" + value + "'"),
-                        enforce);
-        }
-        scenario.enforce_torque_limits = value == "true";
-        if (scenario.enforce_torque_limits && !scenario.robot.has_torque_limits()) {
-            reader.fail("enforce_torque_limits",
-                        "the robot has no torque limit on every joint (none in `torque_limits:` "
-                        "of the robot.limits file, or of a DDS request, and no positive <limit "
-                        "effort> in the URDF)",
-                        enforce);
-        }
-    }
-    std::unique_ptr<InverseKinematics> ik;
+}
+
+// tool: attached to the robot's flange (its spheres join the robot's).
+void parse_tool_section(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
+    const YAML::Node tool = root["tool"];
+    if (!tool)
+        return;
+    scenario.tool = parse_tool(reader, tool);
+    scenario.has_tool = true;
     try {
-        ik = std::make_unique<InverseKinematics>(robot);
+        scenario.robot.attach_tool(scenario.tool.tcp_from_flange, scenario.tool.spheres,
+                                   scenario.tool.name);
+    } catch (const Error& e) {
+        reader.fail("tool", e.what(), tool);
+    }
+}
+
+// enforce_torque_limits: true or false; true needs a torque limit on every joint.
+void parse_enforce_torque_limits(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
+    const YAML::Node enforce = root["enforce_torque_limits"];
+    if (!enforce)
+        return;
+    const std::string value =
+        enforce.IsScalar() && enforce.Tag() != "!" ? enforce.Scalar() : std::string();
+    if (value != "true" && value != "false") {
+        reader.fail("enforce_torque_limits",
+                    "expected true or false, got " +
+                        (value.empty() ? std::string("something else") : "'" + value + "'"),
+                    enforce);
+    }
+    scenario.enforce_torque_limits = value == "true";
+    if (scenario.enforce_torque_limits && !scenario.robot.has_torque_limits()) {
+        reader.fail("enforce_torque_limits",
+                    "the robot has no torque limit on every joint (none in `torque_limits:` "
+                    "of the robot.limits file, or of a DDS request, and no positive <limit "
+                    "effort> in the URDF)",
+                    enforce);
+    }
+}
+
+std::unique_ptr<InverseKinematics> make_inverse_kinematics(const Reader& reader,
+                                                           const RobotModel& robot) {
+    try {
+        return std::make_unique<InverseKinematics>(robot);
     } catch (const Error& e) {
         reader.fail("robot.urdf", e.what());
     }
+}
 
-    // Start: joints, or a pose with its branch.
-    const YAML::Node start = reader.required(root, "", "start");
-    reader.expect_map(start, "start");
-    reader.check_keys(start, "start", {"joints", "position", "orientation", "branch"});
-    PoseEntry start_entry;
-    start_entry.name = "start";
-    start_entry.field = "start";
-    if (const YAML::Node joints = start["joints"]) {
-        if (start["position"] || start["orientation"]) {
-            reader.fail("start", "give either joints or position/orientation, not both", start);
+// start.joints: within the limits; the pose is their forward kinematics, the branch theirs (a
+// branch written beside them must be that one).
+PoseEntry parse_start_joints(const Reader& reader, const YAML::Node& start,
+                             const InverseKinematics& ik, Scenario& scenario) {
+    const RobotModel& robot = scenario.robot;
+    const YAML::Node joints = start["joints"];
+    if (start["position"] || start["orientation"])
+        reader.fail("start", "give either joints or position/orientation, not both", start);
+    const std::vector<double> q = reader.numbers(joints, "start.joints", 6, "radians");
+    for (int j = 0; j < 6; ++j) {
+        const JointLimits& limits = robot.limits()[j];
+        if (q[j] < limits.lower || q[j] > limits.upper) {
+            reader.fail(index_path("start.joints", static_cast<std::size_t>(j)),
+                        format_number(q[j]) + " rad is outside the limits [" +
+                            format_number(limits.lower) + ", " + format_number(limits.upper) +
+                            "] of joint '" + robot.joint_names()[j] + "'",
+                        joints);
         }
-        const std::vector<double> q = reader.numbers(joints, "start.joints", 6, "radians");
-        for (int j = 0; j < 6; ++j) {
-            const JointLimits& limits = robot.limits()[j];
-            if (q[j] < limits.lower || q[j] > limits.upper) {
-                reader.fail(index_path("start.joints", static_cast<std::size_t>(j)),
-                            format_number(q[j]) + " rad is outside the limits [" +
-                                format_number(limits.lower) + ", " + format_number(limits.upper) +
-                                "] of joint '" + robot.joint_names()[j] + "'",
-                            joints);
-            }
-            scenario.start_joints[j] = q[j];
-        }
-        KinematicsData data(robot);
-        forward_kinematics(robot, scenario.start_joints.data(), data);
-        start_entry.pose = Pose::from_transform(data.flange);
-        scenario.branch = ik->branch_of(scenario.start_joints.data());
-        if (const YAML::Node branch = start["branch"]) {
-            const IkBranch written = parse_branch(reader, branch, "start.branch");
-            if (written != scenario.branch) {
-                reader.fail("start.branch",
-                            "'" + written.to_string() + "' is not the branch of start.joints ('" +
-                                scenario.branch.to_string() + "')",
-                            branch);
-            }
-        }
-    } else {
-        if (!start["position"] && !start["orientation"])
-            reader.fail("start", "missing required field: joints, or position and orientation",
-                        start);
-        start_entry = parse_pose(reader, start, "start", "start");
-        if (!start_entry.has_branch)
-            reader.fail("start.branch", "missing required field (a start pose needs its branch)",
-                        start);
-        scenario.branch = start_entry.branch;
-        const std::array<double, 6> zero{};
-        if (!ik->solve_nearest(start_entry.pose.to_transform(), zero.data(),
-                               scenario.start_joints.data(), &scenario.branch)) {
-            reader.fail_plain("the start pose is unreachable on branch " +
-                              scenario.branch.to_string() + " within the joint limits (" +
-                              reachable_branches(*ik, start_entry.pose.to_transform()) + ")");
+        scenario.start_joints[j] = q[j];
+    }
+    PoseEntry entry;
+    entry.name = "start";
+    entry.field = "start";
+    KinematicsData data(robot);
+    forward_kinematics(robot, scenario.start_joints.data(), data);
+    entry.pose = Pose::from_transform(data.flange);
+    scenario.branch = ik.branch_of(scenario.start_joints.data());
+    if (const YAML::Node branch = start["branch"]) {
+        const IkBranch written = parse_branch(reader, branch, "start.branch");
+        if (written != scenario.branch) {
+            reader.fail("start.branch",
+                        "'" + written.to_string() + "' is not the branch of start.joints ('" +
+                            scenario.branch.to_string() + "')",
+                        branch);
         }
     }
+    return entry;
+}
 
-    // Vias and goal.
-    std::vector<PoseEntry> entries{start_entry};
+// start as a pose: it needs its branch; the joints are IK's nearest solution to zero on it.
+PoseEntry parse_start_pose(const Reader& reader, const YAML::Node& start,
+                           const InverseKinematics& ik, Scenario& scenario) {
+    if (!start["position"] && !start["orientation"])
+        reader.fail("start", "missing required field: joints, or position and orientation", start);
+    PoseEntry entry = parse_pose(reader, start, "start", "start");
+    if (!entry.has_branch)
+        reader.fail("start.branch", "missing required field (a start pose needs its branch)",
+                    start);
+    scenario.branch = entry.branch;
+    const std::array<double, 6> zero{};
+    if (!ik.solve_nearest(entry.pose.to_transform(), zero.data(), scenario.start_joints.data(),
+                          &scenario.branch)) {
+        reader.fail_plain("the start pose is unreachable on branch " + scenario.branch.to_string() +
+                          " within the joint limits (" +
+                          reachable_branches(ik, entry.pose.to_transform()) + ")");
+    }
+    return entry;
+}
+
+// start: joints, or a pose with its branch.
+PoseEntry parse_start(const Reader& reader, const YAML::Node& root, const InverseKinematics& ik,
+                      Scenario& scenario) {
+    const YAML::Node start =
+        reader.required_map(root, "", "start", {"joints", "position", "orientation", "branch"});
+    return start["joints"] ? parse_start_joints(reader, start, ik, scenario)
+                           : parse_start_pose(reader, start, ik, scenario);
+}
+
+// vias (named, none for a direct move) and goal, after the start: the imposed poses, all on the
+// start's branch.
+void parse_vias_and_goal(const Reader& reader, const YAML::Node& root, const PoseEntry& start,
+                         Scenario& scenario) {
+    std::vector<PoseEntry> entries{start};
     // No vias (absent, `vias: []` or `vias:`): a direct move from start to goal.
     YAML::Node vias = root["vias"];
     if (!vias || vias.IsNull())
@@ -324,9 +350,8 @@ Scenario build_scenario(const ScenarioSources& sources) {
             reader.fail(join_path(field, "name"), "duplicate via name '" + name + "'", name_node);
         entries.push_back(parse_pose(reader, vias[i], field, name));
     }
-    const YAML::Node goal = reader.required(root, "", "goal");
-    reader.expect_map(goal, "goal");
-    reader.check_keys(goal, "goal", {"position", "orientation", "branch"});
+    const YAML::Node goal =
+        reader.required_map(root, "", "goal", {"position", "orientation", "branch"});
     entries.push_back(parse_pose(reader, goal, "goal", "goal"));
     for (const PoseEntry& entry : entries) {
         if (entry.has_branch && entry.branch != scenario.branch) {
@@ -339,12 +364,14 @@ Scenario build_scenario(const ScenarioSources& sources) {
         scenario.imposed.push_back(ImposedPose{entry.name, entry.pose});
         scenario.path.imposed.push_back(entry.pose);
     }
+}
 
-    // Path layout.
-    const YAML::Node path = reader.required(root, "", "path");
-    reader.expect_map(path, "path");
-    reader.check_keys(path, "path",
-                      {"degree", "free_control_points", "samples", "workspace", "weight_range"});
+// path: degree, free control points, samples, the workspace box and the weight range; then the
+// whole layout checked by building it.
+void parse_path(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
+    const YAML::Node path = reader.required_map(
+        root, "", "path",
+        {"degree", "free_control_points", "samples", "workspace", "weight_range"});
     if (const YAML::Node degree = path["degree"]) {
         scenario.path.degree =
             reader.integer(degree, "path.degree", NurbsCurve::kMinDegree, NurbsCurve::kMaxDegree);
@@ -356,9 +383,7 @@ Scenario build_scenario(const ScenarioSources& sources) {
         scenario.samples =
             reader.integer(samples, "path.samples", kMinScenarioSamples, kMaxScenarioSamples);
     }
-    const YAML::Node workspace = reader.required(path, "path", "workspace");
-    reader.expect_map(workspace, "path.workspace");
-    reader.check_keys(workspace, "path.workspace", {"min", "max"});
+    const YAML::Node workspace = reader.required_map(path, "path", "workspace", {"min", "max"});
     scenario.path.workspace_min =
         reader.vector3(reader.required(workspace, "path.workspace", "min"), "path.workspace.min",
                        "x, y, z in metres");
@@ -391,80 +416,93 @@ Scenario build_scenario(const ScenarioSources& sources) {
     } catch (const Error& e) {
         reader.fail("path", e.what(), path);
     }
+}
 
-    // Cost weights and penalties.
-    if (const YAML::Node weights = root["weights"]) {
-        reader.expect_map(weights, "weights");
-        reader.check_keys(
-            weights, "weights",
-            {"execution_time", "joint_distance", "cartesian_length", "singularity", "obstacle"});
-        const std::pair<const char*, double*> fields[] = {
-            {"execution_time", &scenario.weights.execution_time},
-            {"joint_distance", &scenario.weights.joint_distance},
-            {"cartesian_length", &scenario.weights.cartesian_length},
-            {"singularity", &scenario.weights.singularity},
-            {"obstacle", &scenario.weights.obstacle}};
-        for (const auto& [key, target] : fields) {
-            if (const YAML::Node value = weights[key])
-                *target = reader.non_negative(value, join_path("weights", key));
-        }
+// A section of non-negative numbers, each optional (weights, penalties): every key present is
+// read into its target; any other key is refused.
+struct NumberField {
+    const char* key;
+    double* target;
+};
+void parse_non_negative_section(const Reader& reader, const YAML::Node& root, const char* section,
+                                const std::vector<NumberField>& fields) {
+    const YAML::Node node = root[section];
+    if (!node)
+        return;
+    reader.expect_map(node, section);
+    std::vector<const char*> keys;
+    for (const NumberField& field : fields)
+        keys.push_back(field.key);
+    reader.check_keys(node, section, keys);
+    for (const NumberField& field : fields) {
+        if (const YAML::Node value = node[field.key])
+            *field.target = reader.non_negative(value, join_path(section, field.key));
     }
-    if (const YAML::Node penalties = root["penalties"]) {
-        reader.expect_map(penalties, "penalties");
-        reader.check_keys(penalties, "penalties",
-                          {"manipulability_threshold", "clearance_margin", "unreachable",
-                           "joint_limit", "collision"});
-        const std::pair<const char*, double*> fields[] = {
-            {"manipulability_threshold", &scenario.penalties.manipulability_threshold},
-            {"clearance_margin", &scenario.penalties.clearance_margin},
-            {"unreachable", &scenario.penalties.unreachable},
-            {"joint_limit", &scenario.penalties.joint_limit},
-            {"collision", &scenario.penalties.collision}};
-        for (const auto& [key, target] : fields) {
-            if (const YAML::Node value = penalties[key])
-                *target = reader.non_negative(value, join_path("penalties", key));
-        }
-    }
+}
 
-    // Obstacles.
-    if (const YAML::Node obstacles = root["obstacles"]) {
-        if (!obstacles.IsNull()) {
-            if (!obstacles.IsSequence())
-                reader.fail("obstacles", "expected a list of obstacles", obstacles);
-            std::set<std::string> names;
-            for (std::size_t i = 0; i < obstacles.size(); ++i) {
-                const std::string field = index_path("obstacles", i);
-                Obstacle obstacle = parse_obstacle(reader, obstacles[i], field);
-                if (!names.insert(obstacle.name).second) {
-                    reader.fail(join_path(field, "name"),
-                                "duplicate obstacle name '" + obstacle.name + "'",
-                                obstacles[i]["name"]);
-                }
-                for (std::size_t k = 0; k < obstacle.allowed_links.size(); ++k) {
-                    const std::string& link = obstacle.allowed_links[k];
-                    std::vector<std::string> links = robot.link_names();
-                    for (const CollisionSphere& sphere : robot.collision_spheres()) {
-                        if (std::find(links.begin(), links.end(), sphere.link_name) == links.end())
-                            links.push_back(sphere.link_name);
-                    }
-                    const bool known = std::find(links.begin(), links.end(), link) != links.end();
-                    if (!known) {
-                        std::string list;
-                        for (const std::string& l : links)
-                            list += (list.empty() ? "" : ", ") + l;
-                        reader.fail(
-                            index_path(join_path(field, "allowed_contacts"), k),
-                            "'" + link + "' is not a link of the robot (links: " + list + ")",
-                            obstacles[i]["allowed_contacts"]);
-                    }
-                }
-                scenario.obstacles.push_back(std::move(obstacle));
-            }
-        }
-    }
+// weights and penalties of the cost.
+void parse_cost_terms(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
+    CostWeights& w = scenario.weights;
+    parse_non_negative_section(reader, root, "weights",
+                               {{"execution_time", &w.execution_time},
+                                {"joint_distance", &w.joint_distance},
+                                {"cartesian_length", &w.cartesian_length},
+                                {"singularity", &w.singularity},
+                                {"obstacle", &w.obstacle}});
+    PenaltySettings& p = scenario.penalties;
+    parse_non_negative_section(reader, root, "penalties",
+                               {{"manipulability_threshold", &p.manipulability_threshold},
+                                {"clearance_margin", &p.clearance_margin},
+                                {"unreachable", &p.unreachable},
+                                {"joint_limit", &p.joint_limit},
+                                {"collision", &p.collision}});
+}
 
-    // The imposed poses on the start branch: on one branch the arm's shape at a pose is unique (2pi
-    // equivalents move no link), so an unreachable or colliding imposed pose dooms every path.
+// An obstacle's allowed contacts must name links of the robot (or of its tool's spheres).
+void check_allowed_contacts(const Reader& reader, const RobotModel& robot, const Obstacle& obstacle,
+                            const YAML::Node& node, const std::string& field) {
+    std::vector<std::string> links = robot.link_names();
+    for (const CollisionSphere& sphere : robot.collision_spheres()) {
+        if (std::find(links.begin(), links.end(), sphere.link_name) == links.end())
+            links.push_back(sphere.link_name);
+    }
+    for (std::size_t k = 0; k < obstacle.allowed_links.size(); ++k) {
+        const std::string& link = obstacle.allowed_links[k];
+        if (std::find(links.begin(), links.end(), link) != links.end())
+            continue;
+        std::string list;
+        for (const std::string& l : links)
+            list += (list.empty() ? "" : ", ") + l;
+        reader.fail(index_path(join_path(field, "allowed_contacts"), k),
+                    "'" + link + "' is not a link of the robot (links: " + list + ")",
+                    node["allowed_contacts"]);
+    }
+}
+
+// obstacles: a list (or nothing), names unique.
+void parse_obstacles(const Reader& reader, const YAML::Node& root, Scenario& scenario) {
+    const YAML::Node obstacles = root["obstacles"];
+    if (!obstacles || obstacles.IsNull())
+        return;
+    if (!obstacles.IsSequence())
+        reader.fail("obstacles", "expected a list of obstacles", obstacles);
+    std::set<std::string> names;
+    for (std::size_t i = 0; i < obstacles.size(); ++i) {
+        const std::string field = index_path("obstacles", i);
+        Obstacle obstacle = parse_obstacle(reader, obstacles[i], field);
+        if (!names.insert(obstacle.name).second) {
+            reader.fail(join_path(field, "name"), "duplicate obstacle name '" + obstacle.name + "'",
+                        obstacles[i]["name"]);
+        }
+        check_allowed_contacts(reader, scenario.robot, obstacle, obstacles[i], field);
+        scenario.obstacles.push_back(std::move(obstacle));
+    }
+}
+
+// The imposed poses on the start branch: on one branch the arm's shape at a pose is unique (2pi
+// equivalents move no link), so an unreachable or colliding imposed pose dooms every path.
+void check_imposed_poses(const Reader& reader, const InverseKinematics& ik, Scenario& scenario) {
+    const RobotModel& robot = scenario.robot;
     const double margin = scenario.penalties.clearance_margin;
     check_clear(reader, robot, scenario.obstacles, scenario.start_joints.data(),
                 "start configuration", margin, scenario.warnings);
@@ -474,15 +512,40 @@ Scenario build_scenario(const ScenarioSources& sources) {
             imposed.name == "goal" ? std::string("the goal") : "via '" + imposed.name + "'";
         const Transform target = imposed.pose.to_transform();
         std::array<double, 6> q{};
-        if (!ik->solve_nearest(target, scenario.start_joints.data(), q.data(), &scenario.branch)) {
+        if (!ik.solve_nearest(target, scenario.start_joints.data(), q.data(), &scenario.branch)) {
             reader.fail_plain(what + " is unreachable on branch " + scenario.branch.to_string() +
-                              " within the joint limits (" + reachable_branches(*ik, target) + ")");
+                              " within the joint limits (" + reachable_branches(ik, target) + ")");
         }
         check_clear(reader, robot, scenario.obstacles, q.data(),
                     (imposed.name == "goal" ? std::string("goal") : "via '" + imposed.name + "'") +
                         " configuration",
                     margin, scenario.warnings);
     }
+}
+
+}  // namespace
+
+// One parser a section, in the order a reader meets them; each later one may use what the
+// earlier ones built (the robot, its IK, the start branch).
+Scenario build_scenario(const ScenarioSources& sources) {
+    const Reader reader(sources.label);
+    const YAML::Node root = load_document(reader, sources.yaml);
+    reader.check_keys(root, "",
+                      {"name", "description", "robot", "tool", "start", "goal", "vias", "path",
+                       "weights", "penalties", "obstacles", "enforce_torque_limits", "algorithm"});
+    Scenario scenario;
+    scenario.sources = sources;
+    parse_identity(reader, root, scenario);
+    parse_robot(reader, root, scenario);
+    parse_tool_section(reader, root, scenario);
+    parse_enforce_torque_limits(reader, root, scenario);
+    const std::unique_ptr<InverseKinematics> ik = make_inverse_kinematics(reader, scenario.robot);
+    const PoseEntry start = parse_start(reader, root, *ik, scenario);
+    parse_vias_and_goal(reader, root, start, scenario);
+    parse_path(reader, root, scenario);
+    parse_cost_terms(reader, root, scenario);
+    parse_obstacles(reader, root, scenario);
+    check_imposed_poses(reader, *ik, scenario);
     return scenario;
 }
 

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <yaml-cpp/yaml.h>
 
@@ -94,7 +95,7 @@ class Reader {
 
     // Rejects duplicate and unknown keys; lists the known ones and the closest match.
     void check_keys(const YAML::Node& map, const std::string& field,
-                    std::initializer_list<const char*> known) const {
+                    const std::vector<const char*>& known) const {
         std::set<std::string> seen;
         const std::string where = field.empty() ? "at the top level" : "in " + field;
         for (const auto& entry : map) {
@@ -130,6 +131,16 @@ class Reader {
         const YAML::Node node = map[key];
         if (!node)
             fail(join_path(field, key), "missing required field", map);
+        return node;
+    }
+
+    // map[key], which must be there, be a mapping and hold only `known` keys.
+    YAML::Node required_map(const YAML::Node& map, const std::string& field, const char* key,
+                            const std::vector<const char*>& known) const {
+        const YAML::Node node = required(map, field, key);
+        const std::string path = join_path(field, key);
+        expect_map(node, path);
+        check_keys(node, path, known);
         return node;
     }
 

@@ -40,9 +40,7 @@ ToolSpec parse_tool(const Reader& reader, const YAML::Node& node) {
     ToolSpec tool;
     if (const YAML::Node name = node["name"])
         tool.name = reader.name(name, "tool.name");
-    const YAML::Node tcp = reader.required(node, "tool", "tcp");
-    reader.expect_map(tcp, "tool.tcp");
-    reader.check_keys(tcp, "tool.tcp", {"position", "orientation"});
+    const YAML::Node tcp = reader.required_map(node, "tool", "tcp", {"position", "orientation"});
     tool.tcp_from_flange.translation =
         reader.vector3(reader.required(tcp, "tool.tcp", "position"), "tool.tcp.position",
                        "x, y, z in metres, in the flange frame");
