@@ -42,16 +42,8 @@ set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_statu
 #   bash tests/hostile/test_hostile.sh flood 164 build/services/trajswarm \
 #       build/tests/hostile/trajswarm_hostile deploy
 # 190-199, then 160-169 (200 and up belong to other tests).
-set(HOSTILE_DOMAIN 190)
-foreach(attack ${HOSTILE_ATTACKS})
-  add_test(NAME hostile_${attack}
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh ${attack} ${HOSTILE_DOMAIN}
-      $<TARGET_FILE:trajswarm> $<TARGET_FILE:trajswarm_hostile> ${TRAJSWARM_DEPLOY_DIR})
-  set_tests_properties(hostile_${attack} PROPERTIES TIMEOUT 180 LABELS dds)
-  math(EXPR HOSTILE_DOMAIN "${HOSTILE_DOMAIN} + 1")
-  if(HOSTILE_DOMAIN EQUAL 200)
-    set(HOSTILE_DOMAIN 160)
-  endif()
-endforeach()
+include(${PROJECT_SOURCE_DIR}/tests/support/case_tests.cmake)
+trajswarm_add_case_tests(hostile ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh trajswarm_hostile 180
+  DOMAINS 190 199 160 169 CASES ${HOSTILE_ATTACKS})
 
 trajswarm_guard_dds_tests()

@@ -51,11 +51,9 @@ namespace {
 using namespace hostile;
 namespace dds = eprosima::fastdds::dds;
 
-struct Options {
+struct Options : raw_dds::ParticipantOptions {
+    Options() { seconds = 3.0; }
     std::string attack;
-    int domain = -1;
-    std::string profile;
-    double seconds = 3.0;
     long count = 100;
     long depth = 100000;
     std::string scenario;
@@ -154,7 +152,7 @@ void deep_urdf(const Options& o, Session& s) {
     const auto start = Clock::now();
     requests->write(&r);
     const auto seen = wait_terminal(statuses, {"hostile-deep-urdf"}, o.seconds);
-    const double took = std::chrono::duration<double>(Clock::now() - start).count();
+    const double took = raw_dds::seconds_since(start);
     std::printf("deep-urdf: %zu bytes, depth %ld; answered: %s (%.3f s)\n", r.robot_urdf().size(),
                 o.depth, seen.empty() ? "no" : seen.begin()->second.c_str(), took);
 }
@@ -183,7 +181,7 @@ void flood(const Options& o, Session& s) {
         std::this_thread::sleep_until(start + std::chrono::milliseconds(i + 1));
     }
     std::printf("flood: %ld requests written in %.1f s (ids %s0...)\n", written,
-                std::chrono::duration<double>(Clock::now() - start).count(), prefix.c_str());
+                raw_dds::seconds_since(start), prefix.c_str());
 }
 
 void forged_evaluations(const Options& o, Session& s) {
@@ -400,8 +398,7 @@ void heavy(const Options& o, Session& s) {
     requests->write(&r);
     const auto seen = wait_terminal(statuses, {"hostile-heavy"}, o.seconds);
     std::printf("heavy: answered: %s (%.3f s)\n",
-                seen.empty() ? "no" : seen.begin()->second.c_str(),
-                std::chrono::duration<double>(Clock::now() - start).count());
+                seen.empty() ? "no" : seen.begin()->second.c_str(), raw_dds::seconds_since(start));
 }
 
 void oversize(const Options& o, Session& s) {
@@ -425,16 +422,8 @@ Options parse(int argc, char** argv) {
         throw std::invalid_argument("usage: trajswarm_hostile ATTACK --domain N --profile F ...");
     Options o;
     o.attack = argv[1];
-    for (int i = 2; i + 1 < argc; i += 2) {
-        const std::string flag = argv[i];
-        const std::string value = argv[i + 1];
-        if (flag == "--domain")
-            o.domain = std::stoi(value);
-        else if (flag == "--profile")
-            o.profile = value;
-        else if (flag == "--seconds")
-            o.seconds = std::stod(value);
-        else if (flag == "--count")
+    raw_dds::read_flags(argc, argv, 2, o, [&](const std::string& flag, const std::string& value) {
+        if (flag == "--count")
             o.count = std::stol(value);
         else if (flag == "--depth")
             o.depth = std::stol(value);
@@ -443,10 +432,9 @@ Options parse(int argc, char** argv) {
         else if (flag == "--urdf")
             o.urdf = value;
         else
-            throw std::invalid_argument("unknown option " + flag);
-    }
-    if (o.domain < 0 || o.domain > 232 || o.profile.empty())
-        throw std::invalid_argument("--domain (0-232) and --profile are required");
+            return false;
+        return true;
+    });
     return o;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
 // The hostile program's DDS plumbing (tests/hostile/hostile.cpp): one participant on a loopback
 // profile, writers and readers with the QoS an attacker picks, and small helpers. Plain Fast DDS
-// over the hostile (unbounded) copy of the wire types.
+// over the hostile (unbounded) copy of the wire types; what it shares with the security probe is
+// in tests/support/raw_dds.hpp.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -18,13 +19,13 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "../support/raw_dds.hpp"
 
 namespace hostile {
 namespace dds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
-using Clock = std::chrono::steady_clock;
+using raw_dds::Clock;
+using raw_dds::ReturnCode;
 
 std::string read_file(const std::string& path) {
     std::ifstream in(path);
@@ -42,51 +43,38 @@ T* not_null(T* p, const char* what) {
     return p;
 }
 
-// Reliable, transient-local, keep-last-1, no instance limit: what the attacker chooses.
-dds::DataWriterQos writer_qos(bool durable) {
-    dds::DataWriterQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind =
-        durable ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = durable ? 1 : 64;
+// Reliable, keep-last, no instance limit: what the attacker chooses. Durable: transient-local
+// with one sample per instance; else volatile with `depth` samples per instance.
+template <typename EndpointQos>
+EndpointQos attacker_qos(bool durable, int32_t depth) {
+    const int32_t per_instance = durable ? 1 : depth;
+    auto qos = raw_dds::reliable_keep_last<EndpointQos>(
+        durable ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS, per_instance);
     qos.resource_limits().max_instances = 100000;
-    qos.resource_limits().max_samples_per_instance = durable ? 1 : 64;
-    qos.resource_limits().max_samples = 100000 * (durable ? 1 : 64);
+    qos.resource_limits().max_samples_per_instance = per_instance;
+    qos.resource_limits().max_samples = 100000 * per_instance;
     qos.resource_limits().allocated_samples = 16;
+    return qos;
+}
+
+dds::DataWriterQos writer_qos(bool durable) {
+    auto qos = attacker_qos<dds::DataWriterQos>(durable, 64);
     qos.reliable_writer_qos().times.heartbeatPeriod = eprosima::fastrtps::Duration_t(0, 50000000);
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
     return qos;
 }
 
 dds::DataReaderQos reader_qos(bool durable) {
-    dds::DataReaderQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind =
-        durable ? dds::TRANSIENT_LOCAL_DURABILITY_QOS : dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = durable ? 1 : 512;
-    qos.resource_limits().max_instances = 100000;
-    qos.resource_limits().max_samples_per_instance = durable ? 1 : 512;
-    qos.resource_limits().max_samples = 100000 * (durable ? 1 : 512);
-    qos.resource_limits().allocated_samples = 16;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-    return qos;
+    return attacker_qos<dds::DataReaderQos>(durable, 512);
 }
 
 class Session {
   public:
     Session(int domain, const std::string& profile) {
-        auto* factory = dds::DomainParticipantFactory::get_instance();
-        if (factory->load_XML_profiles_file(profile) != ReturnCode::RETCODE_OK)
-            throw std::runtime_error("cannot load profile '" + profile + "'");
-        dds::DomainParticipantQos qos;
-        if (factory->get_participant_qos_from_profile("trajswarm_participant", qos) !=
-                ReturnCode::RETCODE_OK ||
-            qos.transport().use_builtin_transports || qos.transport().user_transports.empty())
-            throw std::runtime_error("profile '" + profile + "' is not a loopback profile");
+        dds::DomainParticipantQos qos = raw_dds::participant_qos(profile);
         qos.name("hostile");
-        participant_ = not_null(factory->create_participant(domain, qos), "create_participant");
+        participant_ =
+            not_null(dds::DomainParticipantFactory::get_instance()->create_participant(domain, qos),
+                     "create_participant");
     }
     ~Session() {
         participant_->delete_contained_entities();
@@ -95,14 +83,7 @@ class Session {
 
     template <typename PubSub>
     dds::Topic* topic(const std::string& name) {
-        if (auto* existing = participant_->find_topic(name, eprosima::fastrtps::Duration_t(0, 0)))
-            return existing;
-        dds::TypeSupport type(new PubSub());
-        if (participant_->find_type(type.get_type_name()).empty())
-            type.register_type(participant_);
-        return not_null(
-            participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT),
-            "create_topic");
+        return not_null(raw_dds::find_or_create_topic<PubSub>(participant_, name), "create_topic");
     }
 
     template <typename PubSub>
@@ -145,7 +126,7 @@ std::vector<T> take_all(dds::DataReader* reader) {
 void wait_matched(dds::DataReader* reader) {
     const auto start = Clock::now();
     dds::SubscriptionMatchedStatus status;
-    while (std::chrono::duration<double>(Clock::now() - start).count() < 10.0) {
+    while (raw_dds::seconds_since(start) < 10.0) {
         reader->get_subscription_matched_status(status);
         if (status.current_count > 0)
             return;
@@ -154,7 +135,7 @@ void wait_matched(dds::DataReader* reader) {
 }
 
 bool timed_out(Clock::time_point start, double seconds) {
-    return std::chrono::duration<double>(Clock::now() - start).count() > seconds;
+    return raw_dds::seconds_since(start) > seconds;
 }
 
 }  // namespace hostile

@@ -10,13 +10,9 @@
 #  - the coordinator's peak resident memory (VmHWM) stays under the attack's stated bound;
 #  - what the attack itself must show (below, per attack).
 # Usage: test_hostile.sh ATTACK DOMAIN TRAJSWARM HOSTILE DEPLOY_DIR
-set -euo pipefail
-source "$(dirname "${BASH_SOURCE[0]}")/../support/processes.sh"
-attack="$1"
-domain="$2"
-cli="$3"
-hostile="$4"
-deploy="$5"
+source "$(dirname "${BASH_SOURCE[0]}")/../support/case_test.sh" "$@"
+attack="$case_name"
+hostile="$program"
 readonly profile="$deploy/dds/loopback.xml"
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly urdf="$deploy/robots/kr15/kr15.urdf"
@@ -28,39 +24,8 @@ forged_status | problem_revision | spoofed_heartbeats | forged_batches | duplica
 *) evaluations=2000 ;;
 esac
 readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations "$evaluations")
-py=/usr/bin/python3
-tmp="$(mktemp -d /tmp/trajswarm_hostile.XXXXXX)"
-pids=()
+start_process_test trajswarm_hostile 30 "$domain"
 
-fail() {
-    echo "FAIL ($attack): $*" >&2
-    exit 1
-}
-
-cleanup() {
-    local status=$?
-    trap - EXIT
-    trap '' INT TERM
-    stop_processes "${pids[@]}"
-    bash "$deploy/dds/clean_shm.sh" "$domain" >/dev/null 2>&1 || true
-    if [ "$status" != 0 ]; then
-        show_logs 30 "$tmp"/*.log "$tmp"/*.out
-    fi
-    rm -rf "$tmp"
-    exit "$status"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
-
-# Waits up to $3 s for the pattern $2 in the log $1.
-wait_for_log() {
-    for _ in $(seq $(($3 * 10))); do
-        grep -q "$2" "$1" 2>/dev/null && return 0
-        sleep 0.1
-    done
-    fail "no '$2' in $(basename "$1") within $3 s"
-}
 alive() {
     local name pid
     for name in coordinator worker1 worker2; do
@@ -79,20 +44,20 @@ plan_and_compare() {
     local out="$tmp/$1"
     "$cli" plan "${request[@]}" --domain "$domain" --profile "$profile" --timeout 90 \
         --out "$out" >"$tmp/$1.out" 2>"$tmp/$1.log" || fail "client '$1' exited $?"
-    "$py" - "$tmp/ref/result.json" "$out/result.json" <<'PY' || fail "client '$1': result.json differs"
-import json, re, sys
-def strip(v):
-    if isinstance(v, dict):
-        return {k: strip(x) for k, x in v.items()
-                if not re.search(r"seconds|threads|request_id|per_second", k)}
-    if isinstance(v, list):
-        return [strip(x) for x in v]
-    return v
-a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
-sys.exit(0 if a == b else 1)
-PY
-    cmp -s "$tmp/ref/history.csv" "$out/history.csv" || fail "client '$1': history.csv differs"
-    cmp -s "$tmp/ref/trajectory.csv" "$out/trajectory.csv" || fail "client '$1': trajectory.csv differs"
+    expect_same_result "$tmp/ref" "$out" "client '$1'"
+}
+# attack_during_victim_plan ATTACK ARGS...: the hostile program in the background (ARGS, then the
+# domain and profile) until it logs "ready", a victim's plan compared with the reference, then
+# the attack stopped.
+attack_during_victim_plan() {
+    "$hostile" "$@" --domain "$domain" --profile "$profile" >"$tmp/hostile.out" \
+        2>"$tmp/hostile.log" &
+    local hpid=$!
+    pids+=($hpid)
+    wait_for_log "$tmp/hostile.log" "ready" 20
+    plan_and_compare victim
+    kill -TERM "$hpid" 2>/dev/null || true
+    wait "$hpid" 2>/dev/null || true
 }
 
 "$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/ref" >"$tmp/ref.out" \
@@ -187,14 +152,7 @@ forged_status|problem_revision)
     wpid=$!
     pids+=($wpid)
     wait_for_log "$tmp/watch.log" "following a coordinator" 20
-    "$hostile" "$name" --seconds 60 --domain "$domain" --profile "$profile" \
-        >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
-    hpid=$!
-    pids+=($hpid)
-    wait_for_log "$tmp/hostile.log" "ready" 20
-    plan_and_compare victim
-    kill -TERM "$hpid" 2>/dev/null || true
-    wait "$hpid" 2>/dev/null || true
+    attack_during_victim_plan "$name" --seconds 60
     alive
     if [ "$attack" = forged_status ]; then
         grep -q "ignored a status for our request from" "$tmp/victim.log" ||
@@ -220,14 +178,7 @@ spoofed_heartbeats | forged_batches | duplicate_id | forged_cancel)
     # Either way the victim's result is the in-process one, and the log says what was ignored.
     bound_mb=200
     name="${attack//_/-}"
-    "$hostile" "$name" --seconds 60 --scenario "$scenario" --domain "$domain" \
-        --profile "$profile" >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
-    hpid=$!
-    pids+=($hpid)
-    wait_for_log "$tmp/hostile.log" "ready" 20
-    plan_and_compare victim
-    kill -TERM "$hpid" 2>/dev/null || true
-    wait "$hpid" 2>/dev/null || true
+    attack_during_victim_plan "$name" --seconds 60 --scenario "$scenario"
     alive
     case "$attack" in
     spoofed_heartbeats)

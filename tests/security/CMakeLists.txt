@@ -8,13 +8,8 @@ target_link_libraries(trajswarm_security_probe PRIVATE trajswarm_idl Threads::Th
 
 set(SECURITY_CASES no_certificate worker_cannot_publish_status client_cannot_publish_answers
   plan_end_to_end revoked_certificate)
-set(SECURITY_DOMAIN 180)
-foreach(case ${SECURITY_CASES})
-  add_test(NAME security_${case}
-    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_security.sh ${case} ${SECURITY_DOMAIN}
-      $<TARGET_FILE:trajswarm> $<TARGET_FILE:trajswarm_security_probe> ${TRAJSWARM_DEPLOY_DIR})
-  set_tests_properties(security_${case} PROPERTIES TIMEOUT 120 LABELS dds)
-  math(EXPR SECURITY_DOMAIN "${SECURITY_DOMAIN} + 1")
-endforeach()
+include(${PROJECT_SOURCE_DIR}/tests/support/case_tests.cmake)
+trajswarm_add_case_tests(security ${CMAKE_CURRENT_SOURCE_DIR}/test_security.sh
+  trajswarm_security_probe 120 DOMAINS 180 184 CASES ${SECURITY_CASES})
 
 trajswarm_guard_dds_tests()

@@ -37,25 +37,23 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
-#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "../support/raw_dds.hpp"
 
 namespace {
 
 namespace dds = eprosima::fastdds::dds;
-using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
-using Clock = std::chrono::steady_clock;
+using raw_dds::Clock;
+using raw_dds::ReturnCode;
 
 struct Refused : std::runtime_error {
     explicit Refused(const std::string& topic) : std::runtime_error(topic) {}
 };
 
-struct Options {
+struct Options : raw_dds::ParticipantOptions {
+    Options() { seconds = 5.0; }
     std::string action;
     std::string topic;
-    int domain = -1;
-    std::string profile;
-    double seconds = 5.0;
     std::string name = "probe";
 };
 
@@ -93,40 +91,21 @@ struct DiscoveryCounter : dds::DomainParticipantListener {
 // samples, and only other participants' count.
 GuidPrefix_t g_own_prefix;
 
-// Reliable and transient-local: compatible with every reader and writer of the planner.
+// Writers reliable and transient-local: compatible with every reader and writer of the planner.
 dds::DataWriterQos writer_qos() {
-    dds::DataWriterQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = dds::TRANSIENT_LOCAL_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = 1;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-    return qos;
+    return raw_dds::reliable_keep_last<dds::DataWriterQos>(dds::TRANSIENT_LOCAL_DURABILITY_QOS, 1);
 }
 
 dds::DataReaderQos reader_qos() {
-    dds::DataReaderQos qos;
-    qos.reliability().kind = dds::RELIABLE_RELIABILITY_QOS;
-    qos.durability().kind = dds::VOLATILE_DURABILITY_QOS;
-    qos.history().kind = dds::KEEP_LAST_HISTORY_QOS;
-    qos.history().depth = 16;
-    qos.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_RESERVE_MEMORY_MODE;
-    return qos;
+    return raw_dds::reliable_keep_last<dds::DataReaderQos>(dds::VOLATILE_DURABILITY_QOS, 16);
 }
 
 class Session {
   public:
     explicit Session(const Options& o) {
-        auto* factory = dds::DomainParticipantFactory::get_instance();
-        if (factory->load_XML_profiles_file(o.profile) != ReturnCode::RETCODE_OK)
-            throw std::runtime_error("cannot load profile '" + o.profile + "'");
-        dds::DomainParticipantQos qos;
-        if (factory->get_participant_qos_from_profile("trajswarm_participant", qos) !=
-                ReturnCode::RETCODE_OK ||
-            qos.transport().use_builtin_transports || qos.transport().user_transports.empty())
-            throw std::runtime_error("profile '" + o.profile + "' has no trajswarm_participant " +
-                                     "with explicit transports");
+        dds::DomainParticipantQos qos = raw_dds::participant_qos(o.profile);
         qos.name(o.name);
+        auto* factory = dds::DomainParticipantFactory::get_instance();
         // Enabled only once the listener knows the probe's own prefix.
         dds::DomainParticipantFactoryQos factory_qos;
         factory->get_qos(factory_qos);
@@ -150,16 +129,10 @@ class Session {
 
     template <typename PubSub>
     dds::Topic* topic(const std::string& name) {
-        if (auto* existing = participant_->find_topic(name, eprosima::fastrtps::Duration_t(0, 0)))
-            return existing;
-        dds::TypeSupport type(new PubSub());
-        if (participant_->find_type(type.get_type_name()).empty())
-            type.register_type(participant_);
-        dds::Topic* created =
-            participant_->create_topic(name, type.get_type_name(), dds::TOPIC_QOS_DEFAULT);
-        if (created == nullptr)
+        dds::Topic* topic = raw_dds::find_or_create_topic<PubSub>(participant_, name);
+        if (topic == nullptr)
             throw Refused(name);
-        return created;
+        return topic;
     }
 
     template <typename PubSub>
@@ -239,7 +212,7 @@ trajswarm_idl::WorkerStatus heartbeat_sample(const Options& o, unsigned long lon
 }
 
 bool running(Clock::time_point start, double seconds) {
-    return std::chrono::duration<double>(Clock::now() - start).count() < seconds;
+    return raw_dds::seconds_since(start) < seconds;
 }
 
 void intrude(const Options& o) {
@@ -370,24 +343,12 @@ Options parse(int argc, char** argv) {
         o.topic = argv[2];
         i = 3;
     }
-    for (; i + 1 < argc; i += 2) {
-        const std::string flag = argv[i];
-        const std::string value = argv[i + 1];
-        if (flag == "--domain")
-            o.domain = std::stoi(value);
-        else if (flag == "--profile")
-            o.profile = value;
-        else if (flag == "--seconds")
-            o.seconds = std::stod(value);
-        else if (flag == "--name")
-            o.name = value;
-        else
-            throw std::invalid_argument("unknown option " + flag);
-    }
-    if (i != argc)
-        throw std::invalid_argument("option without a value");
-    if (o.domain < 0 || o.domain > 232 || o.profile.empty())
-        throw std::invalid_argument("--domain (0-232) and --profile are required");
+    raw_dds::read_flags(argc, argv, i, o, [&](const std::string& flag, const std::string& value) {
+        if (flag != "--name")
+            return false;
+        o.name = value;
+        return true;
+    });
     return o;
 }
 

@@ -23,61 +23,12 @@
 #                        services start, its holder keeping the permissions file and CRL of
 #                        before: its plan is not answered; another client's is
 # Usage: test_security.sh CASE DOMAIN TRAJSWARM PROBE DEPLOY_DIR
-set -euo pipefail
-case_name="$1"
-domain="$2"
-cli="$3"
-probe="$4"
-deploy="$5"
+source "$(dirname "${BASH_SOURCE[0]}")/../support/case_test.sh" "$@"
+probe="$program"
 readonly plain_profile="$deploy/dds/loopback.xml"
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly request=(--scenario "$scenario" --algorithm ga --seed 7 --max-evaluations 2000)
-py=/usr/bin/python3
-tmp="$(mktemp -d /tmp/trajswarm_security.XXXXXX)"
-pids=()
-
-fail() {
-    echo "FAIL ($case_name): $*" >&2
-    exit 1
-}
-
-cleanup() {
-    local status=$?
-    trap - EXIT
-    trap '' INT TERM
-    local pid
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for _ in $(seq 100); do
-        local left=0
-        for pid in "${pids[@]}"; do kill -0 "$pid" 2>/dev/null && left=1; done
-        [ "$left" = 0 ] && break
-        sleep 0.1
-    done
-    for pid in "${pids[@]}"; do kill -KILL "$pid" 2>/dev/null || true; done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
-    bash "$deploy/dds/clean_shm.sh" "$domain" >/dev/null 2>&1 || true
-    if [ "$status" != 0 ]; then
-        local log
-        for log in "$tmp"/*.log "$tmp"/*.out; do
-            [ -e "$log" ] || continue
-            echo "---- $(basename "$log") (last 30 lines)" >&2
-            tail -n 30 "$log" >&2
-        done
-    fi
-    rm -rf "$tmp"
-    exit "$status"
-}
-trap cleanup EXIT
-trap 'exit 130' INT TERM
-unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER FASTRTPS_DEFAULT_PROFILES_FILE
-
-wait_for_log() {
-    for _ in $(seq $(($3 * 10))); do
-        grep -q "$2" "$1" 2>/dev/null && return 0
-        sleep 0.1
-    done
-    fail "no '$2' in $(basename "$1") within $3 s"
-}
+start_process_test trajswarm_security 30 "$domain"
 
 # The value of KEY in the probe's one-line report $1.
 field() { sed -n "s/.*\b$2=\([^ ]*\).*/\1/p" "$1"; }
@@ -96,20 +47,18 @@ secure_plan_and_compare() {
     local out="$tmp/$1"
     "$cli" plan "${request[@]}" --domain "$domain" --profile "$sec/client/loopback.xml" \
         --timeout 60 --out "$out" >"$tmp/$1.out" 2>"$tmp/$1.log" || fail "secure client '$1' exited $?"
-    "$py" - "$tmp/ref/result.json" "$out/result.json" <<'PY' || fail "client '$1': result.json differs"
-import json, re, sys
-def strip(v):
-    if isinstance(v, dict):
-        return {k: strip(x) for k, x in v.items()
-                if not re.search(r"seconds|threads|request_id|per_second", k)}
-    if isinstance(v, list):
-        return [strip(x) for x in v]
-    return v
-a, b = (strip(json.load(open(p))) for p in sys.argv[1:3])
-sys.exit(0 if a == b else 1)
-PY
-    cmp -s "$tmp/ref/history.csv" "$out/history.csv" || fail "client '$1': history.csv differs"
-    cmp -s "$tmp/ref/trajectory.csv" "$out/trajectory.csv" || fail "client '$1': trajectory.csv differs"
+    expect_same_result "$tmp/ref" "$out" "client '$1'"
+}
+
+# expect_unanswered NAME PROFILE TIMEOUT WHO: a client plan on PROFILE gets no answer within
+# TIMEOUT s (exit 5, saying so); WHO names the client in the failure.
+expect_unanswered() {
+    local code=0
+    "$cli" plan "${request[@]}" --domain "$domain" --profile "$2" --timeout "$3" \
+        --out "$tmp/$1" >"$tmp/$1.out" 2>"$tmp/$1.log" || code=$?
+    [ "$code" = 5 ] || fail "$4: exit $code, expected 5 (no coordinator answered)"
+    grep -q "no coordinator answered on domain $domain within the --timeout" "$tmp/$1.log" ||
+        fail "$4 did not report that no coordinator answered"
 }
 
 # A profile for the certificate of NAME whose permissions the holder signed itself: the grant of
@@ -224,12 +173,7 @@ no_certificate)
     ! grep -q intruder "$tmp/coordinator.log" ||
         fail "the coordinator heard of the participant without a certificate"
     # A plain client is not answered (its request never reaches the coordinator).
-    code=0
-    "$cli" plan "${request[@]}" --domain "$domain" --profile "$plain_profile" --timeout 4 \
-        --out "$tmp/plain" >"$tmp/plain.out" 2>"$tmp/plain.log" || code=$?
-    [ "$code" = 5 ] || fail "a client without a certificate: exit $code, expected 5 (no coordinator answered)"
-    grep -q "no coordinator answered on domain $domain within the --timeout" "$tmp/plain.log" ||
-        fail "the plain client did not report that no coordinator answered"
+    expect_unanswered plain "$plain_profile" 4 "a client without a certificate"
     ;;
 worker_cannot_publish_status)
     expect_refused worker_status_writer plan_status "$sec/worker/loopback.xml"
@@ -253,12 +197,7 @@ plan_end_to_end)
     secure_plan_and_compare secure
     ;;
 revoked_certificate)
-    code=0
-    "$cli" plan "${request[@]}" --domain "$domain" --profile "$tmp/revoked.xml" --timeout 5 \
-        --out "$tmp/revoked" >"$tmp/revoked.out" 2>"$tmp/revoked.log" || code=$?
-    [ "$code" = 5 ] || fail "the revoked client: exit $code, expected 5 (no coordinator answered)"
-    grep -q "no coordinator answered on domain $domain within the --timeout" "$tmp/revoked.log" ||
-        fail "the revoked client did not report that no coordinator answered"
+    expect_unanswered revoked "$tmp/revoked.xml" 5 "the revoked client"
     secure_plan_and_compare valid
     ;;
 *)
