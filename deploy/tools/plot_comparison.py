@@ -20,13 +20,12 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-import trajswarm_plotlib as lib  # noqa: E402
-from trajswarm_plotlib import plt  # noqa: E402
+import trajswarm_plot as lib  # noqa: E402
+from trajswarm_plot import plt  # noqa: E402
 
 ALGORITHM_ORDER = ["ga", "pso", "sa"]
 VIEWS_3D = [("perspective", 25, -50), ("seen from the front (+x)", 6, 2)]
 PROJECTIONS = [("top view", (0, 1)), ("front view (from +x)", (1, 2))]
-AXIS_NAMES = ("x", "y", "z")
 
 
 class Run:
@@ -214,27 +213,17 @@ def plot_paths_3d(runs, scenario, poses, title, path):
 
 
 def plot_paths_projections(runs, scenario, poses, title, path):
-    obstacles = scenario.obstacles if scenario else []
     labels = labels_of(runs)
-    figure, axes = plt.subplots(1, len(PROJECTIONS), figsize=(13, 5.8))
-    for k, (ax, (view, (i, j))) in enumerate(zip(axes, PROJECTIONS)):
-        lib.draw_obstacles_2d(ax, obstacles, (i, j), with_labels=(k == 0))
+
+    def draw_paths(ax, i, j):
         for n, (run, label) in enumerate(zip(runs, labels)):
             xyz = lib.path_points(run.trajectory)
             ax.plot(xyz[:, i], xyz[:, j], color=lib.algorithm_colour(run.name, n), linewidth=2,
                     label=f"{label} tool path")
-        lib.draw_poses_2d(ax, poses, (i, j), with_labels=(k == 0))
-        if j == 2:
-            ax.axhline(0, color="black", linewidth=0.8)
-        ax.set_xlabel(f"{AXIS_NAMES[i]} (m)")
-        ax.set_ylabel(f"{AXIS_NAMES[j]} (m)")
-        ax.set_title(view)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(True, alpha=0.3)
-    figure.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
-    figure.suptitle(f"Tool paths, projections - {title}")
-    figure.subplots_adjust(bottom=0.22, top=0.88, wspace=0.25)
-    return lib.save(figure, path)
+
+    return lib.plot_projections(path, f"Tool paths, projections - {title}", PROJECTIONS,
+                                (13, 5.8), scenario.obstacles if scenario else [], poses,
+                                draw_paths)
 
 
 def comparison_markdown(runs, scenario_label):
@@ -307,13 +296,8 @@ def main(argv=None):
     parser.add_argument("--scenario", help="scenario YAML (default: the path in result.json)")
     parser.add_argument("--out", help="folder for the outputs (default: SCENARIO_DIR)")
     args = parser.parse_args(argv)
-    try:
-        for path in plot_comparison(args.scenario_dir, args.scenario, args.out):
-            print(path)
-    except lib.PlotInputError as error:
-        print(f"plot_comparison: error: {error}", file=sys.stderr)
-        return 2
-    return 0
+    return lib.print_outputs("plot_comparison",
+                             lambda: plot_comparison(args.scenario_dir, args.scenario, args.out))
 
 
 if __name__ == "__main__":

@@ -19,12 +19,12 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
 from matplotlib.ticker import FormatStrFormatter  # noqa: E402
 
-import trajswarm_plotlib as lib  # noqa: E402
-from trajswarm_plotlib import plt  # noqa: E402
+import trajswarm_plot as lib  # noqa: E402
+from trajswarm_plot import plt  # noqa: E402
 
 VIEWS_3D = [("perspective", 25, -50), ("seen from the front (+x)", 6, 2)]
 PROJECTIONS = [("top view", (0, 1)), ("front view (from +x)", (1, 2)), ("side view", (0, 2))]
-AXIS_NAMES = ("x", "y", "z")
+AXIS_NAMES = lib.AXIS_NAMES
 
 
 def run_title(summary):
@@ -234,26 +234,14 @@ def plot_jerk(trajectory, limits, pose_times, title, path):
 
 
 def plot_path_projections(trajectory, scenario, poses, title, path):
-    obstacles = scenario.obstacles if scenario else []
     xyz = lib.path_points(trajectory)
-    figure, axes = plt.subplots(1, len(PROJECTIONS), figsize=(16, 5.5))
-    for k, (ax, (view, (i, j))) in enumerate(zip(axes, PROJECTIONS)):
-        lib.draw_obstacles_2d(ax, obstacles, (i, j), with_labels=(k == 0))
+
+    def draw_path(ax, i, j):
         ax.plot(xyz[:, i], xyz[:, j], color="#1f77b4", linewidth=2, label="tool path")
-        lib.draw_poses_2d(ax, poses, (i, j), with_labels=(k == 0))
-        if i == 0 and j == 1:
-            ax.scatter([0], [0], marker="^", color="black", s=60, label="robot base")
-        if j == 2:
-            ax.axhline(0, color="black", linewidth=0.8)  # the floor
-        ax.set_xlabel(f"{AXIS_NAMES[i]} (m)")
-        ax.set_ylabel(f"{AXIS_NAMES[j]} (m)")
-        ax.set_title(view)
-        ax.set_aspect("equal", adjustable="datalim")
-        ax.grid(True, alpha=0.3)
-    figure.legend(*axes[0].get_legend_handles_labels(), loc="lower center", ncol=4, fontsize=8)
-    figure.suptitle(f"Tool path, projections - {title}")
-    figure.subplots_adjust(bottom=0.22, top=0.88, wspace=0.25)
-    return lib.save(figure, path)
+
+    return lib.plot_projections(path, f"Tool path, projections - {title}", PROJECTIONS, (16, 5.5),
+                                scenario.obstacles if scenario else [], poses, draw_path,
+                                mark_base=True)
 
 
 def continuous_quaternions(trajectory):
@@ -349,11 +337,12 @@ def plot_joint_quantity(trajectory, limits, pose_times, prefix, quantity, unit, 
                 if visible:
                     ax.axhline(limit, **lib.LIMIT_STYLE, label="limit")
             heading += f"\nlimits [{lo:.3g}, {hi:.3g}] {unit}"
-            if not all(shown):
+            if not all(shown) and np.isfinite(lo) and np.isfinite(hi):  # no gauge of infinity
                 heading += " (gauge on the right)"
                 draw_limit_gauge(ax, values, lo, hi)
                 gauges = True
-        elif limits is not None:
+        elif limits is not None and np.isfinite(
+                (limits.velocity if prefix == "qd" else limits.acceleration)[j]):
             limit = (limits.velocity if prefix == "qd" else limits.acceleration)[j]
             ax.axhline(limit, **lib.LIMIT_STYLE, label="limit")
             ax.axhline(-limit, **lib.LIMIT_STYLE)
@@ -465,10 +454,11 @@ def plot_result(result_dir, scenario_file=None, out_dir=None, animate_frames=0):
     history = lib.read_history(result_dir)
     scenario_path = lib.scenario_path_of(result, result_dir, scenario_file)
     scenario = lib.ScenarioInfo(scenario_path) if scenario_path else None
+    limits = lib.joint_limits_of(result, scenario)
     if scenario is None:
+        missing = "obstacles, imposed poses, limits" if limits is None else "obstacles, imposed poses"
         print(f"plot_result: warning: no scenario file for '{result_dir}' (give --scenario): "
-              "plots without obstacles, imposed poses, limits and the arm", file=sys.stderr)
-    limits = scenario.joint_limits() if scenario else None
+              f"plots without {missing} and the arm", file=sys.stderr)
     arm = None
     if scenario is not None and scenario.urdf and os.path.isfile(scenario.urdf):
         arm = lib.ArmGeometry(scenario.urdf, scenario.base_link, scenario.tip_link)
@@ -525,14 +515,11 @@ def main(argv=None):
         print(f"plot_result: error: --frames must be in [2, 1000], got {args.frames}",
               file=sys.stderr)
         return 2
-    try:
-        for path in plot_result(args.result_dir, args.scenario, args.out,
-                                args.frames if args.animate else 0):
-            print(f"{path} ({args.frames} frames)" if path.endswith(".gif") else path)
-    except lib.PlotInputError as error:
-        print(f"plot_result: error: {error}", file=sys.stderr)
-        return 2
-    return 0
+    return lib.print_outputs(
+        "plot_result",
+        lambda: plot_result(args.result_dir, args.scenario, args.out,
+                            args.frames if args.animate else 0),
+        lambda path: f"{path} ({args.frames} frames)" if path.endswith(".gif") else path)
 
 
 if __name__ == "__main__":

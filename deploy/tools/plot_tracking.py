@@ -18,8 +18,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import numpy as np  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 
-import trajswarm_plotlib as lib  # noqa: E402
-from trajswarm_plotlib import plt  # noqa: E402
+import trajswarm_plot as lib  # noqa: E402
+from trajswarm_plot import plt  # noqa: E402
 
 TRACKING_FILE = "tracking.csv"
 BASELINE_FILE = "tracking_baseline.csv"
@@ -74,29 +74,38 @@ def title_of(summary, result_dir):
             f"noise {s.get('noise_q_rad', '?')} rad")
 
 
-def plot_errors(runs, title, path):
+def plot_per_joint(runs, draw_joint, ylabel, extra_legend, title, path):
+    """2 x 3 subplots against time, one a joint, drawn by draw_joint(ax, j); the legend names
+    the runs (label, colour, data, short name), then extra_legend's handles."""
     figure, axes = plt.subplots(2, 3, figsize=(16, 7.5), sharex=True)
     for j, ax in enumerate(axes.flat):
+        draw_joint(ax, j)
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        if j >= 3:
+            ax.set_xlabel("time (s)")
+    legend = [Line2D([], [], color=colour, linewidth=1.5, label=label)
+              for label, colour, _, _ in runs] + extra_legend
+    figure.legend(handles=legend, loc="lower center", fontsize=9, ncol=len(legend))
+    figure.suptitle(title)
+    figure.tight_layout(rect=(0, 0.04, 1, 0.96))
+    return lib.save(figure, path)
+
+
+def plot_errors(runs, title, path):
+    def draw_joint(ax, j):
         for label, colour, data, _ in runs:
             ax.plot(data["t"], 1e3 * data[f"e{j + 1}"], color=colour, linewidth=1.0, label=label)
         peaks = ", ".join(f"{short} {1e3 * np.abs(data[f'e{j + 1}']).max():.3g}"
                           for _, _, data, short in runs)
         ax.set_title(f"joint {j + 1}: peak |e| (mrad): {peaks}", fontsize=9.5)
-        ax.set_ylabel("error q_d - q (mrad)")
-        ax.grid(True, alpha=0.3)
-        if j >= 3:
-            ax.set_xlabel("time (s)")
-    legend = [Line2D([], [], color=colour, linewidth=1.5, label=label)
-              for label, colour, _, _ in runs]
-    figure.legend(handles=legend, loc="lower center", fontsize=9, ncol=len(legend))
-    figure.suptitle(f"Tracking error per joint - {title}")
-    figure.tight_layout(rect=(0, 0.04, 1, 0.96))
-    return lib.save(figure, path)
+
+    return plot_per_joint(runs, draw_joint, "error q_d - q (mrad)", [],
+                          f"Tracking error per joint - {title}", path)
 
 
 def plot_torques(runs, limits, title, path):
-    figure, axes = plt.subplots(2, 3, figsize=(16, 7.5), sharex=True)
-    for j, ax in enumerate(axes.flat):
+    def draw_joint(ax, j):
         for label, colour, data, _ in runs:
             ax.plot(data["t"], data[f"tau{j + 1}"], color=colour, linewidth=1.0, label=label)
         limit = limits[j]
@@ -107,17 +116,10 @@ def plot_torques(runs, limits, title, path):
                           for _, _, data, short in runs)
         ax.set_title(f"joint {j + 1}: limit ±{limit:.4g} N m, peak |tau|: {peaks} of it",
                      fontsize=9.5)
-        ax.set_ylabel("applied torque (N m)")
-        ax.grid(True, alpha=0.3)
-        if j >= 3:
-            ax.set_xlabel("time (s)")
-    legend = [Line2D([], [], color=colour, linewidth=1.5, label=label)
-              for label, colour, _, _ in runs]
-    legend.append(Line2D([], [], **lib.LIMIT_STYLE, label="torque limit"))
-    figure.legend(handles=legend, loc="lower center", fontsize=9, ncol=len(legend))
-    figure.suptitle(f"Joint torques against their limits - {title}")
-    figure.tight_layout(rect=(0, 0.04, 1, 0.96))
-    return lib.save(figure, path)
+
+    return plot_per_joint(runs, draw_joint, "applied torque (N m)",
+                          [Line2D([], [], **lib.LIMIT_STYLE, label="torque limit")],
+                          f"Joint torques against their limits - {title}", path)
 
 
 def plot_tracking(result_dir, out_dir=None):
@@ -146,13 +148,7 @@ def main(argv=None):
     parser.add_argument("result_dir", help="result directory holding tracking.csv/json")
     parser.add_argument("--out", help="folder for the PNG files (default: the result directory)")
     args = parser.parse_args(argv)
-    try:
-        for path in plot_tracking(args.result_dir, args.out):
-            print(path)
-    except lib.PlotInputError as error:
-        print(f"plot_tracking: error: {error}", file=sys.stderr)
-        return 2
-    return 0
+    return lib.print_outputs("plot_tracking", lambda: plot_tracking(args.result_dir, args.out))
 
 
 if __name__ == "__main__":
