@@ -16,6 +16,7 @@
 #include "cli_common.hpp"
 #include "coordinator/checkpoint.hpp"
 #include "coordinator/coordinator.hpp"
+#include "coordinator_spotter.hpp"
 #include "cpu_affinity.hpp"
 #include "plan_client.hpp"
 #include "support/shutdown_signal.hpp"
@@ -23,48 +24,11 @@
 namespace trajswarm::cli {
 namespace {
 
-// The name every coordinator gives its DDS participant: how a second one is recognised.
-constexpr char kCoordinatorParticipantName[] = "coordinator";
 // How long a starting coordinator listens for another one before it serves (discovery of a
-// live participant on the loopback profile takes well under a second).
+// live participant on the loopback profile takes well under a second; with DDS Security the
+// authentication handshake comes on top).
 constexpr std::chrono::milliseconds kOtherCoordinatorWait{1500};
-
-// Notes every other participant named "coordinator" that discovery reports (Fast DDS's thread).
-class CoordinatorSpotter : public eprosima::fastdds::dds::DomainParticipantListener {
-  public:
-    void on_participant_discovery(
-        eprosima::fastdds::dds::DomainParticipant*,
-        eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
-        if (info.status !=
-                eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
-            info.info.m_participantName.to_string() != kCoordinatorParticipantName) {
-            return;
-        }
-        std::ostringstream guid;
-        guid << info.info.m_guid.guidPrefix;
-        std::lock_guard<std::mutex> lock(mutex_);
-        others_.push_back(guid.str());
-        if (serving_) {
-            spdlog::warn(
-                "coordinator: another coordinator (participant {}) joined this domain; it should "
-                "have refused to start: both may accept the same requests",
-                guid.str());
-        }
-    }
-    std::vector<std::string> others() const {
-        std::lock_guard<std::mutex> lock(mutex_);
-        return others_;
-    }
-    void serving() {
-        std::lock_guard<std::mutex> lock(mutex_);
-        serving_ = true;
-    }
-
-  private:
-    mutable std::mutex mutex_;
-    std::vector<std::string> others_;
-    bool serving_ = false;
-};
+constexpr std::chrono::milliseconds kOtherSecureCoordinatorWait{3000};
 
 struct CoordinatorArguments {
     DdsOptions dds;
@@ -123,13 +87,14 @@ int run_coordinator(const CoordinatorArguments& a) {
     auto participant = make_cli_participant(a.dds, kCoordinatorParticipantName);
     // One coordinator per domain: two would both accept every request and the workers would do
     // the work twice. A second one refuses to start (exit 1) and says which one it saw.
-    CoordinatorSpotter spotter;
+    const bool secure = is_secure_participant(*participant);
+    CoordinatorSpotter spotter(secure);
     participant->set_listener(&spotter, eprosima::fastdds::dds::StatusMask::none());
     struct Unlisten {
         eprosima::fastdds::dds::DomainParticipant& p;
         ~Unlisten() { p.set_listener(nullptr); }
     } unlisten{*participant};
-    std::this_thread::sleep_for(kOtherCoordinatorWait);
+    std::this_thread::sleep_for(secure ? kOtherSecureCoordinatorWait : kOtherCoordinatorWait);
     if (const auto others = spotter.others(); !others.empty()) {
         spdlog::error(
             "coordinator: another coordinator (participant {}) is serving DDS domain {}; "

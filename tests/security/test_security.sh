@@ -22,6 +22,12 @@
 #   revoked_certificate  a client certificate revoked (make_security.sh revoke) before the
 #                        services start, its holder keeping the permissions file and CRL of
 #                        before: its plan is not answered; another client's is
+#   one_coordinator      a plain coordinator (named "coordinator", no certificate) is on the
+#                        domain before the secure one starts: the secure one serves anyway;
+#                        a second secure coordinator refuses to start, naming the first; a
+#                        participant named "coordinator" with a client certificate is not
+#                        counted as one; a secure plan is answered once, with the in-process
+#                        result
 # Usage: test_security.sh CASE DOMAIN TRAJSWARM PROBE DEPLOY_DIR
 source "$(dirname "${BASH_SOURCE[0]}")/../support/case_test.sh" "$@"
 probe="$program"
@@ -139,6 +145,15 @@ done
 "$cli" plan --in-process "${request[@]}" --threads 1 --out "$tmp/ref" >"$tmp/ref.out" \
     2>"$tmp/ref.log" || fail "in-process reference exited $?"
 
+if [ "$case_name" = one_coordinator ]; then
+    # Names are not evidence under DDS Security: a plain participant named "coordinator" that
+    # the secure coordinator discovers (SPDP is in clear) must not keep it from starting.
+    "$cli" coordinator --domain "$domain" --profile "$plain_profile" --state-dir "$tmp/plain_state" \
+        >"$tmp/plain_coordinator.out" 2>"$tmp/plain_coordinator.log" &
+    plain_coordinator=$!
+    pids+=($plain_coordinator)
+    wait_for_log "$tmp/plain_coordinator.log" "coordinator serving" 20
+fi
 "$cli" coordinator --domain "$domain" --profile "$sec/coordinator/loopback.xml" \
     --state-dir "$tmp/state" >"$tmp/coordinator.out" 2>"$tmp/coordinator.log" &
 coordinator=$!
@@ -199,6 +214,34 @@ plan_end_to_end)
 revoked_certificate)
     expect_unanswered revoked "$tmp/revoked.xml" 5 "the revoked client"
     secure_plan_and_compare valid
+    ;;
+one_coordinator)
+    grep -q "another coordinator (participant" "$tmp/coordinator.log" &&
+        fail "the secure coordinator counted the plain one: $(grep -m1 "another coordinator" "$tmp/coordinator.log")"
+    guid="$(sed -n 's/.*another coordinator (participant \([0-9a-f.]*\)) joined this domain.*/\1/p' \
+        "$tmp/plain_coordinator.log" | head -1)"
+    [ -n "$guid" ] || fail "control: the plain coordinator never saw the secure one"
+    code=0
+    "$cli" coordinator --domain "$domain" --profile "$sec/coordinator/loopback.xml" \
+        --state-dir "$tmp/state2" >"$tmp/second.out" 2>"$tmp/second.log" || code=$?
+    [ "$code" = 1 ] || fail "a second secure coordinator exited $code, not 1"
+    grep -q "another coordinator (participant $guid) is serving DDS domain $domain; refusing" \
+        "$tmp/second.log" || fail "the second secure coordinator did not name the first: $(cat "$tmp/second.log")"
+    bash "$deploy/dds/security/make_security.sh" profile "$sec" client loopback \
+        >"$tmp/client_named_coordinator.xml" 2>>"$tmp/make_security.log"
+    code=0
+    "$cli" coordinator --domain "$domain" --profile "$tmp/client_named_coordinator.xml" \
+        --state-dir "$tmp/state3" >"$tmp/impostor.out" 2>"$tmp/impostor.log" || code=$?
+    wait_for_log "$tmp/coordinator.log" "is named 'coordinator' but its certificate is not a coordinator's" 10
+    impostor="$(sed -n "s/.*participant \([0-9a-f.]*\) is named 'coordinator' but.*/\1/p" \
+        "$tmp/coordinator.log" | head -1)"
+    ! grep -q "another coordinator (participant $impostor)" "$tmp/coordinator.log" ||
+        fail "the secure coordinator counted the client certificate named 'coordinator'"
+    # It saw the second secure coordinator (a real one) join, and nothing else.
+    [ "$(grep -c "another coordinator (participant" "$tmp/coordinator.log")" = 1 ] ||
+        fail "the secure coordinator counted more than the second secure one: $(grep "another coordinator (participant" "$tmp/coordinator.log")"
+    secure_plan_and_compare after
+    kill -0 "$plain_coordinator" 2>/dev/null || fail "the plain coordinator died"
     ;;
 *)
     fail "unknown case"
