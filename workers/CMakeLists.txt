@@ -7,5 +7,6 @@ add_library(trajswarm_worker STATIC
   worker.cpp)
 # Included as "workers/worker.hpp".
 target_include_directories(trajswarm_worker PUBLIC ${CMAKE_SOURCE_DIR})
+# trajswarm_protocol: the costs go on the wire through its conversions.
 target_link_libraries(trajswarm_worker PUBLIC trajswarm_core trajswarm_dds trajswarm_idl
-  spdlog::spdlog Threads::Threads)
+  trajswarm_protocol spdlog::spdlog Threads::Threads)

@@ -5,6 +5,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "protocol/wire.hpp"
 #include "trajswarm/core/error.hpp"
 
 namespace trajswarm::worker {
@@ -14,9 +15,7 @@ using Clock = std::chrono::steady_clock;
 struct EvaluationPool::Job {
     std::shared_ptr<CachedProblem> problem;
     trajswarm_idl::CandidateBatch batch;
-    trajswarm_idl::EvaluationBatch result;
-    // sequence<boolean> is a std::vector<bool>: its bits cannot be written by several threads.
-    std::vector<unsigned char> feasible;
+    trajswarm_idl::EvaluationBatch result;  // each thread writes the costs of its candidates
     std::size_t candidates = 0;
     std::size_t next = 0;      // next candidate to hand out (under the pool's mutex)
     std::size_t finished = 0;  // candidates done (under the pool's mutex)
@@ -35,40 +34,9 @@ trajswarm_idl::EvaluationBatch empty_result(const trajswarm_idl::CandidateBatch&
     result.batch_id(batch.batch_id());
     result.worker_id(worker_id);
     result.candidate_ids(batch.candidate_ids());
-    result.totals().resize(n);
-    result.execution_time().resize(n);
-    result.joint_distance().resize(n);
-    result.cartesian_length().resize(n);
-    result.singularity().resize(n);
-    result.obstacle().resize(n);
-    result.unreachable_samples().resize(n);
-    result.joint_limit_samples().resize(n);
-    result.colliding_samples().resize(n);
-    result.penalty().resize(n);
-    result.uncertified_segments().resize(n);
-    result.min_clearance().resize(n);
-    result.min_manipulability().resize(n);
-    result.feasible().resize(n);
+    result.costs().resize(n);
     result.evaluation_seconds(0.0);
     return result;
-}
-
-void store(trajswarm_idl::EvaluationBatch& result, std::vector<unsigned char>& feasible,
-           std::size_t i, const CostBreakdown& cost) {
-    result.totals()[i] = cost.total;
-    result.execution_time()[i] = cost.execution_time;
-    result.joint_distance()[i] = cost.joint_distance;
-    result.cartesian_length()[i] = cost.cartesian_length;
-    result.singularity()[i] = cost.singularity;
-    result.obstacle()[i] = cost.obstacle;
-    result.unreachable_samples()[i] = static_cast<std::uint32_t>(cost.unreachable_samples);
-    result.joint_limit_samples()[i] = static_cast<std::uint32_t>(cost.joint_limit_samples);
-    result.colliding_samples()[i] = static_cast<std::uint32_t>(cost.colliding_samples);
-    result.penalty()[i] = cost.penalty;
-    result.min_clearance()[i] = cost.min_clearance;
-    result.min_manipulability()[i] = cost.min_manipulability;
-    result.uncertified_segments()[i] = static_cast<std::uint32_t>(cost.uncertified_segments);
-    feasible[i] = cost.feasible ? 1 : 0;
 }
 
 }  // namespace
@@ -110,7 +78,6 @@ void EvaluationPool::submit(std::shared_ptr<CachedProblem> problem,
     auto job = std::make_shared<Job>();
     job->candidates = batch.candidate_ids().size();
     job->result = empty_result(batch, worker_id_, job->candidates);
-    job->feasible.assign(job->candidates, 0);
     job->problem = std::move(problem);
     job->batch = std::move(batch);
     if (job->candidates == 0) {
@@ -207,7 +174,7 @@ void EvaluationPool::run_thread(std::size_t index) {
             const CostBreakdown cost =
                 evaluate(*job->problem->model, job->batch.values().data() + i * dimension,
                          *job->problem->workspaces[index]);
-            store(job->result, job->feasible, i, cost);
+            job->result.costs()[i] = coordinator::to_wire(cost);
         } catch (const std::exception& e) {
             ok = false;
             spdlog::error("request {} batch {}: evaluating candidate {} failed: {}",
@@ -229,8 +196,6 @@ void EvaluationPool::run_thread(std::size_t index) {
 void EvaluationPool::finish(Job& job, std::unique_lock<std::mutex>& lock) {
     job.result.evaluation_seconds(
         std::chrono::duration<double>(Clock::now() - job.started).count());
-    for (std::size_t i = 0; i < job.candidates; ++i)
-        job.result.feasible()[i] = job.feasible[i] != 0;
     // The completion queues the result elsewhere: never hold the pool's lock while calling out.
     lock.unlock();
     if (!job.failed)

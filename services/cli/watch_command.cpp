@@ -9,6 +9,8 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include <spdlog/spdlog.h>
@@ -20,6 +22,7 @@
 #include "request_senders.hpp"
 #include "support/shutdown_signal.hpp"
 #include "trajswarm/dds/reader.hpp"
+#include "trajswarm/problem/cost_breakdown_fields.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -38,20 +41,31 @@ Json number(double value) {
     return std::isfinite(value) ? Json(value) : Json();
 }
 
-Json breakdown_json(const trajswarm_idl::CostBreakdown& b) {
+// The breakdown as `watch` has always shown it: the fields of the list (cost_breakdown_fields.hpp)
+// in its order, but the total (the message's cost) and uncertified_segments.
+Json breakdown_json(const trajswarm_idl::CostBreakdown& wire) {
     Json j;
-    j["execution_time"] = number(b.execution_time());
-    j["joint_distance"] = number(b.joint_distance());
-    j["cartesian_length"] = number(b.cartesian_length());
-    j["singularity"] = number(b.singularity());
-    j["obstacle"] = number(b.obstacle());
-    j["unreachable_samples"] = b.unreachable_samples();
-    j["joint_limit_samples"] = b.joint_limit_samples();
-    j["colliding_samples"] = b.colliding_samples();
-    j["penalty"] = number(b.penalty());
-    j["min_clearance"] = number(b.min_clearance());
-    j["min_manipulability"] = number(b.min_manipulability());
-    j["feasible"] = b.feasible();
+    const CostBreakdown breakdown = coordinator::from_wire(wire);
+    visit_cost_breakdown_fields(breakdown, [&](const char* name, const auto& value) {
+        const std::string field = name;
+        if (field == "total" || field == "uncertified_segments")
+            return;
+        if constexpr (std::is_same_v<std::decay_t<decltype(value)>, double>)
+            j[field] = number(value);
+        else
+            j[field] = value;
+    });
+    return j;
+}
+
+// The first fields of a progress or best-trajectory line.
+template <typename Message>
+Json running_json(const char* type, const Message& m) {
+    Json j;
+    j["type"] = type;
+    j["request_id"] = m.request_id();
+    j["iteration"] = m.iteration();
+    j["evaluations"] = m.evaluations();
     return j;
 }
 
@@ -85,11 +99,7 @@ Json status_json(const trajswarm_idl::PlanStatus& s) {
 }
 
 Json progress_json(const trajswarm_idl::Progress& p) {
-    Json j;
-    j["type"] = "progress";
-    j["request_id"] = p.request_id();
-    j["iteration"] = p.iteration();
-    j["evaluations"] = p.evaluations();
+    Json j = running_json("progress", p);
     j["best_cost"] = number(p.best_cost());
     j["feasible"] = p.best_breakdown().feasible();
     j["evaluations_per_second"] = p.evaluations_per_second();
@@ -98,11 +108,7 @@ Json progress_json(const trajswarm_idl::Progress& p) {
 }
 
 Json best_json(const trajswarm_idl::BestTrajectory& b) {
-    Json j;
-    j["type"] = "best";
-    j["request_id"] = b.request_id();
-    j["iteration"] = b.iteration();
-    j["evaluations"] = b.evaluations();
+    Json j = running_json("best", b);
     j["cost"] = number(b.cost());
     j["breakdown"] = breakdown_json(b.breakdown());
     j["samples"] = b.times().size();

@@ -1,129 +1,122 @@
 #include "protocol/wire.hpp"
 
+#include <array>
+#include <cstddef>
+
+#include <fastcdr/Cdr.h>
+#include <fastcdr/FastBuffer.h>
+
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/problem/cost_breakdown_fields.hpp"
 
 namespace trajswarm::coordinator {
+namespace {
+
+// trajswarm_idl::CostBreakdown declares CostBreakdown's fields in the order of their one list
+// (cost_breakdown_fields.hpp), so a breakdown converts through the record's CDR form: the list is
+// visited into it (or out of it) and the generated code reads (or wrote) it. No field is named
+// here; a record that disagrees with the list in size is an error, not a misread.
+class BreakdownCdr {
+    // 9 doubles, 4 counts and a flag: 89 bytes with the doubles' alignment.
+    std::array<char, 128> bytes_{};
+    eprosima::fastcdr::FastBuffer buffer_{bytes_.data(), bytes_.size()};
+
+  public:
+    eprosima::fastcdr::Cdr cdr{buffer_};  // after the buffer it writes to
+
+    void write(double value) { cdr << value; }
+    void write(int count) { cdr << static_cast<std::uint32_t>(count); }
+    void write(bool flag) { cdr << flag; }
+    void read(double& value) { cdr >> value; }
+    void read(int& count) {
+        std::uint32_t wire = 0;
+        cdr >> wire;
+        count = static_cast<int>(wire);
+    }
+    void read(bool& flag) { cdr >> flag; }
+
+    // Back to the start for reading; the number of bytes written.
+    std::size_t rewind() {
+        const std::size_t written = cdr.getSerializedDataLength();
+        cdr.reset();
+        return written;
+    }
+    void check_read(std::size_t written) const {
+        if (cdr.getSerializedDataLength() != written) {
+            throw Error("trajswarm_idl::CostBreakdown does not match cost_breakdown_fields.hpp (" +
+                        std::to_string(cdr.getSerializedDataLength()) + " bytes read of " +
+                        std::to_string(written) + ")");
+        }
+    }
+};
+
+// Each field of a request with its wire field, for both directions (`Data` and `Wire` are const
+// on the side that is read).
+template <typename Data, typename Wire, typename Copy>
+void pair_request_fields(Data& d, Wire& r, Copy copy) {
+    copy(d.request_id, r.request_id());
+    copy(d.client_id, r.client_id());
+    copy(d.scenario_yaml, r.scenario_yaml());
+    copy(d.robot_urdf, r.robot_urdf());
+    copy(d.acceleration_limits, r.acceleration_limits());
+    copy(d.torque_limits, r.torque_limits());
+    copy(d.algorithm, r.algorithm());
+    copy(d.parameter_names, r.parameter_names());
+    copy(d.parameter_values, r.parameter_values());
+    copy(d.seed, r.seed());
+    copy(d.max_evaluations, r.max_evaluations());
+    copy(d.max_iterations, r.max_iterations());
+    copy(d.max_wall_seconds, r.max_wall_seconds());
+    copy(d.target_cost, r.target_cost());
+    copy(d.stall_iterations, r.stall_iterations());
+    copy(d.cancel_token_digest, r.cancel_token_digest());
+}
+
+}  // namespace
 
 PlanRequestData from_wire(const trajswarm_idl::PlanRequest& r) {
     PlanRequestData d;
-    d.request_id = r.request_id();
-    d.client_id = r.client_id();
-    d.scenario_yaml = r.scenario_yaml();
-    d.robot_urdf = r.robot_urdf();
-    d.acceleration_limits = r.acceleration_limits();
-    d.torque_limits = r.torque_limits();
-    d.algorithm = r.algorithm();
-    d.parameter_names = r.parameter_names();
-    d.parameter_values = r.parameter_values();
-    d.seed = r.seed();
-    d.max_evaluations = r.max_evaluations();
-    d.max_iterations = r.max_iterations();
-    d.max_wall_seconds = r.max_wall_seconds();
-    d.target_cost = r.target_cost();
-    d.stall_iterations = r.stall_iterations();
-    d.cancel_token_digest = r.cancel_token_digest();
+    pair_request_fields(d, r, [](auto& value, const auto& wire) { value = wire; });
     return d;
 }
 
 trajswarm_idl::PlanRequest to_wire(const PlanRequestData& d) {
     trajswarm_idl::PlanRequest r;
-    r.request_id(d.request_id);
-    r.client_id(d.client_id);
-    r.scenario_yaml(d.scenario_yaml);
-    r.robot_urdf(d.robot_urdf);
-    r.acceleration_limits(d.acceleration_limits);
-    r.torque_limits(d.torque_limits);
-    r.algorithm(d.algorithm);
-    r.parameter_names(d.parameter_names);
-    r.parameter_values(d.parameter_values);
-    r.seed(d.seed);
-    r.max_evaluations(d.max_evaluations);
-    r.max_iterations(d.max_iterations);
-    r.max_wall_seconds(d.max_wall_seconds);
-    r.target_cost(d.target_cost);
-    r.stall_iterations(d.stall_iterations);
-    r.cancel_token_digest(d.cancel_token_digest);
+    pair_request_fields(d, r, [](const auto& value, auto& wire) { wire = value; });
     return r;
 }
 
 trajswarm_idl::CostBreakdown to_wire(const CostBreakdown& b) {
+    BreakdownCdr form;
+    visit_cost_breakdown_fields(b, [&](const char*, const auto& value) { form.write(value); });
+    const std::size_t written = form.rewind();
     trajswarm_idl::CostBreakdown w;
-    w.execution_time(b.execution_time);
-    w.joint_distance(b.joint_distance);
-    w.cartesian_length(b.cartesian_length);
-    w.singularity(b.singularity);
-    w.obstacle(b.obstacle);
-    w.unreachable_samples(static_cast<std::uint32_t>(b.unreachable_samples));
-    w.joint_limit_samples(static_cast<std::uint32_t>(b.joint_limit_samples));
-    w.colliding_samples(static_cast<std::uint32_t>(b.colliding_samples));
-    w.uncertified_segments(static_cast<std::uint32_t>(b.uncertified_segments));
-    w.penalty(b.penalty);
-    w.min_clearance(b.min_clearance);
-    w.min_manipulability(b.min_manipulability);
-    w.feasible(b.feasible);
+    w.deserialize(form.cdr);
+    form.check_read(written);
     return w;
 }
 
-CostBreakdown from_wire(const trajswarm_idl::CostBreakdown& w, double total) {
+CostBreakdown from_wire(const trajswarm_idl::CostBreakdown& w) {
+    BreakdownCdr form;
+    w.serialize(form.cdr);
+    const std::size_t written = form.rewind();
     CostBreakdown b;
-    b.total = total;
-    b.execution_time = w.execution_time();
-    b.joint_distance = w.joint_distance();
-    b.cartesian_length = w.cartesian_length();
-    b.singularity = w.singularity();
-    b.obstacle = w.obstacle();
-    b.unreachable_samples = static_cast<int>(w.unreachable_samples());
-    b.joint_limit_samples = static_cast<int>(w.joint_limit_samples());
-    b.colliding_samples = static_cast<int>(w.colliding_samples());
-    b.uncertified_segments = static_cast<int>(w.uncertified_segments());
-    b.penalty = w.penalty();
-    b.min_clearance = w.min_clearance();
-    b.min_manipulability = w.min_manipulability();
-    b.feasible = w.feasible();
+    visit_cost_breakdown_fields(b, [&](const char*, auto& value) { form.read(value); });
+    form.check_read(written);
     return b;
 }
 
 bool evaluation_results(const trajswarm_idl::EvaluationBatch& e,
                         std::vector<CostBreakdown>& results, std::string& problem) {
     const std::size_t n = e.candidate_ids().size();
-    const std::size_t sizes[] = {e.totals().size(),
-                                 e.execution_time().size(),
-                                 e.joint_distance().size(),
-                                 e.cartesian_length().size(),
-                                 e.singularity().size(),
-                                 e.obstacle().size(),
-                                 e.unreachable_samples().size(),
-                                 e.joint_limit_samples().size(),
-                                 e.colliding_samples().size(),
-                                 e.penalty().size(),
-                                 e.min_clearance().size(),
-                                 e.min_manipulability().size(),
-                                 e.feasible().size(),
-                                 e.uncertified_segments().size()};
-    for (std::size_t size : sizes) {
-        if (size != n) {
-            problem = "a sequence has " + std::to_string(size) + " entries for " +
-                      std::to_string(n) + " candidates";
-            return false;
-        }
+    if (e.costs().size() != n) {
+        problem = "costs has " + std::to_string(e.costs().size()) + " entries for " +
+                  std::to_string(n) + " candidates";
+        return false;
     }
     results.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        CostBreakdown& b = results[i];
-        b.total = e.totals()[i];
-        b.execution_time = e.execution_time()[i];
-        b.joint_distance = e.joint_distance()[i];
-        b.cartesian_length = e.cartesian_length()[i];
-        b.singularity = e.singularity()[i];
-        b.obstacle = e.obstacle()[i];
-        b.unreachable_samples = static_cast<int>(e.unreachable_samples()[i]);
-        b.joint_limit_samples = static_cast<int>(e.joint_limit_samples()[i]);
-        b.colliding_samples = static_cast<int>(e.colliding_samples()[i]);
-        b.penalty = e.penalty()[i];
-        b.min_clearance = e.min_clearance()[i];
-        b.min_manipulability = e.min_manipulability()[i];
-        b.feasible = e.feasible()[i];
-        b.uncertified_segments = static_cast<int>(e.uncertified_segments()[i]);
+        results[i] = from_wire(e.costs()[i]);
     }
     return true;
 }

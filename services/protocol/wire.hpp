@@ -18,11 +18,13 @@ namespace trajswarm::coordinator {
 PlanRequestData from_wire(const trajswarm_idl::PlanRequest& request);
 trajswarm_idl::PlanRequest to_wire(const PlanRequestData& request);
 
+// Every field of the list (trajswarm/problem/cost_breakdown_fields.hpp); the torque fields
+// outside it stay on the worker. Counts travel as unsigned long.
 trajswarm_idl::CostBreakdown to_wire(const CostBreakdown& breakdown);
-CostBreakdown from_wire(const trajswarm_idl::CostBreakdown& breakdown, double total);
+CostBreakdown from_wire(const trajswarm_idl::CostBreakdown& breakdown);
 
-// The results of an EvaluationBatch in message order. Returns false (and says why) unless every
-// parallel sequence has as many entries as candidate_ids.
+// The results of an EvaluationBatch in message order. Returns false (and says why) unless there
+// are as many costs as candidate_ids.
 bool evaluation_results(const trajswarm_idl::EvaluationBatch& evaluation,
                         std::vector<CostBreakdown>& results, std::string& problem);
 

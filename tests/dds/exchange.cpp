@@ -73,6 +73,7 @@ std::string text(const std::string& tag, std::size_t bytes) {
 
 trajswarm_idl::CostBreakdown make_breakdown(std::uint64_t stream) {
     trajswarm_idl::CostBreakdown b;
+    b.total(value_at(stream, 7));
     b.execution_time(value_at(stream, 0));
     b.joint_distance(value_at(stream, 1));
     b.cartesian_length(value_at(stream, 2));
@@ -81,6 +82,7 @@ trajswarm_idl::CostBreakdown make_breakdown(std::uint64_t stream) {
     b.unreachable_samples(static_cast<std::uint32_t>(mix(stream) % 7));
     b.joint_limit_samples(static_cast<std::uint32_t>(mix(stream + 1) % 5));
     b.colliding_samples(3);
+    b.uncertified_segments(static_cast<std::uint32_t>(mix(stream + 2) % 4));
     b.penalty(value_at(stream, 5));
     b.min_clearance(std::numeric_limits<double>::infinity());
     b.min_manipulability(value_at(stream, 6));
@@ -94,14 +96,15 @@ void compare(std::vector<std::string>& diffs, const char* field, bool equal) {
 }
 
 bool same(const trajswarm_idl::CostBreakdown& a, const trajswarm_idl::CostBreakdown& b) {
-    return same_bits(a.execution_time(), b.execution_time()) &&
+    return same_bits(a.total(), b.total()) && same_bits(a.execution_time(), b.execution_time()) &&
            same_bits(a.joint_distance(), b.joint_distance()) &&
            same_bits(a.cartesian_length(), b.cartesian_length()) &&
            same_bits(a.singularity(), b.singularity()) && same_bits(a.obstacle(), b.obstacle()) &&
            a.unreachable_samples() == b.unreachable_samples() &&
            a.joint_limit_samples() == b.joint_limit_samples() &&
-           a.colliding_samples() == b.colliding_samples() && same_bits(a.penalty(), b.penalty()) &&
-           same_bits(a.min_clearance(), b.min_clearance()) &&
+           a.colliding_samples() == b.colliding_samples() &&
+           a.uncertified_segments() == b.uncertified_segments() &&
+           same_bits(a.penalty(), b.penalty()) && same_bits(a.min_clearance(), b.min_clearance()) &&
            same_bits(a.min_manipulability(), b.min_manipulability()) &&
            a.feasible() == b.feasible();
 }
@@ -256,20 +259,22 @@ trajswarm_idl::EvaluationBatch evaluate(const trajswarm_idl::CandidateBatch& bat
             smallest = std::min(smallest, x);
             negatives += x < 0 ? 1 : 0;
         }
-        out.totals().push_back(squares);
-        out.execution_time().push_back(sum);
-        out.joint_distance().push_back(absolute);
-        out.cartesian_length().push_back(largest);
-        out.singularity().push_back(smallest);
-        out.obstacle().push_back(largest - smallest);
-        out.unreachable_samples().push_back(negatives);
-        out.joint_limit_samples().push_back(static_cast<std::uint32_t>(c));
-        out.colliding_samples().push_back(static_cast<std::uint32_t>(d - negatives));
-        out.penalty().push_back(squares > 100 ? 1e6 : 0.0);
-        out.min_clearance().push_back(c % 2 == 0 ? std::numeric_limits<double>::infinity()
-                                                 : sum / 3);
-        out.min_manipulability().push_back(absolute / static_cast<double>(d ? d : 1));
-        out.feasible().push_back(squares < 200);
+        trajswarm_idl::CostBreakdown cost;
+        cost.total(squares);
+        cost.execution_time(sum);
+        cost.joint_distance(absolute);
+        cost.cartesian_length(largest);
+        cost.singularity(smallest);
+        cost.obstacle(largest - smallest);
+        cost.unreachable_samples(negatives);
+        cost.joint_limit_samples(static_cast<std::uint32_t>(c));
+        cost.colliding_samples(static_cast<std::uint32_t>(d - negatives));
+        cost.uncertified_segments(static_cast<std::uint32_t>(c % 3));
+        cost.penalty(squares > 100 ? 1e6 : 0.0);
+        cost.min_clearance(c % 2 == 0 ? std::numeric_limits<double>::infinity() : sum / 3);
+        cost.min_manipulability(absolute / static_cast<double>(d ? d : 1));
+        cost.feasible(squares < 200);
+        out.costs().push_back(cost);
     }
     out.evaluation_seconds(1e-3 * static_cast<double>(batch.batch_id()));
     return out;
@@ -331,19 +336,10 @@ std::vector<std::string> differences(const trajswarm_idl::EvaluationBatch& a,
     compare(d, "batch_id", a.batch_id() == b.batch_id());
     compare(d, "worker_id", a.worker_id() == b.worker_id());
     compare(d, "candidate_ids", a.candidate_ids() == b.candidate_ids());
-    compare(d, "totals", same_bits(a.totals(), b.totals()));
-    compare(d, "execution_time", same_bits(a.execution_time(), b.execution_time()));
-    compare(d, "joint_distance", same_bits(a.joint_distance(), b.joint_distance()));
-    compare(d, "cartesian_length", same_bits(a.cartesian_length(), b.cartesian_length()));
-    compare(d, "singularity", same_bits(a.singularity(), b.singularity()));
-    compare(d, "obstacle", same_bits(a.obstacle(), b.obstacle()));
-    compare(d, "unreachable_samples", a.unreachable_samples() == b.unreachable_samples());
-    compare(d, "joint_limit_samples", a.joint_limit_samples() == b.joint_limit_samples());
-    compare(d, "colliding_samples", a.colliding_samples() == b.colliding_samples());
-    compare(d, "penalty", same_bits(a.penalty(), b.penalty()));
-    compare(d, "min_clearance", same_bits(a.min_clearance(), b.min_clearance()));
-    compare(d, "min_manipulability", same_bits(a.min_manipulability(), b.min_manipulability()));
-    compare(d, "feasible", a.feasible() == b.feasible());
+    bool costs_equal = a.costs().size() == b.costs().size();
+    for (std::size_t i = 0; costs_equal && i < a.costs().size(); ++i)
+        costs_equal = same(a.costs()[i], b.costs()[i]);
+    compare(d, "costs", costs_equal);
     compare(d, "evaluation_seconds", same_bits(a.evaluation_seconds(), b.evaluation_seconds()));
     return d;
 }

@@ -130,8 +130,12 @@ void wire_seeds(const std::string& dir) {
     answer.batch_id(4);
     answer.worker_id("w-1");
     answer.candidate_ids({1, 2});
-    answer.totals({1.5, 2.5});
-    answer.feasible({true, false});
+    std::vector<trajswarm_idl::CostBreakdown> costs(2);
+    costs[0].total(1.5);
+    costs[0].feasible(true);
+    costs[1].total(2.5);
+    costs[1].colliding_samples(3);
+    answer.costs(costs);
     wire_seed(dir, "evaluation_batch", 4, answer);
     trajswarm_idl::Progress progress;
     progress.request_id("r-1");

@@ -203,15 +203,10 @@ void forged_evaluations(const Options& o, Session& s) {
             e.worker_id(b.assigned_worker());
             e.candidate_ids(b.candidate_ids());
             const std::size_t n = b.candidate_ids().size();
-            e.totals(std::vector<double>(n, -1e9));
-            for (auto* v :
-                 {&e.execution_time(), &e.joint_distance(), &e.cartesian_length(), &e.singularity(),
-                  &e.obstacle(), &e.penalty(), &e.min_clearance(), &e.min_manipulability()})
-                v->assign(n, 0.0);
-            for (auto* v : {&e.unreachable_samples(), &e.joint_limit_samples(),
-                            &e.colliding_samples(), &e.uncertified_segments()})
-                v->assign(n, 0u);
-            e.feasible(std::vector<bool>(n, true));
+            trajswarm_idl::CostBreakdown cost;  // every other field 0
+            cost.total(-1e9);
+            cost.feasible(true);
+            e.costs(std::vector<trajswarm_idl::CostBreakdown>(n, cost));
             e.evaluation_seconds(0.0);
             if (answers->write(&e))
                 ++forged;

@@ -349,7 +349,8 @@ void publish(const Options& o) {
                 e.batch_id(seq);
                 e.worker_id(o.name);
                 e.candidate_ids({0});
-                e.totals({-1e9});
+                e.costs({trajswarm_idl::CostBreakdown()});
+                e.costs()[0].total(-1e9);
                 return e;
             });
     } else {

@@ -215,7 +215,7 @@ TEST(EvaluationPool, ResultsAreBitIdenticalToInProcessEvaluation) {
                 got = &c;
         ASSERT_NE(got, nullptr) << "batch " << batch.batch_id() << " not completed";
         if (batch.candidate_ids().empty()) {
-            EXPECT_TRUE(got->totals().empty());
+            EXPECT_TRUE(got->costs().empty());
             EXPECT_EQ(got->worker_id(), "pool-test");
             continue;
         }
@@ -231,11 +231,12 @@ TEST(EvaluationPool, ResultsAreBitIdenticalToInProcessEvaluation) {
     };
     auto changed = completed(2);
     const auto& original = sent[1];
-    ASSERT_EQ(changed.totals().size(), 7u);
-    changed.min_clearance().back() = std::nextafter(changed.min_clearance().back(), 1e300);
+    ASSERT_EQ(changed.costs().size(), 7u);
+    auto& last = changed.costs().back();
+    last.min_clearance(std::nextafter(last.min_clearance(), 1e300));
     const auto ulp = test::check_evaluation(changed, original, *cached->model, "pool-test");
     ASSERT_EQ(ulp.size(), 1u);
-    EXPECT_EQ(ulp[0], "min_clearance[" + std::to_string(changed.totals().size() - 1) + "]");
+    EXPECT_EQ(ulp[0], "min_clearance[" + std::to_string(changed.costs().size() - 1) + "]");
     auto reordered = sent[4];
     std::swap(reordered.candidate_ids()[0], reordered.candidate_ids()[1]);
     EXPECT_FALSE(
@@ -258,7 +259,7 @@ TEST(EvaluationPool, DiscardsOnlyBatchesThatHaveNotStarted) {
     ASSERT_TRUE(pool.wait_until_idle(std::chrono::seconds(20)));
     ASSERT_EQ(completions.batches.size(), 1u);
     EXPECT_EQ(completions.batches[0].batch_id(), 1u);
-    EXPECT_EQ(completions.batches[0].totals().size(), 1000u);
+    EXPECT_EQ(completions.batches[0].costs().size(), 1000u);
     EXPECT_EQ(pool.counters().evaluations, 1000u);
 }
 

@@ -148,15 +148,8 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
     check(d, got.evaluation_seconds() > 0 && got.evaluation_seconds() < 60,
           "evaluation_seconds " + std::to_string(got.evaluation_seconds()));
     const std::size_t n = sent.candidate_ids().size();
-    const bool sizes = got.totals().size() == n && got.execution_time().size() == n &&
-                       got.joint_distance().size() == n && got.cartesian_length().size() == n &&
-                       got.singularity().size() == n && got.obstacle().size() == n &&
-                       got.unreachable_samples().size() == n &&
-                       got.joint_limit_samples().size() == n &&
-                       got.colliding_samples().size() == n && got.penalty().size() == n &&
-                       got.min_clearance().size() == n && got.min_manipulability().size() == n &&
-                       got.feasible().size() == n && got.uncertified_segments().size() == n;
-    check(d, sizes, "sequence lengths");
+    const bool sizes = got.costs().size() == n;
+    check(d, sizes, "costs length");
     if (!sizes)
         return d;
     CostWorkspace workspace(model);
@@ -164,34 +157,36 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
     for (std::size_t i = 0; i < n; ++i) {
         const CostBreakdown expected =
             evaluate(model, sent.values().data() + i * dimension, workspace);
+        const trajswarm_idl::CostBreakdown& got_cost = got.costs()[i];
         const std::string at = "[" + std::to_string(i) + "]";
-        check(d, same_bits(got.totals()[i], expected.total), "totals" + at);
-        check(d, same_bits(got.execution_time()[i], expected.execution_time),
+        check(d, same_bits(got_cost.total(), expected.total), "totals" + at);
+        check(d, same_bits(got_cost.execution_time(), expected.execution_time),
               "execution_time" + at);
-        check(d, same_bits(got.joint_distance()[i], expected.joint_distance),
+        check(d, same_bits(got_cost.joint_distance(), expected.joint_distance),
               "joint_distance" + at);
-        check(d, same_bits(got.cartesian_length()[i], expected.cartesian_length),
+        check(d, same_bits(got_cost.cartesian_length(), expected.cartesian_length),
               "cartesian_length" + at);
-        check(d, same_bits(got.singularity()[i], expected.singularity), "singularity" + at);
-        check(d, same_bits(got.obstacle()[i], expected.obstacle), "obstacle" + at);
+        check(d, same_bits(got_cost.singularity(), expected.singularity), "singularity" + at);
+        check(d, same_bits(got_cost.obstacle(), expected.obstacle), "obstacle" + at);
         check(d,
-              got.unreachable_samples()[i] ==
+              got_cost.unreachable_samples() ==
                   static_cast<std::uint32_t>(expected.unreachable_samples),
               "unreachable_samples" + at);
         check(d,
-              got.joint_limit_samples()[i] ==
+              got_cost.joint_limit_samples() ==
                   static_cast<std::uint32_t>(expected.joint_limit_samples),
               "joint_limit_samples" + at);
-        check(d,
-              got.colliding_samples()[i] == static_cast<std::uint32_t>(expected.colliding_samples),
-              "colliding_samples" + at);
-        check(d, same_bits(got.penalty()[i], expected.penalty), "penalty" + at);
-        check(d, same_bits(got.min_clearance()[i], expected.min_clearance), "min_clearance" + at);
-        check(d, same_bits(got.min_manipulability()[i], expected.min_manipulability),
+        check(
+            d,
+            got_cost.colliding_samples() == static_cast<std::uint32_t>(expected.colliding_samples),
+            "colliding_samples" + at);
+        check(d, same_bits(got_cost.penalty(), expected.penalty), "penalty" + at);
+        check(d, same_bits(got_cost.min_clearance(), expected.min_clearance), "min_clearance" + at);
+        check(d, same_bits(got_cost.min_manipulability(), expected.min_manipulability),
               "min_manipulability" + at);
-        check(d, got.feasible()[i] == expected.feasible, "feasible" + at);
+        check(d, got_cost.feasible() == expected.feasible, "feasible" + at);
         check(d,
-              got.uncertified_segments()[i] ==
+              got_cost.uncertified_segments() ==
                   static_cast<std::uint32_t>(expected.uncertified_segments),
               "uncertified_segments" + at);
     }

@@ -101,20 +101,7 @@ std::string bound_violation(const EvaluationBatch& s) {
         .text("request_id", s.request_id(), ID_MAX)
         .text("worker_id", s.worker_id(), ID_MAX)
         .sequence("candidate_ids", s.candidate_ids(), n)
-        .sequence("totals", s.totals(), n)
-        .sequence("execution_time", s.execution_time(), n)
-        .sequence("joint_distance", s.joint_distance(), n)
-        .sequence("cartesian_length", s.cartesian_length(), n)
-        .sequence("singularity", s.singularity(), n)
-        .sequence("obstacle", s.obstacle(), n)
-        .sequence("unreachable_samples", s.unreachable_samples(), n)
-        .sequence("joint_limit_samples", s.joint_limit_samples(), n)
-        .sequence("colliding_samples", s.colliding_samples(), n)
-        .sequence("penalty", s.penalty(), n)
-        .sequence("min_clearance", s.min_clearance(), n)
-        .sequence("min_manipulability", s.min_manipulability(), n)
-        .sequence("feasible", s.feasible(), n)
-        .sequence("uncertified_segments", s.uncertified_segments(), n)
+        .sequence("costs", s.costs(), n)
         .result();
 }
 
