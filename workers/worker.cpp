@@ -17,13 +17,13 @@
 #include <spdlog/spdlog.h>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/dds/keyed_reader.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
 #include "trajswarm/dds/writer.hpp"
 #include "workers/batch_triage.hpp"
 #include "workers/cached_problem.hpp"
 #include "workers/evaluation_pool.hpp"
-#include "workers/keyed_reader.hpp"
 
 namespace trajswarm::worker {
 
@@ -89,7 +89,7 @@ struct Worker::Impl {
     void request_stop();
 
     // Main-loop steps; all run on the thread that called run().
-    bool handle_problem_event(InstanceEvent<Problem>& event);
+    bool handle_problem_event(dds::InstanceEvent<Problem>& event);
     void route(CandidateBatch batch, const dds::ParticipantId& sender, Clock::time_point now);
     void retry_waiting(Clock::time_point now);
     void expire_waiting(Clock::time_point now);
@@ -109,7 +109,7 @@ struct Worker::Impl {
     // loop.
     std::mutex mutex;
     std::condition_variable wake;
-    std::deque<InstanceEvent<Problem>> problem_events;
+    std::deque<dds::InstanceEvent<Problem>> problem_events;
     std::deque<dds::Received<CandidateBatch>> arrived;
     std::deque<EvaluationBatch> done;
     // The main loop's `cache` as of its last change, for the batch listener's fast path.
@@ -134,7 +134,7 @@ struct Worker::Impl {
     // The newest Problem from another participant than the cached one's publisher, per request
     // (at most kMaxForeignProblems): a restarted coordinator is another participant, and its
     // Problem is taken once the old one's instance is gone (disposed, or its writer lost).
-    std::map<std::string, InstanceEvent<Problem>> foreign_problem;
+    std::map<std::string, dds::InstanceEvent<Problem>> foreign_problem;
     std::uint64_t foreign_problems = 0;
     std::uint64_t foreign_batches = 0;     // batches not from their Problem's publisher
     bool adopted_foreign_problem = false;  // listener_cache is stale
@@ -151,7 +151,7 @@ struct Worker::Impl {
     dds::Writer<WorkerStatus> status;
     EvaluationPool pool;
     dds::Reader<CandidateBatch> batches;
-    KeyedReader<Problem> problems;
+    dds::KeyedReader<Problem> problems;
 };
 
 Worker::Impl::Impl(WorkerOptions worker_options)
@@ -222,7 +222,7 @@ Worker::Impl::Impl(WorkerOptions worker_options)
                   wake.notify_one();
           },
           std::vector<std::string>{"", dds::worker_partition(id)}),
-      problems(participant, [this](InstanceEvent<Problem>&& event) {
+      problems(participant, [this](dds::InstanceEvent<Problem>&& event) {
           {
               std::lock_guard<std::mutex> lock(mutex);
               problem_events.push_back(std::move(event));
@@ -252,7 +252,7 @@ void Worker::Impl::run() {
                  thread_count, options.dds.domain, options.dds.profile_path);
     Clock::time_point next_heartbeat = Clock::now();
     while (true) {
-        std::deque<InstanceEvent<Problem>> new_problem_events;
+        std::deque<dds::InstanceEvent<Problem>> new_problem_events;
         std::deque<dds::Received<CandidateBatch>> new_batches;
         bool stop = false;
         {
@@ -296,10 +296,10 @@ void Worker::Impl::run() {
     shutdown();
 }
 
-bool Worker::Impl::handle_problem_event(InstanceEvent<Problem>& event) {
-    if (event.kind != InstanceEventKind::kSample) {
+bool Worker::Impl::handle_problem_event(dds::InstanceEvent<Problem>& event) {
+    if (event.kind != dds::InstanceEventKind::kSample) {
         const char* why =
-            event.kind == InstanceEventKind::kDisposed ? "disposed" : "left without writers";
+            event.kind == dds::InstanceEventKind::kDisposed ? "disposed" : "left without writers";
         if (event.key.empty() || cache.erase(event.key) == 0) {
             spdlog::debug("a Problem instance {} (not cached)", why);
             return false;
@@ -307,7 +307,7 @@ bool Worker::Impl::handle_problem_event(InstanceEvent<Problem>& event) {
         spdlog::info("problem '{}' {}: forgotten", event.key, why);
         const auto waiting = foreign_problem.find(event.key);
         if (waiting != foreign_problem.end()) {
-            InstanceEvent<Problem> next = std::move(waiting->second);
+            dds::InstanceEvent<Problem> next = std::move(waiting->second);
             foreign_problem.erase(waiting);
             handle_problem_event(next);
         }
@@ -361,7 +361,7 @@ void Worker::Impl::route(CandidateBatch batch, const dds::ParticipantId& sender,
     const auto aside = foreign_problem.find(batch.request_id());
     if (aside != foreign_problem.end() && aside->second.sender == sender &&
         aside->second.sample.revision() == batch.problem_revision()) {
-        InstanceEvent<Problem> next = std::move(aside->second);
+        dds::InstanceEvent<Problem> next = std::move(aside->second);
         foreign_problem.erase(aside);
         spdlog::info("problem '{}': batches use revision {} of {}: taking it", batch.request_id(),
                      batch.problem_revision(), dds::to_string(next.sender));

@@ -1,8 +1,9 @@
 # DDS tests: each uses its own domain id (201-207) so that they can run in parallel.
 find_package(GTest REQUIRED)
 
-# The coordinator/worker exchange and the /proc socket audit, shared by the tests and dds_peer.
-add_library(trajswarm_dds_test_support STATIC exchange.cpp socket_audit.cpp)
+# The coordinator/worker exchange, the /proc socket audit and child processes, shared by the tests,
+# dds_peer and the worker tests.
+add_library(trajswarm_dds_test_support STATIC exchange.cpp socket_audit.cpp child_process.cpp)
 target_include_directories(trajswarm_dds_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(trajswarm_dds_test_support PUBLIC trajswarm_dds Threads::Threads)
 

@@ -1,9 +1,5 @@
 #include "exchange.hpp"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +10,7 @@
 #include <optional>
 #include <thread>
 
+#include "child_process.hpp"
 #include "socket_audit.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
@@ -115,56 +112,6 @@ std::string join(const std::vector<std::string>& parts) {
         out += (out.empty() ? "" : ", ") + part;
     return out;
 }
-
-// The started worker process: killed (and its shared memory cleaned) unless it was reaped.
-class ChildProcess {
-  public:
-    explicit ChildProcess(const std::vector<std::string>& argv) {
-        std::vector<char*> args;
-        for (const auto& arg : argv)
-            args.push_back(const_cast<char*>(arg.c_str()));
-        args.push_back(nullptr);
-        pid_ = fork();
-        if (pid_ == 0) {
-            // Fast DDS opens its sockets without CLOEXEC: without this the worker would hold the
-            // coordinator's ports (and show up as their owner).
-            close_range(3, ~0U, 0);
-            execv(args[0], args.data());
-            _exit(127);
-        }
-    }
-    ~ChildProcess() {
-        if (pid_ <= 0)
-            return;
-        kill(pid_, SIGKILL);
-        waitpid(pid_, nullptr, 0);
-        // A killed Fast DDS process leaves its /dev/shm segments behind.
-        if (std::system("fastdds shm clean >/dev/null 2>&1") != 0) {
-            std::cerr << "fastdds shm clean failed\n";
-        }
-    }
-    ChildProcess(const ChildProcess&) = delete;
-    ChildProcess& operator=(const ChildProcess&) = delete;
-
-    bool started() const { return pid_ > 0; }
-
-    // The exit code, or nullopt if it did not exit within `timeout`.
-    std::optional<int> wait(milliseconds timeout) {
-        const auto deadline = Clock::now() + timeout;
-        while (Clock::now() < deadline) {
-            int status = 0;
-            if (waitpid(pid_, &status, WNOHANG) == pid_) {
-                pid_ = -1;
-                return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-            }
-            std::this_thread::sleep_for(milliseconds(20));
-        }
-        return std::nullopt;
-    }
-
-  private:
-    pid_t pid_ = -1;
-};
 
 milliseconds remaining(Clock::time_point deadline) {
     return std::max(milliseconds(0),
@@ -368,7 +315,7 @@ ExchangeResult run_coordinator(const ExchangeOptions& options) {
              options.settings.participant_profile, "--batches", std::to_string(total),
              "--candidates", std::to_string(options.candidates), "--dimension",
              std::to_string(options.dimension)});
-        if (!worker.started()) {
+        if (!worker.running()) {
             fail("could not start " + options.peer_path);
             return result;
         }

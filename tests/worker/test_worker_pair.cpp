@@ -84,13 +84,11 @@ void start_and_wait(std::unique_ptr<ChildProcess>& child, const std::string& nam
 TEST(WorkerPair, BatchesAreAnsweredByTheirAssigneesAsWorkersComeAndGo) {
     const ReferenceProblem reference(std::string(TRAJSWARM_DEPLOY_DIR) +
                                      "/scenarios/two_obstacles.yaml");
-    dds::DdsSettings settings;
-    settings.domain = kDomain;
-    auto participant = dds::make_participant(settings, "test coordinator");
-    dds::Writer<trajswarm_idl::Problem> problems(participant);
-    dds::Writer<trajswarm_idl::CandidateBatch> batches(participant);
-    EvaluationCollector results(participant);
-    StatusLog statuses(participant);
+    TestCoordinator coordinator(kDomain);
+    auto& problems = coordinator.problems;
+    auto& batches = coordinator.batches;
+    auto& results = coordinator.evaluations;
+    auto& statuses = coordinator.statuses;
     Random random(77);
     problems.write(make_problem(kRequest, 1, reference));
 

@@ -56,21 +56,18 @@ TEST(WorkerProcess, ServesDiscoveredProblemsAndLeavesCleanly) {
     const std::map<std::string, const CostModel*> models = {{"req-two", &two.model},
                                                             {"req-one", &one.model}};
 
-    dds::DdsSettings settings;
-    settings.domain = kDomain;
-    auto participant = dds::make_participant(settings, "test coordinator");
-    dds::Writer<trajswarm_idl::Problem> problems(participant);
-    dds::Writer<trajswarm_idl::CandidateBatch> batch_writer(participant);
-    EvaluationCollector evaluations(participant);
-    StatusLog statuses(participant);
-    SentBatches batches(batch_writer);
+    TestCoordinator coordinator(kDomain);
+    auto& problems = coordinator.problems;
+    auto& evaluations = coordinator.evaluations;
+    auto& statuses = coordinator.statuses;
+    SentBatches batches(coordinator.batches);
     Random random(20240611);
 
     // Before the worker exists: its Problems must reach it (TRANSIENT_LOCAL). The batch cannot
     // (VOLATILE, nobody matched): it is neither expected nor forbidden.
     problems.write(make_problem("req-two", 1, two));
     problems.write(make_problem("req-one", 3, one));
-    batch_writer.write(
+    coordinator.batches.write(
         make_batch("req-two", 1, 999, "", random_candidates(two.model, random, 2, true), 0));
 
     ChildProcess worker(worker_command(kDomain, kThreads, kWorkerName));
@@ -78,7 +75,7 @@ TEST(WorkerProcess, ServesDiscoveredProblemsAndLeavesCleanly) {
     const auto started = Clock::now();
     ASSERT_TRUE(statuses.wait_for(kWorkerName, seconds(20), [](const auto&) { return true; }))
         << "no WorkerStatus from the worker";
-    ASSERT_TRUE(batch_writer.wait_for_readers(1, seconds(20)));
+    ASSERT_TRUE(coordinator.batches.wait_for_readers(1, seconds(20)));
     ASSERT_TRUE(evaluations.reader().wait_for_writers(1, seconds(20)));
 
     // Valid batches (assigned to the worker or to anyone) interleaved with ones it must not

@@ -1,12 +1,6 @@
 #include "worker_test_support.hpp"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
 #include <cstring>
-#include <iostream>
 
 #ifndef TRAJSWARM_CLI_PATH
 #error "TRAJSWARM_CLI_PATH must name the trajswarm executable"
@@ -27,55 +21,9 @@ void check(std::vector<std::string>& differences, bool equal, const std::string&
 
 }  // namespace
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
-    std::vector<char*> args;
-    for (const auto& arg : argv)
-        args.push_back(const_cast<char*>(arg.c_str()));
-    args.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-        close_range(3, ~0U, 0);
-        execv(args[0], args.data());
-        _exit(127);
-    }
-}
-
-ChildProcess::~ChildProcess() {
-    if (pid_ <= 0)
-        return;
-    kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    clean_shared_memory();
-}
-
-void ChildProcess::send_signal(int signal_number) const {
-    if (pid_ > 0)
-        kill(pid_, signal_number);
-}
-
-std::optional<int> ChildProcess::wait(milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (pid_ > 0) {
-        int status = 0;
-        if (waitpid(pid_, &status, WNOHANG) == pid_) {
-            pid_ = -1;
-            return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        }
-        if (Clock::now() >= deadline)
-            return std::nullopt;
-        std::this_thread::sleep_for(milliseconds(20));
-    }
-    return std::nullopt;
-}
-
 std::vector<std::string> worker_command(int domain, int threads, const std::string& name) {
     return {TRAJSWARM_CLI_PATH,     "worker", "--threads", std::to_string(threads), "--domain",
             std::to_string(domain), "--name", name};
-}
-
-void clean_shared_memory() {
-    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0)
-        std::cerr << "fastdds shm clean failed\n";
 }
 
 ReferenceProblem::ReferenceProblem(const std::string& scenario_path)
@@ -228,16 +176,28 @@ std::vector<const trajswarm_idl::EvaluationBatch*> EvaluationCollector::answers(
     return out;
 }
 
-StatusLog::StatusLog(dds::ParticipantHandle participant)
-    : reader_(std::move(participant), [this](InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
-          on_event(std::move(event));
-      }) {}
+TestCoordinator::TestCoordinator(int domain)
+    : participant([domain] {
+          dds::DdsSettings settings;
+          settings.domain = domain;
+          return dds::make_participant(settings, "test coordinator");
+      }()),
+      problems(participant),
+      batches(participant),
+      evaluations(participant),
+      statuses(participant) {}
 
-void StatusLog::on_event(InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
+StatusLog::StatusLog(dds::ParticipantHandle participant)
+    : reader_(std::move(participant),
+              [this](dds::InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
+                  on_event(std::move(event));
+              }) {}
+
+void StatusLog::on_event(dds::InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (event.kind == InstanceEventKind::kSample) {
+    if (event.kind == dds::InstanceEventKind::kSample) {
         samples_[event.key].push_back(std::move(event.sample));
-    } else if (event.kind == InstanceEventKind::kDisposed) {
+    } else if (event.kind == dds::InstanceEventKind::kDisposed) {
         disposed_.insert(event.key);
     }
 }

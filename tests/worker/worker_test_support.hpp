@@ -17,42 +17,25 @@
 
 #include <trajswarm_idl/trajswarm.h>
 
+#include "child_process.hpp"
+#include "trajswarm/core/random.hpp"
+#include "trajswarm/dds/keyed_reader.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/reader.hpp"
-#include "trajswarm/core/random.hpp"
+#include "trajswarm/dds/writer.hpp"
 #include "trajswarm/problem/scenario.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
-#include "workers/keyed_reader.hpp"
 
 namespace trajswarm::worker::test {
 
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
 
-// A started child process (fork + exec, descriptors >= 3 closed in the child: Fast DDS sockets
-// are inherited otherwise). Killed by SIGKILL and reaped on destruction unless already reaped;
-// `fastdds shm clean` then removes the segments a killed process leaves.
-class ChildProcess {
-  public:
-    explicit ChildProcess(const std::vector<std::string>& argv);
-    ~ChildProcess();
-    ChildProcess(const ChildProcess&) = delete;
-    ChildProcess& operator=(const ChildProcess&) = delete;
-
-    pid_t pid() const { return pid_; }
-    bool running() const { return pid_ > 0; }
-    void send_signal(int signal_number) const;
-    // The exit code (128 + signal if killed), or nullopt if it did not exit within `timeout`.
-    std::optional<int> wait(milliseconds timeout);
-
-  private:
-    pid_t pid_ = -1;
-};
+using dds::test::ChildProcess;
+using dds::test::clean_shared_memory;
 
 // `trajswarm worker --threads T --domain D --name NAME`.
 std::vector<std::string> worker_command(int domain, int threads, const std::string& name);
-
-void clean_shared_memory();
 
 // The scenario file's sources and its built cost model (the in-process reference).
 struct ReferenceProblem {
@@ -119,11 +102,22 @@ class StatusLog {
     }
 
   private:
-    void on_event(InstanceEvent<trajswarm_idl::WorkerStatus>&& event);
+    void on_event(dds::InstanceEvent<trajswarm_idl::WorkerStatus>&& event);
     mutable std::mutex mutex_;
     std::map<std::string, std::vector<trajswarm_idl::WorkerStatus>> samples_;
     std::set<std::string> disposed_;
-    KeyedReader<trajswarm_idl::WorkerStatus> reader_;
+    dds::KeyedReader<trajswarm_idl::WorkerStatus> reader_;
+};
+
+// The coordinator's side of a worker test on `domain`: Problems and batches out, answers and
+// heartbeats in.
+struct TestCoordinator {
+    explicit TestCoordinator(int domain);
+    dds::ParticipantHandle participant;
+    dds::Writer<trajswarm_idl::Problem> problems;
+    dds::Writer<trajswarm_idl::CandidateBatch> batches;
+    EvaluationCollector evaluations;
+    StatusLog statuses;
 };
 
 }  // namespace trajswarm::worker::test

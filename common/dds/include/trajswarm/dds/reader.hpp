@@ -3,11 +3,9 @@
 // listener thread only moves valid samples into a SampleQueue; the application takes them from
 // its own threads (writing from inside on_data_available stalls reliable writers).
 #include <algorithm>
-#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstddef>
-#include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
@@ -18,23 +16,15 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
 
-#include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/match_counter.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/qos.hpp"
+#include "trajswarm/dds/reader_endpoint.hpp"
 #include "trajswarm/dds/sample_queue.hpp"
 #include "trajswarm/dds/topics.hpp"
 
 namespace trajswarm::dds {
-
-// The DDS participant (GUID prefix) that wrote a sample: who sent it, as far as DDS knows.
-// Without DDS Security any participant can claim any prefix on the wire, but a participant
-// using Fast DDS's own writers cannot pass itself off as another that way.
-using ParticipantId = std::array<std::uint8_t, 12>;
-
-std::string to_string(const ParticipantId& id);
 
 // The id of a local participant, comparable with Received<T>::sender.
 inline ParticipantId participant_id(const eprosima::fastdds::dds::DomainParticipant& participant) {
@@ -80,43 +70,14 @@ class Reader {
     Reader(ParticipantHandle participant, std::function<void()> on_arrival,
            const std::vector<std::string>& partitions,
            const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(Traits::qos_class))
-        : participant_(std::move(participant)) {
-        listener_.on_arrival = std::move(on_arrival);
-        if (!participant_)
-            throw DdsError(std::string("Reader on '") + Traits::name + "': no participant");
-        auto* topic = ensure_topic<T>(*participant_);
-        eprosima::fastdds::dds::SubscriberQos subscriber_qos =
-            eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT;
-        for (const std::string& partition : partitions) {
-            subscriber_qos.partition().push_back(partition.c_str());
-        }
-        subscriber_ = participant_->create_subscriber(subscriber_qos);
-        if (subscriber_ == nullptr) {
-            throw DdsError(std::string("create_subscriber failed for '") + Traits::name + "'");
-        }
-        const auto mask = eprosima::fastdds::dds::StatusMask::data_available()
-                          << eprosima::fastdds::dds::StatusMask::subscription_matched();
-        reader_ = subscriber_->create_datareader(topic, qos, &listener_, mask);
-        if (reader_ == nullptr) {
-            participant_->delete_subscriber(subscriber_);
-            throw DdsError(std::string("create_datareader failed for '") + Traits::name +
-                           "' (inconsistent QoS? max_samples must be >= max_instances * "
-                           "max_samples_per_instance)");
-        }
-    }
-
-    ~Reader() {
-        reader_->set_listener(nullptr);
-        subscriber_->delete_datareader(reader_);
-        participant_->delete_subscriber(subscriber_);
-    }
+        : endpoint_(std::move(participant), partitions, qos, std::move(on_arrival)) {}
 
     Reader(const Reader&) = delete;
     Reader& operator=(const Reader&) = delete;
 
     // The oldest received sample not yet taken, waiting up to `timeout`; nullopt on timeout.
     std::optional<T> take(std::chrono::milliseconds timeout) {
-        auto received = listener_.queue.pop(timeout);
+        auto received = endpoint_.listener().queue.pop(timeout);
         if (!received)
             return std::nullopt;
         return std::move(received->sample);
@@ -124,31 +85,35 @@ class Reader {
     // Every sample received and not yet taken, oldest first; does not wait.
     std::vector<T> take_all() {
         std::vector<T> samples;
-        for (auto& received : listener_.queue.drain())
+        for (auto& received : endpoint_.listener().queue.drain())
             samples.push_back(std::move(received.sample));
         return samples;
     }
     // The same, with the participant that sent each sample.
     std::optional<Received<T>> take_received(std::chrono::milliseconds timeout) {
-        return listener_.queue.pop(timeout);
+        return endpoint_.listener().queue.pop(timeout);
     }
-    std::vector<Received<T>> take_all_received() { return listener_.queue.drain(); }
-    std::size_t queued() const { return listener_.queue.size(); }
+    std::vector<Received<T>> take_all_received() { return endpoint_.listener().queue.drain(); }
+    std::size_t queued() const { return endpoint_.listener().queue.size(); }
 
     bool wait_for_writers(std::size_t count, std::chrono::milliseconds timeout) const {
-        return listener_.matched.wait_for(count, timeout);
+        return endpoint_.wait_for_writers(count, timeout);
     }
-    std::size_t matched_writers() const { return listener_.matched.count(); }
+    std::size_t matched_writers() const { return endpoint_.matched_writers(); }
     // From now on, keep the writers matched and unmatched for take_writer_events() (off by
     // default: a reader whose owner never takes them would keep every one).
-    void track_writers() { listener_.track_writers.store(true); }
+    void track_writers() { endpoint_.listener().track_writers.store(true); }
     // Writers matched and unmatched since the last call, in the order seen; does not wait.
-    std::vector<WriterMatchEvent> take_writer_events() { return listener_.writer_events.drain(); }
+    std::vector<WriterMatchEvent> take_writer_events() {
+        return endpoint_.listener().writer_events.drain();
+    }
 
-    eprosima::fastdds::dds::DataReader& data_reader() { return *reader_; }
+    eprosima::fastdds::dds::DataReader& data_reader() { return endpoint_.data_reader(); }
 
   private:
     struct Listener : eprosima::fastdds::dds::DataReaderListener {
+        explicit Listener(std::function<void()> arrival) : on_arrival(std::move(arrival)) {}
+
         void on_data_available(eprosima::fastdds::dds::DataReader* reader) override {
             eprosima::fastdds::dds::SampleInfo info;
             Received<T> received;
@@ -157,10 +122,7 @@ class Reader {
                    eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
                 // Invalid samples only announce a disposed or unregistered instance.
                 if (info.valid_data) {
-                    // The publication handle is the writer's GUID: participant prefix first.
-                    const eprosima::fastrtps::rtps::octet* writer_guid =
-                        info.publication_handle.value;
-                    std::copy_n(writer_guid, received.sender.size(), received.sender.begin());
+                    received.sender = participant_of(info.publication_handle);
                     queue.push(std::move(received));
                     queued = true;
                 }
@@ -176,9 +138,7 @@ class Reader {
             if (status.current_count_change != 0 && track_writers.load()) {
                 WriterMatchEvent event;
                 event.matched = status.current_count_change > 0;
-                const eprosima::fastrtps::rtps::octet* writer_guid =
-                    status.last_publication_handle.value;
-                std::copy_n(writer_guid, event.participant.size(), event.participant.begin());
+                event.participant = participant_of(status.last_publication_handle);
                 writer_events.push(event);
             }
         }
@@ -189,10 +149,7 @@ class Reader {
         std::function<void()> on_arrival;
     };
 
-    ParticipantHandle participant_;
-    Listener listener_;
-    eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
-    eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+    ReaderEndpoint<T, Listener> endpoint_;
 };
 
 }  // namespace trajswarm::dds

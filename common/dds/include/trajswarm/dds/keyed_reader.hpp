@@ -1,33 +1,31 @@
 #pragma once
 // KeyedReader<T>: a DataReader on a keyed topic that reports the lifecycle of its instances, not
-// only their samples. dds::Reader<T> drops the invalid samples that announce a disposed or
+// only their samples. Reader<T> drops the invalid samples that announce a disposed or
 // writer-less instance; a worker needs them to forget a Problem, a test to see a worker dispose
 // its WorkerStatus. Events go to a callback on Fast DDS's listener thread: it must only queue them
-// (writing from there stalls reliable writers).
-#include <algorithm>
+// (writing from there stalls reliable writers). The endpoint itself is Reader<T>'s.
 #include <array>
 #include <chrono>
-#include <cstdint>
+#include <cstddef>
 #include <cstring>
 #include <functional>
 #include <map>
 #include <mutex>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
 
-#include "trajswarm/dds/dds_error.hpp"
 #include "trajswarm/dds/match_counter.hpp"
 #include "trajswarm/dds/participant.hpp"
 #include "trajswarm/dds/qos.hpp"
-#include "trajswarm/dds/reader.hpp"
+#include "trajswarm/dds/reader_endpoint.hpp"
 #include "trajswarm/dds/topics.hpp"
 
-namespace trajswarm::worker {
+namespace trajswarm::dds {
 
 enum class InstanceEventKind {
     kSample,     // a new value of the instance
@@ -41,51 +39,27 @@ struct InstanceEvent {
     // The instance's key. For kDisposed/kNoWriters it is known only from an earlier sample of the
     // same instance (Fast DDS 2.9 cannot map a handle back to its key): empty if none was seen.
     std::string key;
-    T sample;  // meaningful for kSample only
-    dds::ParticipantId sender{};  // the participant that wrote it (kSample only)
+    T sample;                // meaningful for kSample only
+    ParticipantId sender{};  // the participant that wrote it (kSample only)
 };
 
 template <typename T>
 class KeyedReader {
   public:
-    using Traits = dds::TopicTraits<T>;
     using Callback = std::function<void(InstanceEvent<T>&&)>;
 
     KeyedReader(
-        dds::ParticipantHandle participant, Callback callback,
-        const eprosima::fastdds::dds::DataReaderQos& qos = dds::reader_qos(Traits::qos_class))
-        : participant_(std::move(participant)), listener_(std::move(callback)) {
-        if (!participant_)
-            throw dds::DdsError(std::string("KeyedReader on '") + Traits::name +
-                                "': no participant");
-        auto* topic = dds::ensure_topic<T>(*participant_);
-        subscriber_ =
-            participant_->create_subscriber(eprosima::fastdds::dds::SUBSCRIBER_QOS_DEFAULT);
-        if (subscriber_ == nullptr) {
-            throw dds::DdsError(std::string("create_subscriber failed for '") + Traits::name + "'");
-        }
-        const auto mask = eprosima::fastdds::dds::StatusMask::data_available()
-                          << eprosima::fastdds::dds::StatusMask::subscription_matched();
-        reader_ = subscriber_->create_datareader(topic, qos, &listener_, mask);
-        if (reader_ == nullptr) {
-            participant_->delete_subscriber(subscriber_);
-            throw dds::DdsError(std::string("create_datareader failed for '") + Traits::name + "'");
-        }
-    }
-
-    ~KeyedReader() {
-        reader_->set_listener(nullptr);
-        subscriber_->delete_datareader(reader_);
-        participant_->delete_subscriber(subscriber_);
-    }
+        ParticipantHandle participant, Callback callback,
+        const eprosima::fastdds::dds::DataReaderQos& qos = reader_qos(TopicTraits<T>::qos_class))
+        : endpoint_(std::move(participant), std::vector<std::string>{}, qos, std::move(callback)) {}
 
     KeyedReader(const KeyedReader&) = delete;
     KeyedReader& operator=(const KeyedReader&) = delete;
 
     bool wait_for_writers(std::size_t count, std::chrono::milliseconds timeout) const {
-        return listener_.matched.wait_for(count, timeout);
+        return endpoint_.wait_for_writers(count, timeout);
     }
-    std::size_t matched_writers() const { return listener_.matched.count(); }
+    std::size_t matched_writers() const { return endpoint_.matched_writers(); }
 
   private:
     using HandleBytes = std::array<unsigned char, 16>;
@@ -103,12 +77,10 @@ class KeyedReader {
                 std::unique_lock<std::mutex> lock(keys_mutex);
                 if (info.valid_data) {
                     event.kind = InstanceEventKind::kSample;
-                    event.key = *Traits::key(sample);
+                    event.key = *TopicTraits<T>::key(sample);
                     keys[handle] = event.key;
                     event.sample = std::move(sample);
-                    const eprosima::fastrtps::rtps::octet* writer_guid =
-                        info.publication_handle.value;
-                    std::copy_n(writer_guid, event.sender.size(), event.sender.begin());
+                    event.sender = participant_of(info.publication_handle);
                 } else {
                     event.kind = info.instance_state ==
                                          eprosima::fastdds::dds::NOT_ALIVE_DISPOSED_INSTANCE_STATE
@@ -141,13 +113,10 @@ class KeyedReader {
         // Fast DDS may call from several receive threads (shared memory, UDP): guard the map.
         std::mutex keys_mutex;
         std::map<HandleBytes, std::string> keys;
-        dds::MatchCounter matched;
+        MatchCounter matched;
     };
 
-    dds::ParticipantHandle participant_;
-    Listener listener_;
-    eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
-    eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+    ReaderEndpoint<T, Listener> endpoint_;
 };
 
-}  // namespace trajswarm::worker
+}  // namespace trajswarm::dds
