@@ -1,5 +1,7 @@
 #include "exchange.hpp"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
