@@ -1,6 +1,9 @@
 #include "cost_json.hpp"
 
 #include <cmath>
+#include <type_traits>
+
+#include "trajswarm/problem/cost_breakdown_fields.hpp"
 
 namespace trajswarm::cli {
 namespace {
@@ -25,10 +28,13 @@ nlohmann::ordered_json breakdown_to_json(const CostBreakdown& c, const CostWeigh
                      {"singularity", w.singularity * c.singularity},
                      {"obstacle", w.obstacle * c.obstacle},
                      {"penalty", c.penalty}};
-    j["violations"] = {{"unreachable_samples", c.unreachable_samples},
-                       {"joint_limit_samples", c.joint_limit_samples},
-                       {"colliding_samples", c.colliding_samples},
-                       {"uncertified_segments", c.uncertified_segments}};
+    // Every count of the field list is a violation (samples or segments), in the list's order.
+    nlohmann::ordered_json violations = nlohmann::ordered_json::object();
+    visit_cost_breakdown_fields(c, [&](const char* name, const auto& value) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(value)>, int>)
+            violations[name] = value;
+    });
+    j["violations"] = violations;
     j["min_clearance_m"] = number(c.min_clearance);
     j["min_manipulability"] = number(c.min_manipulability);
     return j;
