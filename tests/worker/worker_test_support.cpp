@@ -1,12 +1,6 @@
 #include "worker_test_support.hpp"
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <cstdlib>
 #include <cstring>
-#include <iostream>
 
 #ifndef TRAJSWARM_CLI_PATH
 #error "TRAJSWARM_CLI_PATH must name the trajswarm executable"
@@ -27,55 +21,9 @@ void check(std::vector<std::string>& differences, bool equal, const std::string&
 
 }  // namespace
 
-ChildProcess::ChildProcess(const std::vector<std::string>& argv) {
-    std::vector<char*> args;
-    for (const auto& arg : argv)
-        args.push_back(const_cast<char*>(arg.c_str()));
-    args.push_back(nullptr);
-    pid_ = fork();
-    if (pid_ == 0) {
-        close_range(3, ~0U, 0);
-        execv(args[0], args.data());
-        _exit(127);
-    }
-}
-
-ChildProcess::~ChildProcess() {
-    if (pid_ <= 0)
-        return;
-    kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    clean_shared_memory();
-}
-
-void ChildProcess::send_signal(int signal_number) const {
-    if (pid_ > 0)
-        kill(pid_, signal_number);
-}
-
-std::optional<int> ChildProcess::wait(milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (pid_ > 0) {
-        int status = 0;
-        if (waitpid(pid_, &status, WNOHANG) == pid_) {
-            pid_ = -1;
-            return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-        }
-        if (Clock::now() >= deadline)
-            return std::nullopt;
-        std::this_thread::sleep_for(milliseconds(20));
-    }
-    return std::nullopt;
-}
-
 std::vector<std::string> worker_command(int domain, int threads, const std::string& name) {
     return {TRAJSWARM_CLI_PATH,     "worker", "--threads", std::to_string(threads), "--domain",
             std::to_string(domain), "--name", name};
-}
-
-void clean_shared_memory() {
-    if (std::system("fastdds shm clean >/dev/null 2>&1") != 0)
-        std::cerr << "fastdds shm clean failed\n";
 }
 
 ReferenceProblem::ReferenceProblem(const std::string& scenario_path)
@@ -148,15 +96,8 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
     check(d, got.evaluation_seconds() > 0 && got.evaluation_seconds() < 60,
           "evaluation_seconds " + std::to_string(got.evaluation_seconds()));
     const std::size_t n = sent.candidate_ids().size();
-    const bool sizes = got.totals().size() == n && got.execution_time().size() == n &&
-                       got.joint_distance().size() == n && got.cartesian_length().size() == n &&
-                       got.singularity().size() == n && got.obstacle().size() == n &&
-                       got.unreachable_samples().size() == n &&
-                       got.joint_limit_samples().size() == n &&
-                       got.colliding_samples().size() == n && got.penalty().size() == n &&
-                       got.min_clearance().size() == n && got.min_manipulability().size() == n &&
-                       got.feasible().size() == n && got.uncertified_segments().size() == n;
-    check(d, sizes, "sequence lengths");
+    const bool sizes = got.costs().size() == n;
+    check(d, sizes, "costs length");
     if (!sizes)
         return d;
     CostWorkspace workspace(model);
@@ -164,34 +105,36 @@ std::vector<std::string> check_evaluation(const trajswarm_idl::EvaluationBatch& 
     for (std::size_t i = 0; i < n; ++i) {
         const CostBreakdown expected =
             evaluate(model, sent.values().data() + i * dimension, workspace);
+        const trajswarm_idl::CostBreakdown& got_cost = got.costs()[i];
         const std::string at = "[" + std::to_string(i) + "]";
-        check(d, same_bits(got.totals()[i], expected.total), "totals" + at);
-        check(d, same_bits(got.execution_time()[i], expected.execution_time),
+        check(d, same_bits(got_cost.total(), expected.total), "totals" + at);
+        check(d, same_bits(got_cost.execution_time(), expected.execution_time),
               "execution_time" + at);
-        check(d, same_bits(got.joint_distance()[i], expected.joint_distance),
+        check(d, same_bits(got_cost.joint_distance(), expected.joint_distance),
               "joint_distance" + at);
-        check(d, same_bits(got.cartesian_length()[i], expected.cartesian_length),
+        check(d, same_bits(got_cost.cartesian_length(), expected.cartesian_length),
               "cartesian_length" + at);
-        check(d, same_bits(got.singularity()[i], expected.singularity), "singularity" + at);
-        check(d, same_bits(got.obstacle()[i], expected.obstacle), "obstacle" + at);
+        check(d, same_bits(got_cost.singularity(), expected.singularity), "singularity" + at);
+        check(d, same_bits(got_cost.obstacle(), expected.obstacle), "obstacle" + at);
         check(d,
-              got.unreachable_samples()[i] ==
+              got_cost.unreachable_samples() ==
                   static_cast<std::uint32_t>(expected.unreachable_samples),
               "unreachable_samples" + at);
         check(d,
-              got.joint_limit_samples()[i] ==
+              got_cost.joint_limit_samples() ==
                   static_cast<std::uint32_t>(expected.joint_limit_samples),
               "joint_limit_samples" + at);
-        check(d,
-              got.colliding_samples()[i] == static_cast<std::uint32_t>(expected.colliding_samples),
-              "colliding_samples" + at);
-        check(d, same_bits(got.penalty()[i], expected.penalty), "penalty" + at);
-        check(d, same_bits(got.min_clearance()[i], expected.min_clearance), "min_clearance" + at);
-        check(d, same_bits(got.min_manipulability()[i], expected.min_manipulability),
+        check(
+            d,
+            got_cost.colliding_samples() == static_cast<std::uint32_t>(expected.colliding_samples),
+            "colliding_samples" + at);
+        check(d, same_bits(got_cost.penalty(), expected.penalty), "penalty" + at);
+        check(d, same_bits(got_cost.min_clearance(), expected.min_clearance), "min_clearance" + at);
+        check(d, same_bits(got_cost.min_manipulability(), expected.min_manipulability),
               "min_manipulability" + at);
-        check(d, got.feasible()[i] == expected.feasible, "feasible" + at);
+        check(d, got_cost.feasible() == expected.feasible, "feasible" + at);
         check(d,
-              got.uncertified_segments()[i] ==
+              got_cost.uncertified_segments() ==
                   static_cast<std::uint32_t>(expected.uncertified_segments),
               "uncertified_segments" + at);
     }
@@ -233,16 +176,28 @@ std::vector<const trajswarm_idl::EvaluationBatch*> EvaluationCollector::answers(
     return out;
 }
 
-StatusLog::StatusLog(dds::ParticipantHandle participant)
-    : reader_(std::move(participant), [this](InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
-          on_event(std::move(event));
-      }) {}
+TestCoordinator::TestCoordinator(int domain)
+    : participant([domain] {
+          dds::DdsSettings settings;
+          settings.domain = domain;
+          return dds::make_participant(settings, "test coordinator");
+      }()),
+      problems(participant),
+      batches(participant),
+      evaluations(participant),
+      statuses(participant) {}
 
-void StatusLog::on_event(InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
+StatusLog::StatusLog(dds::ParticipantHandle participant)
+    : reader_(std::move(participant),
+              [this](dds::InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
+                  on_event(std::move(event));
+              }) {}
+
+void StatusLog::on_event(dds::InstanceEvent<trajswarm_idl::WorkerStatus>&& event) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (event.kind == InstanceEventKind::kSample) {
+    if (event.kind == dds::InstanceEventKind::kSample) {
         samples_[event.key].push_back(std::move(event.sample));
-    } else if (event.kind == InstanceEventKind::kDisposed) {
+    } else if (event.kind == dds::InstanceEventKind::kDisposed) {
         disposed_.insert(event.key);
     }
 }
