@@ -77,6 +77,35 @@ void prepare_output_directory(const std::string& directory) {
     std::filesystem::remove(probe, ec);
 }
 
+namespace {
+
+// Names in chain order, radians; null for an unbounded position limit.
+nlohmann::ordered_json joint_limits_json(const Scenario& scenario) {
+    nlohmann::ordered_json lower = nlohmann::ordered_json::array();
+    nlohmann::ordered_json upper = nlohmann::ordered_json::array();
+    nlohmann::ordered_json velocity = nlohmann::ordered_json::array();
+    nlohmann::ordered_json acceleration = nlohmann::ordered_json::array();
+    for (const JointLimits& l : scenario.robot.limits()) {
+        lower.push_back(number(l.lower));
+        upper.push_back(number(l.upper));
+        velocity.push_back(l.velocity);
+        acceleration.push_back(l.acceleration);
+    }
+    const ScenarioSources& s = scenario.sources;
+    const std::string source =
+        s.acceleration_limits.empty() ? "2 x velocity limit (no limits file)"
+        : s.limits_file.empty()       ? "the request's acceleration_limits"
+                                      : std::filesystem::path(s.limits_file).filename().string();
+    return {{"names", scenario.robot.joint_names()},
+            {"lower_rad", lower},
+            {"upper_rad", upper},
+            {"velocity_rad_s", velocity},
+            {"acceleration_rad_s2", acceleration},
+            {"acceleration_source", source}};
+}
+
+}  // namespace
+
 nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& scenario_file,
                                    const PlanResult& r, const ExportedTrajectory& t,
                                    const std::string& stop_reason) {
@@ -139,6 +168,9 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
                     {"max_torque_ratio", v.max_torque_ratio},
                     {"rows_over_torque_limits", v.rows_over_torque_limits},
                     {"static_torque_rows", v.static_torque_rows}};
+
+    // The limits the plan was made and checked with (what the plot tools draw against).
+    j["joint_limits"] = joint_limits_json(scenario);
 
     // The optimisation's view (the scenario's cost at its samples; its own "feasible" is the
     // samples' and ranks candidates, nothing more)...

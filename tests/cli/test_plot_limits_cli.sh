@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The plot tools' joint limits (deploy/tools/trajswarm_plot/limits.py): a result.json carrying a
-# joint_limits block is drawn against those limits, with or without its scenario; one without it
+# The plot tools' joint limits (deploy/tools/trajswarm_plot/limits.py): the joint_limits block
+# `trajswarm plan` writes equals the robot files' limits read independently; a result.json
+# carrying a joint_limits block is drawn against those limits, with or without its scenario; one without it
 # falls back to the scenario's robot files (URDF and limits YAML), exactly what read_joint_limits
 # gives; a malformed block is an input error (exit 2 of the tool), null is an unbounded limit.
 # About 10 s, no DDS.
@@ -20,9 +21,17 @@ import plot_result
 
 scenario = lib.ScenarioInfo(scenario_file)
 from_files = lib.read_joint_limits(scenario.urdf, scenario.limits_file)
-plain = lib.read_result(os.path.join(tmp, "plain"))
-assert lib.RESULT_LIMITS_KEY not in plain, "result.json already records its limits: update this test"
-# Without the block: the robot files' limits, value for value.
+written = lib.read_result(os.path.join(tmp, "plain"))
+# What trajswarm writes: the limits of the robot files, read here independently (URDF + YAML).
+recorded_by_plan = lib.limits_from_result(written)
+assert recorded_by_plan is not None, "result.json does not record its joint limits"
+assert recorded_by_plan.names == from_files.names, (recorded_by_plan.names, from_files.names)
+for field in ("lower", "upper", "velocity", "acceleration"):
+    assert list(getattr(recorded_by_plan, field)) == list(getattr(from_files, field)), field
+assert recorded_by_plan.acceleration_source == os.path.basename(scenario.limits_file), \
+    recorded_by_plan.acceleration_source
+# Without the block (a result.json of before): the robot files' limits, value for value.
+plain = {k: v for k, v in written.items() if k != lib.RESULT_LIMITS_KEY}
 fallback = lib.joint_limits_of(plain, scenario)
 for field in ("lower", "upper", "velocity", "acceleration"):
     assert list(getattr(fallback, field)) == list(getattr(from_files, field)), field

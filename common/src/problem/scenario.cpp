@@ -148,6 +148,7 @@ ScenarioSources read_scenario_sources(const std::string& path,
 
     if (!limits_file.empty()) {
         const std::string file = limits_file;
+        sources.limits_file = file;
         const std::string text = read_text(file, "robot.limits");
         const std::string field = "robot.limits ('" + file + "')";
         YAML::Node limits_root;

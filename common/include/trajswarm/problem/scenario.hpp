@@ -44,6 +44,9 @@ struct ScenarioSources {
     // N m; empty: the URDF's efforts (0 = none). Carried over DDS like the acceleration limits
     // (PlanRequest/Problem torque_limits): a worker's cost of `enforce_torque_limits` needs them.
     std::vector<double> torque_limits = {};
+    // The limits file those came from, for reports (result.json); empty when none was read (a
+    // request's limits, or none at all).
+    std::string limits_file = {};
 };
 
 struct ImposedPose {
