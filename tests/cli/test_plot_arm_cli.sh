@@ -140,13 +140,6 @@ assert ga[3] == f"{statistics.median(costs):.4g}" and ga[4] == f"{min(costs):.4g
 assert rows["sa"][1] == "1", rows["sa"]
 PY
 
-expect_usage_error() {
-    set +e
-    "$cli" "$@" >/dev/null 2>"$tmp/err"; rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -s "$tmp/err" ] || fail "'$*' printed no message"
-}
 expect_usage_error plot --comparison "$tmp/cmp" --animate
 expect_usage_error plot --result "$tmp/cmp/ga_s1" --animate --frames 1
 echo "plot arm CLI: all checks passed"

@@ -200,13 +200,6 @@ grep -q "warning" "$tmp/err" && fail "plot --scenario warned: $(cat "$tmp/err")"
 check_pngs "$tmp/lost/sa" $result_pngs
 
 # --- exit code 2 with a message ---------------------------------------------------------------
-expect_usage_error() {
-    set +e
-    "$cli" "$@" >/dev/null 2>"$tmp/err"; rc=$?
-    set -e
-    [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -s "$tmp/err" ] || fail "'$*' printed no message"
-}
 mkdir -p "$tmp/empty" "$tmp/broken"
 cp "$tmp/two_obstacles/ga/result.json" "$tmp/two_obstacles/ga/history.csv" "$tmp/broken/"
 printf 't,q1\n0,1\n' > "$tmp/broken/trajectory.csv"

@@ -20,13 +20,13 @@ cli_test_cleanup() {
 }
 trap cli_test_cleanup EXIT
 
-# expect_usage_error ARGS...: `trajswarm ARGS...` exits 2 with a message on stderr.
+# expect_usage_error ARGS...: `trajswarm ARGS...` exits 2 with a message on stderr (left in
+# $tmp/err for the caller to look at).
 expect_usage_error() {
-    local err
     set +e
-    err=$("$cli" "$@" 2>&1 >/dev/null)
+    "$cli" "$@" >/dev/null 2>"$tmp/err"
     rc=$?
     set -e
     [ "$rc" -eq 2 ] || fail "'$*' exited $rc, expected 2"
-    [ -n "$err" ] || fail "'$*' printed no message"
+    [ -s "$tmp/err" ] || fail "'$*' printed no message"
 }
