@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <sstream>
 
-#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <spdlog/spdlog.h>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 
 namespace trajswarm::cli {
 namespace {
@@ -30,17 +30,17 @@ bool may_be_a_coordinator_certificate(const eprosima::fastrtps::rtps::Participan
 void CoordinatorSpotter::on_participant_discovery(
     eprosima::fastdds::dds::DomainParticipant*,
     eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) {
-    if (info.status !=
-            eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
+    if (info.status != eprosima::fastrtps::rtps::ParticipantDiscoveryInfo::DISCOVERED_PARTICIPANT ||
         info.info.m_participantName.to_string() != kCoordinatorParticipantName) {
         return;
     }
     const std::string guid = prefix_of(info.info.m_guid);
     std::lock_guard<std::mutex> lock(mutex_);
     if (secure_ && !may_be_a_coordinator_certificate(info.info)) {
-        spdlog::warn("coordinator: participant {} is named '{}' but its certificate is not a "
-                     "coordinator's; not counted as another coordinator",
-                     guid, kCoordinatorParticipantName);
+        spdlog::warn(
+            "coordinator: participant {} is named '{}' but its certificate is not a "
+            "coordinator's; not counted as another coordinator",
+            guid, kCoordinatorParticipantName);
         return;
     }
     named_.insert(guid);

@@ -92,10 +92,10 @@ nlohmann::ordered_json joint_limits_json(const Scenario& scenario) {
         acceleration.push_back(l.acceleration);
     }
     const ScenarioSources& s = scenario.sources;
-    const std::string source =
-        s.acceleration_limits.empty() ? "2 x velocity limit (no limits file)"
-        : s.limits_file.empty()       ? "the request's acceleration_limits"
-                                      : std::filesystem::path(s.limits_file).filename().string();
+    const std::string source = s.acceleration_limits.empty() ? "2 x velocity limit (no limits file)"
+                               : s.limits_file.empty()
+                                   ? "the request's acceleration_limits"
+                                   : std::filesystem::path(s.limits_file).filename().string();
     return {{"names", scenario.robot.joint_names()},
             {"lower_rad", lower},
             {"upper_rad", upper},

@@ -500,22 +500,43 @@ class GeneratedLanProfile : public ProfileGuard {
         exit_status_ = pipe ? pclose(pipe) : -1;
         return output;
     }
+
+    // A generated host profile (participant trajswarm_participant, transport trajswarm_udp_lan)
+    // under the names of `id`, loaded; checks what every one has: no builtin transports, one
+    // UDPv4 transport whitelisted to `local_ip`, metatraffic on `local_ip` only, no multicast.
+    eprosima::fastdds::dds::DomainParticipantQos load_host_profile(const std::string& arguments,
+                                                                   const std::string& id,
+                                                                   const std::string& local_ip) {
+        std::string xml = generate(arguments);
+        EXPECT_EQ(exit_status_, 0) << xml;
+        xml = replace_all(xml, "\"trajswarm_participant\"", "\"" + id + "\"");
+        xml = replace_all(xml, ">trajswarm_udp_lan<", ">" + id + "_udp<");
+        const auto qos = load_participant_qos(write_file(id, xml));
+        EXPECT_FALSE(qos.transport().use_builtin_transports);
+        EXPECT_EQ(qos.transport().user_transports.size(), 1u);
+        const auto* udp =
+            qos.transport().user_transports.empty()
+                ? nullptr
+                : dynamic_cast<UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get());
+        EXPECT_NE(udp, nullptr);
+        if (udp != nullptr) {
+            EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{local_ip});
+        }
+        const auto& builtin = qos.wire_protocol().builtin;
+        EXPECT_EQ(builtin.metatrafficUnicastLocatorList.size(), 1u);
+        if (!builtin.metatrafficUnicastLocatorList.empty()) {
+            EXPECT_EQ(IPLocator::toIPv4string(*builtin.metatrafficUnicastLocatorList.begin()),
+                      local_ip);
+        }
+        EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
+        return qos;
+    }
     int exit_status_ = -1;
 };
 
 TEST_F(GeneratedLanProfile, ClientProfileIsAcceptedAndSaysWhatItWasAsked) {
-    std::string xml = generate("198.51.100.1 11811 198.51.100.2");
-    ASSERT_EQ(exit_status_, 0) << xml;
-    xml = replace_all(xml, "\"trajswarm_participant\"", "\"generated_lan_client\"");
-    xml = replace_all(xml, ">trajswarm_udp_lan<", ">generated_lan_client_udp<");
-    const auto settings = write_file("generated_lan_client", xml);
-    const auto qos = load_participant_qos(settings);
-    EXPECT_FALSE(qos.transport().use_builtin_transports);
-    ASSERT_EQ(qos.transport().user_transports.size(), 1u);
-    const auto* udp =
-        dynamic_cast<UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get());
-    ASSERT_NE(udp, nullptr);
-    EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"198.51.100.2"});
+    const auto qos = load_host_profile("198.51.100.1 11811 198.51.100.2", "generated_lan_client",
+                                       "198.51.100.2");
     const auto& builtin = qos.wire_protocol().builtin;
     EXPECT_EQ(builtin.discovery_config.discoveryProtocol, DiscoveryProtocol_t::CLIENT);
     ASSERT_EQ(builtin.discovery_config.m_DiscoveryServers.size(), 1u);
@@ -527,10 +548,6 @@ TEST_F(GeneratedLanProfile, ClientProfileIsAcceptedAndSaysWhatItWasAsked) {
     EXPECT_EQ(IPLocator::toIPv4string(*server.metatrafficUnicastLocatorList.begin()),
               "198.51.100.1");
     EXPECT_EQ(IPLocator::getPhysicalPort(*server.metatrafficUnicastLocatorList.begin()), 11811u);
-    ASSERT_EQ(builtin.metatrafficUnicastLocatorList.size(), 1u);
-    EXPECT_EQ(IPLocator::toIPv4string(*builtin.metatrafficUnicastLocatorList.begin()),
-              "198.51.100.2");
-    EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
 }
 
 TEST_F(GeneratedLanProfile, ServerProfileIsAcceptedWithTheServerIdPrefix) {
@@ -553,31 +570,18 @@ TEST_F(GeneratedLanProfile, ServerProfileIsAcceptedWithTheServerIdPrefix) {
 }
 
 TEST_F(GeneratedLanProfile, NamedPeersProfileIsAcceptedAndListsEveryPeerOnce) {
-    std::string xml = generate("--peers 198.51.100.2 198.51.100.1 198.51.100.2 198.51.100.7");
-    ASSERT_EQ(exit_status_, 0) << xml;
-    xml = replace_all(xml, "\"trajswarm_participant\"", "\"generated_lan_peers\"");
-    xml = replace_all(xml, ">trajswarm_udp_lan<", ">generated_lan_peers_udp<");
-    const auto settings = write_file("generated_lan_peers", xml);
-    const auto qos = load_participant_qos(settings);
-    EXPECT_FALSE(qos.transport().use_builtin_transports);
-    ASSERT_EQ(qos.transport().user_transports.size(), 1u);
-    const auto* udp =
-        dynamic_cast<UDPv4TransportDescriptor*>(qos.transport().user_transports[0].get());
-    ASSERT_NE(udp, nullptr);
-    EXPECT_EQ(udp->interfaceWhiteList, std::vector<std::string>{"198.51.100.2"});
+    const auto qos =
+        load_host_profile("--peers 198.51.100.2 198.51.100.1 198.51.100.2 198.51.100.7",
+                          "generated_lan_peers", "198.51.100.2");
     const auto& builtin = qos.wire_protocol().builtin;
     EXPECT_EQ(builtin.discovery_config.discoveryProtocol, DiscoveryProtocol_t::SIMPLE);
     std::vector<std::string> peers;
     for (const auto& peer : builtin.initialPeersList)
         peers.push_back(IPLocator::toIPv4string(peer));
     EXPECT_EQ(peers, (std::vector<std::string>{"198.51.100.2", "198.51.100.1", "198.51.100.7"}));
-    ASSERT_EQ(builtin.metatrafficUnicastLocatorList.size(), 1u);
-    EXPECT_EQ(IPLocator::toIPv4string(*builtin.metatrafficUnicastLocatorList.begin()),
-              "198.51.100.2");
-    EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
-    for (const char* arguments : {"--peers 198.51.100.2", "--peers 198.51.100.2 239.255.0.1",
-                                  "--peers 0.0.0.0 198.51.100.1",
-                                  "--server --peers 198.51.100.1 198.51.100.2"}) {
+    for (const char* arguments :
+         {"--peers 198.51.100.2", "--peers 198.51.100.2 239.255.0.1",
+          "--peers 0.0.0.0 198.51.100.1", "--server --peers 198.51.100.1 198.51.100.2"}) {
         const std::string output = generate(arguments);
         EXPECT_NE(exit_status_, 0) << arguments << ": " << output;
         EXPECT_EQ(output.find("<profiles"), std::string::npos) << arguments;

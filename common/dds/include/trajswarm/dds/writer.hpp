@@ -66,8 +66,8 @@ class Writer {
     Writer(const Writer&) = delete;
     Writer& operator=(const Writer&) = delete;
 
-    // Publishes one sample. Throws DdsError if it is outside the IDL's bounds or Fast DDS refuses it (e.g. a
-    // full history of unacknowledged samples for longer than max_blocking_time).
+    // Publishes one sample. Throws DdsError if it is outside the IDL's bounds or Fast DDS refuses
+    // it (e.g. a full history of unacknowledged samples for longer than max_blocking_time).
     void write(const T& sample) {
         check_key(sample);
         const auto code =
@@ -106,9 +106,9 @@ class Writer {
     // instance (at once, without waiting). Retiring an instance before that can evict a sample
     // a slow reader has not had: the unregister takes the instance's only KEEP_LAST slot.
     bool acknowledged(const T& sample) {
-        const auto code = writer_->wait_for_acknowledgments(
-            const_cast<T*>(&sample), eprosima::fastdds::dds::HANDLE_NIL,
-            eprosima::fastrtps::Duration_t(0, 0));
+        const auto code = writer_->wait_for_acknowledgments(const_cast<T*>(&sample),
+                                                            eprosima::fastdds::dds::HANDLE_NIL,
+                                                            eprosima::fastrtps::Duration_t(0, 0));
         // PRECONDITION_NOT_MET: the writer does not know the instance (nothing left to lose).
         return code == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK ||
                code == eprosima::fastrtps::types::ReturnCode_t::RETCODE_PRECONDITION_NOT_MET;
