@@ -72,11 +72,13 @@ void BM_Phase_IK(benchmark::State& state) {
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
     const int n = f.model->samples();
     const IkBranch branch = f.model->scenario().branch;
-    double q[6];
     for (auto _ : state) {
         for (int k = 1; k < n; ++k) {
-            f.model->ik().solve_nearest(f.targets[k], f.ws->joints.col(k - 1).data(), q, &branch);
-            benchmark::DoNotOptimize(q);
+            Joints reference;
+            for (int j = 0; j < kArmJoints; ++j)
+                reference[j] = f.ws->joints(j, k - 1);
+            IkNearest q = f.model->ik().solve_nearest(f.targets[k], reference, branch);
+            benchmark::DoNotOptimize(q.joints.data());
         }
     }
     label(state);
@@ -95,14 +97,22 @@ void BM_Phase_KinematicsJacobian(benchmark::State& state) {
     label(state);
 }
 
-// What the cost runs since issue 18: the frames without the flange, |det J| in closed form.
+// What the cost runs since issue 18: the frames without the flange from the joints' cosines and
+// sines (which the IK hands on), |det J| in closed form.
 void BM_Phase_KinematicsManipulability(benchmark::State& state) {
     Fixture f(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
     const int n = f.model->samples();
     const SphericalWristManipulability manipulability(f.model->robot());
+    std::vector<JointCosSin> trig(static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+        Joints q;
+        for (int j = 0; j < kArmJoints; ++j)
+            q[j] = f.ws->joints(j, k);
+        trig[static_cast<std::size_t>(k)] = JointCosSin::of(q);
+    }
     for (auto _ : state) {
         for (int k = 0; k < n; ++k) {
-            forward_kinematics_frames(f.model->robot(), f.ws->joints.col(k).data(),
+            forward_kinematics_frames(f.model->robot(), trig[static_cast<std::size_t>(k)],
                                       f.ws->kinematics);
             benchmark::DoNotOptimize(manipulability(f.ws->kinematics));
         }

@@ -1,9 +1,13 @@
 // The cost against reference results recorded from the code of commit 9a6e4f8 (before issue 18's
 // faster cost): seeded random candidates on every shipped scenario (deploy/scenarios/*.yaml at 64
 // and 128 samples, deploy/scenarios/suite/*.yaml at their own sample count). Every field whose
-// formula did not change must be bit-identical; the manipulability (closed-form det J instead of
-// the LU of the Jacobian) and what depends on it (the singularity criterion, the total when it is
-// non-zero) agree within a tight relative tolerance.
+// formula did not change must be bit-identical. Two changes move last bits, and what depends on
+// them agrees within a tight relative tolerance (1e-12, plus 1e-15 absolute): the manipulability
+// (closed-form det J instead of the LU of the Jacobian: min_manipulability, singularity) and the
+// forward kinematics from the cosines and sines the IK found instead of std::cos / std::sin of
+// the joints (the sphere centres, hence obstacle and min_clearance). The total follows when one
+// of singularity and obstacle is non-zero. Joints, timing, lengths, penalties, every count and
+// feasibility stay bit-identical. The largest relative deviations are printed.
 //
 // Regenerate (only when a formula changes on purpose, and say so in the commit):
 //   TRAJSWARM_WRITE_COST_REFERENCE=tests/unit/data/cost_reference.txt
@@ -129,8 +133,23 @@ bool same_bits(double a, double b) {
 // Manipulability and what is computed from it: |new - old| within 1e-12 of the larger magnitude
 // (plus 1e-15 absolute, for values that are zero up to rounding at a singularity).
 bool close(double a, double b) {
+    if (same_bits(a, b))
+        return true;  // also +inf == +inf (no obstacle)
     return std::abs(a - b) <= 1e-12 * std::max(std::abs(a), std::abs(b)) + 1e-15;
 }
+
+// The largest relative deviation seen per field, for the record.
+struct Deviation {
+    double largest = 0;
+    int differing = 0;
+    void add(double got, double want) {
+        if (same_bits(got, want))
+            return;
+        ++differing;
+        const double scale = std::max(std::abs(got), std::abs(want));
+        largest = std::max(largest, scale > 0 ? std::abs(got - want) / scale : 0.0);
+    }
+};
 
 std::map<std::string, std::vector<CostBreakdown>> evaluate_all() {
     std::map<std::string, std::vector<CostBreakdown>> out;
@@ -165,6 +184,9 @@ TEST(CostReference, EveryShippedScenarioMatchesTheRecordedResults) {
     ASSERT_TRUE(in) << "missing " << reference_path();
     std::string line;
     int compared = 0, with_singularity = 0, feasible = 0, with_obstacle_term = 0;
+    Deviation deviations[5];
+    const char* deviation_names[5] = {"obstacle", "min_clearance", "min_manipulability",
+                                      "singularity", "total"};
     while (std::getline(in, line)) {
         if (line.empty() || line[0] == '#')
             continue;
@@ -178,9 +200,11 @@ TEST(CostReference, EveryShippedScenarioMatchesTheRecordedResults) {
         EXPECT_TRUE(same_bits(got.execution_time, want.execution_time));
         EXPECT_TRUE(same_bits(got.joint_distance, want.joint_distance));
         EXPECT_TRUE(same_bits(got.cartesian_length, want.cartesian_length));
-        EXPECT_TRUE(same_bits(got.obstacle, want.obstacle));
+        EXPECT_TRUE(close(got.obstacle, want.obstacle))
+            << got.obstacle << " against " << want.obstacle;
         EXPECT_TRUE(same_bits(got.penalty, want.penalty));
-        EXPECT_TRUE(same_bits(got.min_clearance, want.min_clearance));
+        EXPECT_TRUE(close(got.min_clearance, want.min_clearance))
+            << got.min_clearance << " against " << want.min_clearance;
         EXPECT_EQ(got.unreachable_samples, want.unreachable_samples);
         EXPECT_EQ(got.joint_limit_samples, want.joint_limit_samples);
         EXPECT_EQ(got.colliding_samples, want.colliding_samples);
@@ -190,17 +214,27 @@ TEST(CostReference, EveryShippedScenarioMatchesTheRecordedResults) {
             << got.min_manipulability << " against " << want.min_manipulability;
         EXPECT_TRUE(close(got.singularity, want.singularity))
             << got.singularity << " against " << want.singularity;
-        if (want.singularity == 0 && got.singularity == 0) {
+        if (want.singularity == 0 && got.singularity == 0 && want.obstacle == 0 &&
+            got.obstacle == 0) {
             EXPECT_TRUE(same_bits(got.total, want.total));
         } else {
             EXPECT_TRUE(close(got.total, want.total)) << got.total << " against " << want.total;
-            ++with_singularity;
         }
+        with_singularity += want.singularity > 0;
+        deviations[0].add(got.obstacle, want.obstacle);
+        deviations[1].add(got.min_clearance, want.min_clearance);
+        deviations[2].add(got.min_manipulability, want.min_manipulability);
+        deviations[3].add(got.singularity, want.singularity);
+        deviations[4].add(got.total, want.total);
         feasible += want.feasible;
         with_obstacle_term += want.obstacle > 0;
         ++compared;
     }
     EXPECT_EQ(compared, static_cast<int>(results.size()));
+    for (int i = 0; i < 5; ++i) {
+        std::printf("%s: %d of %d results differ in their last bits, largest relative %.3g\n",
+                    deviation_names[i], deviations[i].differing, compared, deviations[i].largest);
+    }
     // The candidates exercise every criterion (counts of the recorded file).
     EXPECT_GT(feasible, 50);
     EXPECT_GT(with_obstacle_term, 50);

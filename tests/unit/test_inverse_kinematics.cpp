@@ -230,3 +230,71 @@ TEST(InverseKinematics, RefusesChainsWithoutClosedForm) {
         EXPECT_NE(std::string(e.what()).find("spherical wrist"), std::string::npos) << e.what();
     }
 }
+
+// The cosines and sines the solver hands on agree with those of its joints up to rounding, and the
+// frames forward kinematics builds from them with the frames from the joints; the value-returning
+// solve_nearest and solve_continuous give the very joints of the pointer forms.
+TEST(InverseKinematics, HandsOnTheCosinesAndSinesOfItsJoints) {
+    const RobotModel model = test::load_kr15();
+    InverseKinematics ik(model);
+    KinematicsData data(model), from_q(model), from_trig(model);
+    std::mt19937_64 rng(1818);
+    double worst_trig = 0, worst_frame = 0;
+    for (int n = 0; n < 10000; ++n) {
+        const auto q = test::random_in_limits(model, rng);
+        Joints reference;
+        std::copy(q.begin(), q.end(), reference.begin());
+        forward_kinematics(model, q.data(), data);
+        const IkBranch branch = ik.branch_of(q.data());
+        const IkContinuation next = ik.solve_continuous(data.flange, reference, branch);
+        ASSERT_EQ(next.status, IkStatus::kOk) << "sample " << n;
+        double pointer_q[6];
+        ASSERT_EQ(ik.solve_continuous(data.flange, q.data(), branch, pointer_q), IkStatus::kOk);
+        const IkNearest nearest = ik.solve_nearest(data.flange, reference, branch);
+        double pointer_nearest[6];
+        ASSERT_TRUE(nearest.found);
+        ASSERT_TRUE(ik.solve_nearest(data.flange, q.data(), pointer_nearest, &branch));
+        for (int j = 0; j < kArmJoints; ++j) {
+            ASSERT_EQ(next.joints[j], pointer_q[j]);
+            ASSERT_EQ(nearest.joints[j], pointer_nearest[j]);
+            worst_trig =
+                std::max({worst_trig, std::abs(next.trig.cos[j] - std::cos(next.joints[j])),
+                          std::abs(next.trig.sin[j] - std::sin(next.joints[j]))});
+        }
+        forward_kinematics_frames(model, next.joints.data(), from_q);
+        forward_kinematics_frames(model, next.trig, from_trig);
+        for (int i = 1; i <= kArmJoints; ++i) {
+            worst_frame = std::max(
+                {worst_frame,
+                 (from_q.frames[i].translation - from_trig.frames[i].translation)
+                     .cwiseAbs()
+                     .maxCoeff(),
+                 (from_q.frames[i].rotation - from_trig.frames[i].rotation).cwiseAbs().maxCoeff()});
+        }
+    }
+    // Not 1e-16: near a stretched elbow q3 = acos(cos gamma) is ill-conditioned while its cosine
+    // and sine are cos gamma and sqrt(1 - cos^2 gamma) themselves (measured: 2e-14).
+    EXPECT_LT(worst_trig, 1e-13);
+    EXPECT_LT(worst_frame, 1e-13);
+    std::printf("worst cosine/sine %.3g, worst frame entry %.3g (m or 1)\n", worst_trig,
+                worst_frame);
+}
+
+TEST(InverseKinematics, SolveNearestReportsASolutionOnlyOutsideTheLimits) {
+    const RobotModel model = test::load_kr15();
+    InverseKinematics ik(model);
+    KinematicsData data(model);
+    Joints q{0.3, -0.6, 0.4, 0.2, 0.5, 0.1};
+    forward_kinematics(model, q.data(), data);
+    const IkNearest inside = ik.solve_nearest(data.flange, q);
+    ASSERT_TRUE(inside.found);
+    EXPECT_FALSE(inside.outside_limits);
+    for (int j = 0; j < kArmJoints; ++j)
+        EXPECT_NEAR(inside.joints[j], q[j], 1e-9);
+    // Unreachable: no solution at all.
+    Transform far = data.flange;
+    far.translation = Eigen::Vector3d(10, 0, 0);
+    const IkNearest none = ik.solve_nearest(far, q);
+    EXPECT_FALSE(none.found);
+    EXPECT_FALSE(none.outside_limits);
+}

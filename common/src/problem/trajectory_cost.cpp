@@ -54,6 +54,7 @@ CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
     }
     if (scenario_.enforce_torque_limits)
         torque_dynamics_.emplace(scenario_.robot, tip_payload(scenario_));
+    start_trig_ = JointCosSin::of(scenario_.start_joints);
 }
 
 CostWorkspace::CostWorkspace(const CostModel& model)
@@ -410,7 +411,10 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     CostBreakdown out;
     out.min_clearance = std::numeric_limits<double>::infinity();
     out.min_manipulability = std::numeric_limits<double>::infinity();
-    const double* previous = sc.start_joints.data();
+    // The previous sample's joints and their cosines and sines (forward kinematics takes the
+    // IK's, so it calls no sincos).
+    Joints previous = sc.start_joints;
+    JointCosSin trig = model.start_trig_;
     for (int k = 0; k < n; ++k) {
         const double u = static_cast<double>(k) / (n - 1);
         const Eigen::Vector3d p = ws.curve.point(u);
@@ -421,7 +425,7 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
         bool ok = true;
         if (k == 0) {
             // The path starts exactly at the start pose; its configuration is given.
-            for (int j = 0; j < 6; ++j)
+            for (int j = 0; j < kArmJoints; ++j)
                 qk[j] = sc.start_joints[j];
         } else {
             Transform target;
@@ -429,31 +433,37 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             target.translation = p;
             // Continuity by construction: each joint continues from the previous sample and is
             // never re-wrapped by 2*pi to get back inside its range.
-            const IkStatus status = model.ik_.solve_continuous(target, previous, sc.branch, qk);
-            ok = status == IkStatus::kOk;
-            if (!ok) {
-                // Hold the previous configuration so the rest of the path stays comparable.
-                for (int j = 0; j < 6; ++j)
+            const IkContinuation ik = model.ik_.solve_continuous(target, previous, sc.branch);
+            ok = ik.status == IkStatus::kOk;
+            if (ok) {
+                for (int j = 0; j < kArmJoints; ++j)
+                    qk[j] = ik.joints[j];
+                trig = ik.trig;
+            } else {
+                // Hold the previous configuration (and its trig) so the rest of the path stays
+                // comparable.
+                for (int j = 0; j < kArmJoints; ++j)
                     qk[j] = previous[j];
-                if (status == IkStatus::kOutsideLimits) {
+                if (ik.status == IkStatus::kOutsideLimits) {
                     ++out.joint_limit_samples;
                 } else {
                     ++out.unreachable_samples;
                 }
             }
             if (ok && k >= 2 && ws.reachable[static_cast<std::size_t>(k - 1)] &&
-                passes_limit_between(robot, ws.joints.col(k - 2).data(), previous, qk)) {
+                passes_limit_between(robot, ws.joints.col(k - 2).data(), previous.data(), qk)) {
                 // Within limits at the samples, but the joint peaks outside between them.
                 ++out.joint_limit_samples;
             }
-            for (int j = 0; j < 6; ++j)
+            for (int j = 0; j < kArmJoints; ++j)
                 out.joint_distance += std::abs(qk[j] - previous[j]);
             out.cartesian_length += (p - ws.positions.col(k - 1)).norm();
         }
         ws.reachable[static_cast<std::size_t>(k)] = ok ? 1 : 0;
-        previous = qk;
+        for (int j = 0; j < kArmJoints; ++j)
+            previous[j] = qk[j];
 
-        forward_kinematics_frames(robot, qk, ws.kinematics);
+        forward_kinematics_frames(robot, trig, ws.kinematics);
         const double m = model.manipulability_(ws.kinematics);
         out.min_manipulability = std::min(out.min_manipulability, m);
         if (m < pen.manipulability_threshold) {

@@ -280,12 +280,16 @@ int InverseKinematics::solve_raw(const Transform& flange, std::array<IkSolution,
             const Eigen::Vector3d q_off_k4 = q - k4_ * k4q;
             const Eigen::Vector3d gv = g * k6_normal_;
             std::array<double, 3> wrist_angles[2];
+            std::array<CosSin, 3> wrist_trig[2];
             for (int sign = 0; sign < 2; ++sign) {
                 if (sign == 1 && orthogonal_wrist_) {
                     // Middle axis normal to the outer ones, outer ones aligned at rest:
                     // (q4, q5, q6) and (q4 + pi, -q5, q6 + pi) give the same rotation.
                     const auto& w0 = wrist_angles[0];
                     wrist_angles[1] = {wrap_angle(w0[0] + M_PI), -w0[1], wrap_angle(w0[2] + M_PI)};
+                    const auto& t0 = wrist_trig[0];
+                    wrist_trig[1] = {CosSin{-t0[0].c, -t0[0].s}, CosSin{t0[1].c, -t0[1].s},
+                                     CosSin{-t0[2].c, -t0[2].s}};
                     break;
                 }
                 const Eigen::Vector3d c = a * k4_ + bb * k5_ + (sign ? -g_abs : g_abs) * k45_cross_;
@@ -302,20 +306,25 @@ int InverseKinematics::solve_raw(const Transform& flange, std::array<IkSolution,
                 const Eigen::Vector3d w =
                     rotate(k5_, n5 > 0 ? c5 / n5 : 1.0, n5 > 0 ? -s5 / n5 : 0.0, w4);
                 const Eigen::Vector3d w_off_k6 = w - k6_ * k6_.dot(w);
-                const double q6 =
-                    std::atan2(k6_.dot(k6_normal_.cross(w_off_k6)), k6_normal_.dot(w_off_k6));
-                wrist_angles[sign] = {std::atan2(s4, c4), std::atan2(s5, c5), q6};
+                const double y6 = k6_.dot(k6_normal_.cross(w_off_k6)),
+                             x6 = k6_normal_.dot(w_off_k6);
+                wrist_angles[sign] = {std::atan2(s4, c4), std::atan2(s5, c5), std::atan2(y6, x6)};
+                wrist_trig[sign] = {CosSin::of(s4, c4), CosSin::of(s5, c5), CosSin::of(y6, x6)};
             }
             // noflip is the solution with the larger q5 (q5 >= 0 for orthogonal wrists).
             const int noflip_index = wrist_angles[0][1] >= wrist_angles[1][1] ? 0 : 1;
             for (int flip = 0; flip < 2; ++flip) {
                 if (!(wanted & (1 << (arm_bits | (flip << 2)))))
                     continue;
-                const auto& wa = wrist_angles[flip ? 1 - noflip_index : noflip_index];
+                const int wrist = flip ? 1 - noflip_index : noflip_index;
+                const auto& wa = wrist_angles[wrist];
+                const auto& wt = wrist_trig[wrist];
                 const int bits = back | (down << 1) | (flip << 2);
                 IkSolution& s = raw_out[bits];
                 s.branch.bits = static_cast<std::uint8_t>(bits);
                 s.joints = {q1, q2, q3, wa[0], wa[1], wa[2]};
+                s.trig.cos = {q1_cs.c, q2_cs.c, q3_cs.c, wt[0].c, wt[1].c, wt[2].c};
+                s.trig.sin = {q1_cs.s, q2_cs.s, q3_cs.s, wt[0].s, wt[1].s, wt[2].s};
                 valid |= 1 << bits;
             }
         }
@@ -351,61 +360,98 @@ int InverseKinematics::solve(const Transform& flange, IkSolutionSet& out) const 
     return out.count;
 }
 
-bool InverseKinematics::solve_nearest(const Transform& flange, const double* reference,
-                                      double* q_out, const IkBranch* only_branch,
-                                      IkBranch* branch_out, bool* outside_limits) const {
+IkNearest InverseKinematics::nearest(const Transform& flange, const double* reference,
+                                     int wanted) const {
     std::array<IkSolution, 8> raw;
-    const int valid = solve_raw(flange, raw, only_branch ? 1 << only_branch->bits : 0xFF);
+    const int valid = solve_raw(flange, raw, wanted) & wanted;
     const auto& limits = model_->limits();
+    IkNearest out;
     double best = std::numeric_limits<double>::infinity();
-    if (outside_limits)
-        *outside_limits = false;
     for (int bits = 0; bits < 8; ++bits) {
         if (!(valid & (1 << bits)))
             continue;
-        if (only_branch && only_branch->bits != bits)
-            continue;
-        std::array<double, 6> q;
+        Joints q;
         double dist = 0;
         bool ok = true;
-        for (int j = 0; j < 6 && ok; ++j) {
+        for (int j = 0; j < kArmJoints && ok; ++j) {
             ok = representative(raw[bits].joints[j], limits[j], reference[j], q[j]);
             dist += (q[j] - reference[j]) * (q[j] - reference[j]);
         }
-        if (!ok && outside_limits)
-            *outside_limits = true;
+        if (!ok)
+            out.outside_limits = true;
         if (!ok || !(dist < best))
             continue;
         best = dist;
-        for (int j = 0; j < 6; ++j)
-            q_out[j] = q[j];
-        if (branch_out)
-            branch_out->bits = static_cast<std::uint8_t>(bits);
+        out.found = true;
+        out.joints = q;
+        out.branch.bits = static_cast<std::uint8_t>(bits);
     }
-    if (outside_limits && best < std::numeric_limits<double>::infinity())
-        *outside_limits = false;
-    return best < std::numeric_limits<double>::infinity();
+    if (out.found)
+        out.outside_limits = false;
+    return out;
+}
+
+IkNearest InverseKinematics::solve_nearest(const Transform& flange, const Joints& reference) const {
+    return nearest(flange, reference.data(), 0xFF);
+}
+
+IkNearest InverseKinematics::solve_nearest(const Transform& flange, const Joints& reference,
+                                           IkBranch only_branch) const {
+    return nearest(flange, reference.data(), 1 << only_branch.bits);
+}
+
+bool InverseKinematics::solve_nearest(const Transform& flange, const double* reference,
+                                      double* q_out, const IkBranch* only_branch,
+                                      IkBranch* branch_out, bool* outside_limits) const {
+    const IkNearest result =
+        nearest(flange, reference, only_branch ? 1 << only_branch->bits : 0xFF);
+    if (outside_limits)
+        *outside_limits = result.outside_limits;
+    if (!result.found)
+        return false;
+    std::copy(result.joints.begin(), result.joints.end(), q_out);
+    if (branch_out)
+        *branch_out = result.branch;
+    return true;
+}
+
+IkContinuation InverseKinematics::solve_continuous(const Transform& flange, const Joints& previous,
+                                                   IkBranch branch) const {
+    std::array<IkSolution, 8> raw;
+    IkContinuation out;
+    const int valid = solve_raw(flange, raw, 1 << branch.bits);
+    if (!(valid & (1 << branch.bits)))
+        return out;
+    const IkSolution& solution = raw[branch.bits];
+    const auto& limits = model_->limits();
+    out.status = IkStatus::kOk;
+    out.trig = solution.trig;
+    for (int j = 0; j < kArmJoints; ++j) {
+        const double angle = solution.joints[j];
+        const double v = angle + kTwoPi * std::nearbyint((previous[j] - angle) * (1.0 / kTwoPi));
+        if (v > limits[j].upper + kLimitSlack || v < limits[j].lower - kLimitSlack) {
+            out.status = IkStatus::kOutsideLimits;
+            out.joints[j] = v;
+        } else {
+            out.joints[j] = std::min(std::max(v, limits[j].lower), limits[j].upper);
+            if (out.joints[j] != v) {
+                // Moved onto the limit (within the slack): the solver's cosine is not this angle's.
+                out.trig.cos[j] = std::cos(out.joints[j]);
+                out.trig.sin[j] = std::sin(out.joints[j]);
+            }
+        }
+    }
+    return out;
 }
 
 IkStatus InverseKinematics::solve_continuous(const Transform& flange, const double* previous,
                                              IkBranch branch, double* q_out) const {
-    std::array<IkSolution, 8> raw;
-    const int valid = solve_raw(flange, raw, 1 << branch.bits);
-    if (!(valid & (1 << branch.bits)))
-        return IkStatus::kUnreachable;
-    const auto& limits = model_->limits();
-    IkStatus status = IkStatus::kOk;
-    for (int j = 0; j < 6; ++j) {
-        const double angle = raw[branch.bits].joints[j];
-        const double v = angle + kTwoPi * std::nearbyint((previous[j] - angle) * (1.0 / kTwoPi));
-        if (v > limits[j].upper + kLimitSlack || v < limits[j].lower - kLimitSlack) {
-            status = IkStatus::kOutsideLimits;
-            q_out[j] = v;
-        } else {
-            q_out[j] = std::min(std::max(v, limits[j].lower), limits[j].upper);
-        }
-    }
-    return status;
+    Joints from;
+    std::copy(previous, previous + kArmJoints, from.begin());
+    const IkContinuation result = solve_continuous(flange, from, branch);
+    if (result.status != IkStatus::kUnreachable)
+        std::copy(result.joints.begin(), result.joints.end(), q_out);
+    return result.status;
 }
 
 IkBranch InverseKinematics::branch_of(const double* q) const {
@@ -431,12 +477,11 @@ IkBranch InverseKinematics::branch_of(const double* q) const {
     return best_branch;
 }
 
-std::vector<std::array<double, 6>> InverseKinematics::equivalents(
-    const std::array<double, 6>& joints) const {
-    std::vector<std::array<double, 6>> result{joints};
+std::vector<Joints> InverseKinematics::equivalents(const Joints& joints) const {
+    std::vector<Joints> result{joints};
     const auto& limits = model_->limits();
     for (int j = 0; j < 6; ++j) {
-        std::vector<std::array<double, 6>> expanded;
+        std::vector<Joints> expanded;
         for (const auto& q : result) {
             for (int k = -2; k <= 2; ++k) {
                 const double v = q[j] + k * kTwoPi;

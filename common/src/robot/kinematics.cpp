@@ -14,10 +14,14 @@ KinematicsData::KinematicsData(const RobotModel& model)
     jacobian.setZero();
 }
 
-void forward_kinematics_frames(const RobotModel& model, const double* q, KinematicsData& data) {
-    // Plain scalars rather than Eigen temporaries (whose mixed scalar and packet stores stalled
-    // store forwarding); every sum is formed in Eigen's order, so the frames are the same to
-    // the bit: (r t)_i = (r_i0 t_0 + r_i1 t_1) + r_i2 t_2.
+namespace {
+
+// The frames from each joint's cosine and sine (cos_sin(i, c, s)). Plain scalars rather than
+// Eigen temporaries (whose mixed scalar and packet stores stalled store forwarding); every sum is
+// formed in Eigen's order, so the frames are the same to the bit: (r t)_i = (r_i0 t_0 + r_i1 t_1)
+// + r_i2 t_2.
+template <typename CosSinOf>
+void frames_from(const RobotModel& model, CosSinOf cos_sin, KinematicsData& data) {
     const int n = model.dof();
     double r[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};  // r[row][column]
     double p[3] = {0, 0, 0};
@@ -33,8 +37,8 @@ void forward_kinematics_frames(const RobotModel& model, const double* q, Kinemat
                     r[row][0] * o(0, col) + r[row][1] * o(1, col) + r[row][2] * o(2, col);
         }
         // Post-multiplying by RotZ(q) mixes only the first two columns.
-        const double c = std::cos(q[i]);
-        const double s = std::sin(q[i]);
+        double c, s;
+        cos_sin(i, c, s);
         Transform& frame = data.frames[i + 1];
         for (int row = 0; row < 3; ++row) {
             const double x = next[row][0], y = next[row][1];
@@ -47,6 +51,42 @@ void forward_kinematics_frames(const RobotModel& model, const double* q, Kinemat
             frame.translation[row] = p[row];
         }
     }
+}
+
+}  // namespace
+
+JointCosSin JointCosSin::of(const Joints& q) {
+    JointCosSin out;
+    for (int j = 0; j < kArmJoints; ++j) {
+        out.cos[j] = std::cos(q[j]);
+        out.sin[j] = std::sin(q[j]);
+    }
+    return out;
+}
+
+void forward_kinematics_frames(const RobotModel& model, const double* q, KinematicsData& data) {
+    frames_from(
+        model,
+        [q](int i, double& c, double& s) {
+            c = std::cos(q[i]);
+            s = std::sin(q[i]);
+        },
+        data);
+}
+
+void forward_kinematics_frames(const RobotModel& model, const JointCosSin& trig,
+                               KinematicsData& data) {
+    if (model.dof() != kArmJoints) {
+        throw Error("forward kinematics from cosines and sines: needs 6 joints, the chain has " +
+                    std::to_string(model.dof()));
+    }
+    frames_from(
+        model,
+        [&trig](int i, double& c, double& s) {
+            c = trig.cos[i];
+            s = trig.sin[i];
+        },
+        data);
 }
 
 void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data) {

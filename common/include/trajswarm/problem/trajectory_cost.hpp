@@ -101,6 +101,7 @@ class CostModel {
     std::vector<double> velocity_limits_, acceleration_limits_;
     std::optional<DynamicsModel> torque_dynamics_;
     std::vector<int> all_obstacles_;  // 0 .. n - 1
+    JointCosSin start_trig_;          // of the start joints
 };
 
 // Per-thread buffers; after evaluate() they hold the evaluated trajectory (for writing files).

@@ -12,8 +12,9 @@
 
 #include <Eigen/Core>
 
-#include "trajswarm/spatial/pose.hpp"
+#include "trajswarm/robot/joints.hpp"
 #include "trajswarm/robot/robot_model.hpp"
+#include "trajswarm/spatial/pose.hpp"
 
 namespace trajswarm {
 
@@ -39,8 +40,26 @@ enum class IkStatus {
 };
 
 struct IkSolution {
-    std::array<double, 6> joints{};
+    Joints joints{};
+    // The cosines and sines of the joints, as the solver found them (equal to std::cos / std::sin
+    // of the joints up to rounding: forward kinematics from them saves six sincos calls).
+    JointCosSin trig;
     IkBranch branch;
+};
+
+// Result of solve_nearest.
+struct IkNearest {
+    bool found = false;           // an in-limit solution exists; joints and branch are set
+    bool outside_limits = false;  // no in-limit solution, but one outside the limits exists
+    Joints joints{};
+    IkBranch branch;
+};
+
+// Result of solve_continuous; joints and trig are set for kOk and kOutsideLimits.
+struct IkContinuation {
+    IkStatus status = IkStatus::kUnreachable;
+    Joints joints{};
+    JointCosSin trig;
 };
 
 // Fixed capacity: 8 branches at most, no allocation.
@@ -72,7 +91,11 @@ class InverseKinematics {
     // The solution nearest `reference` (sum of squared joint differences), choosing for each joint
     // the 2*pi equivalent within limits nearest the reference. With `only_branch`, only that
     // branch is considered. Returns false if no in-limit solution exists.
-    // If `outside_limits` is given, it is set when a solution exists but only outside the limits.
+    IkNearest solve_nearest(const Transform& flange, const Joints& reference) const;
+    IkNearest solve_nearest(const Transform& flange, const Joints& reference,
+                            IkBranch only_branch) const;
+    // The same through pointers to 6 values (kept for callers not yet moved to Joints); if
+    // `outside_limits` is given, it is set when a solution exists but only outside the limits.
     bool solve_nearest(const Transform& flange, const double* reference, double* q_out,
                        const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr,
                        bool* outside_limits = nullptr) const;
@@ -80,7 +103,10 @@ class InverseKinematics {
     // Path following: the solution on `branch` that continues `previous`. Each joint is the 2*pi
     // equivalent nearest its previous value, |q_j - previous_j| <= pi, and is never re-wrapped to
     // get back inside its range: a path whose joint must pass a limit is kOutsideLimits, not a
-    // full turn of the axis between two samples. q_out is written for kOk and kOutsideLimits.
+    // full turn of the axis between two samples.
+    IkContinuation solve_continuous(const Transform& flange, const Joints& previous,
+                                    IkBranch branch) const;
+    // The same through pointers to 6 values; q_out is written for kOk and kOutsideLimits.
     IkStatus solve_continuous(const Transform& flange, const double* previous, IkBranch branch,
                               double* q_out) const;
 
@@ -88,11 +114,12 @@ class InverseKinematics {
     IkBranch branch_of(const double* q) const;
 
     // Every 2*pi equivalent of a solution within the joint limits (for listing; allocates).
-    std::vector<std::array<double, 6>> equivalents(const std::array<double, 6>& joints) const;
+    std::vector<Joints> equivalents(const Joints& joints) const;
 
     const IkGeometry& geometry() const { return geometry_; }
 
   private:
+    IkNearest nearest(const Transform& flange, const double* reference, int wanted) const;
     // Raw solutions for all 8 branches, angles in (-pi, pi], with a reachability flag.
     // Returns a bitmask of the valid branches; `wanted` masks the branches to compute.
     int solve_raw(const Transform& flange, std::array<IkSolution, 8>& raw, int wanted = 0xFF) const;

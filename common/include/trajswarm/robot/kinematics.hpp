@@ -5,8 +5,9 @@
 
 #include <Eigen/Core>
 
-#include "trajswarm/spatial/pose.hpp"
+#include "trajswarm/robot/joints.hpp"
 #include "trajswarm/robot/robot_model.hpp"
+#include "trajswarm/spatial/pose.hpp"
 
 namespace trajswarm {
 
@@ -25,6 +26,10 @@ struct KinematicsData {
 void forward_kinematics(const RobotModel& model, const double* q, KinematicsData& data);
 // The same frames without the flange (what the cost needs: sphere centres and det J).
 void forward_kinematics_frames(const RobotModel& model, const double* q, KinematicsData& data);
+// The same frames from the joints' cosines and sines (those the IK found: no sincos calls; the
+// frames then differ from the ones from q in the last bits). Throws Error unless dof() is 6.
+void forward_kinematics_frames(const RobotModel& model, const JointCosSin& trig,
+                               KinematicsData& data);
 
 // Computes data.jacobian from data.frames/flange (call forward_kinematics first).
 void compute_jacobian(const RobotModel& model, KinematicsData& data);

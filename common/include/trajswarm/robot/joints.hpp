@@ -1,0 +1,20 @@
+#pragma once
+// The joint vector of the 6-axis arms the closed-form IK accepts, and the cosines and sines of
+// its angles (which the IK finds on its way and forward kinematics needs, so they are handed on
+// instead of recomputed).
+#include <array>
+
+namespace trajswarm {
+
+constexpr int kArmJoints = 6;
+
+using Joints = std::array<double, kArmJoints>;
+
+struct JointCosSin {
+    Joints cos{};
+    Joints sin{};
+    // std::cos / std::sin of each joint of q.
+    static JointCosSin of(const Joints& q);
+};
+
+}  // namespace trajswarm
