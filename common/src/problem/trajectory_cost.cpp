@@ -78,7 +78,6 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       body_computed(body_bounds.size(), 0),
       previous_body_computed(body_bounds.size(), 0),
       obstacle_scratch(model.obstacle_queries().size()),
-      sphere_travel(model.robot().collision_spheres().size()),
       segment_travel(static_cast<std::size_t>(model.samples()), 0.0) {
     if (model.torque_dynamics() != nullptr)
         torque_data.emplace(*model.torque_dynamics());
@@ -175,7 +174,6 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
     const std::size_t n_bodies = bodies.size();
     const int n = model.samples();
     int* const needed = ws.obstacle_scratch.data();
-    double* const sphere_travel = ws.sphere_travel.data();
     // Bodies move by at most this much more than the computed distance between their centres.
     constexpr double kMoveRounding = 1e-12;
     CollisionTotals out;
@@ -238,11 +236,12 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             double segment_travel = 0;
             for (std::size_t b = 0; b < n_bodies; ++b) {
                 const CollisionBody& body = bodies[b];
-                double travel = 0;
-                for (int s = body.first_sphere; s < body.end_sphere; ++s) {
-                    sphere_travel[s] = (centres[s] - previous[s]).norm();
-                    travel = std::max(travel, sphere_travel[s]);
-                }
+                // One square root per body: sqrt is monotone and correctly rounded, so the
+                // root of the largest square is the largest root, to the bit.
+                double travel_sq = 0;
+                for (int s = body.first_sphere; s < body.end_sphere; ++s)
+                    travel_sq = std::max(travel_sq, (centres[s] - previous[s]).squaredNorm());
+                const double travel = std::sqrt(travel_sq);
                 out.max_travel = std::max(out.max_travel, travel);
                 segment_travel = std::max(segment_travel, travel);
                 int n_needed = 0;
@@ -269,12 +268,15 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     needed[n_needed++] = o;
                 }
                 for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
+                    // (= norm(), which is the root of squaredNorm())
+                    const double sphere_travel =
+                        std::sqrt((centres[s] - previous[s]).squaredNorm());
                     for (int i = 0; i < n_needed; ++i) {
                         const std::size_t pair =
                             s * n_obstacles + static_cast<std::size_t>(needed[i]);
                         const double before = previous_distances[pair];
                         const double after = distances[pair];
-                        const double slack = before + after - sphere_travel[s];
+                        const double slack = before + after - sphere_travel;
                         if (before >= 0 && after >= 0 && slack <= 0) {
                             uncertified = true;
                             const double depth = -0.5 * slack * inv_margin;

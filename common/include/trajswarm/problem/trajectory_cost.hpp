@@ -126,7 +126,6 @@ class CostWorkspace {
     std::vector<double> body_bounds, previous_body_bounds;
     std::vector<unsigned char> body_computed, previous_body_computed;
     std::vector<int> obstacle_scratch;
-    std::vector<double> sphere_travel;
     std::vector<double> segment_travel;  // per segment k - 1 -> k, the largest sphere travel
 };
 

@@ -39,8 +39,10 @@ enum class IkStatus {
     kUnreachable,    // no solution on the branch
 };
 
+// Not zeroed when default-constructed (the solver's scratch of 8 per call); IkSolution{} for
+// zeros.
 struct IkSolution {
-    Joints joints{};
+    Joints joints;
     // The cosines and sines of the joints, as the solver found them (equal to std::cos / std::sin
     // of the joints up to rounding: forward kinematics from them saves six sincos calls).
     JointCosSin trig;
@@ -59,7 +61,7 @@ struct IkNearest {
 struct IkContinuation {
     IkStatus status = IkStatus::kUnreachable;
     Joints joints{};
-    JointCosSin trig;
+    JointCosSin trig{};
 };
 
 // Fixed capacity: 8 branches at most, no allocation.

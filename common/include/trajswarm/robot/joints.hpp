@@ -10,9 +10,11 @@ constexpr int kArmJoints = 6;
 
 using Joints = std::array<double, kArmJoints>;
 
+// Trivially constructible (the solver's scratch of 8 branches is not zeroed on every call);
+// value-initialise (JointCosSin{}) for zeros.
 struct JointCosSin {
-    Joints cos{};
-    Joints sin{};
+    Joints cos;
+    Joints sin;
     // std::cos / std::sin of each joint of q.
     static JointCosSin of(const Joints& q);
 };
