@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/cost_candidates.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 
@@ -30,26 +31,6 @@ double median(std::vector<double> v) {
     std::sort(v.begin(), v.end());
     const std::size_t n = v.size();
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::vector<Eigen::VectorXd> candidates(const CostModel& model, int count) {
-    std::mt19937_64 rng(18);
-    auto unit = [&] { return static_cast<double>(rng() >> 11) * 0x1p-53; };
-    const auto& lo = model.path().lower_bounds();
-    const auto& hi = model.path().upper_bounds();
-    const Eigen::VectorXd guess = model.path().initial_guess();
-    std::vector<Eigen::VectorXd> out;
-    for (int i = 0; i < count; ++i) {
-        Eigen::VectorXd x(model.dimension());
-        for (int d = 0; d < model.dimension(); ++d) {
-            const double u = unit();
-            x[d] = i % 2 == 0
-                       ? lo[d] + u * (hi[d] - lo[d])
-                       : std::clamp(guess[d] + 0.05 * (hi[d] - lo[d]) * (2 * u - 1), lo[d], hi[d]);
-        }
-        out.push_back(x);
-    }
-    return out;
 }
 
 }  // namespace
@@ -81,7 +62,7 @@ int main(int argc, char** argv) {
         const CostModel broad(sc, CollisionSearch::kBroadPhase);
         const CostModel exhaustive(sc, CollisionSearch::kExhaustive);
         CostWorkspace broad_ws(broad), exhaustive_ws(exhaustive);
-        const auto xs = candidates(broad, 256);
+        const auto xs = test::cost_candidates(broad, 256, 18);
         std::vector<double> rate_broad, rate_exhaustive;
         bool identical = true;
         for (int r = 0; r < rounds; ++r) {

@@ -22,11 +22,11 @@ namespace {
 const std::string kUrdf = std::string(TRAJSWARM_DEPLOY_DIR) + "/robots/kr15/kr15.urdf";
 
 // A fixed set of in-limit configurations cycled through, so branch prediction cannot learn one.
-std::vector<std::array<double, 6>> configurations(const RobotModel& model) {
+std::vector<Joints> configurations(const RobotModel& model) {
     std::mt19937_64 rng(99);
-    std::vector<std::array<double, 6>> qs(1024);
+    std::vector<Joints> qs(1024);
     for (auto& q : qs) {
-        for (int j = 0; j < 6; ++j) {
+        for (int j = 0; j < kArmJoints; ++j) {
             std::uniform_real_distribution<double> u(model.limits()[j].lower,
                                                      model.limits()[j].upper);
             q[j] = u(rng);
@@ -35,114 +35,109 @@ std::vector<std::array<double, 6>> configurations(const RobotModel& model) {
     return qs;
 }
 
-KDL::Chain kdl_chain() {
-    KDL::Tree tree;
-    kdl_parser::treeFromFile(kUrdf, tree);
+// The robot, its IK, a workspace, the configurations with their flange poses and branches.
+struct Arm {
+    Arm()
+        : model(RobotModel::from_urdf_file(kUrdf)),
+          ik(model),
+          data(model),
+          qs(configurations(model)) {
+        for (const auto& q : qs) {
+            forward_kinematics(model, q.data(), data);
+            poses.push_back(data.flange);
+            branches.push_back(ik.branch_of(q.data()));
+        }
+    }
+    // The index of the next configuration, cycling.
+    std::size_t next_index() { return i++ & 1023; }
+    const Joints& next() { return qs[next_index()]; }
+    RobotModel model;
+    InverseKinematics ik;
+    KinematicsData data;
+    std::vector<Joints> qs;
+    std::vector<Transform> poses;
+    std::vector<IkBranch> branches;
+    std::size_t i = 0;
+};
+
+// KDL's chain and solvers for the same robot.
+struct KdlArm {
+    KdlArm() : chain(make_chain()), fk(chain), jacobian_solver(chain), q(6), jacobian(6) {}
+    static KDL::Chain make_chain() {
+        KDL::Tree tree;
+        kdl_parser::treeFromFile(kUrdf, tree);
+        KDL::Chain chain;
+        tree.getChain("base_link", "tool0", chain);
+        return chain;
+    }
+    // FK at c into frame (q holds c afterwards).
+    void forward(const Joints& c) {
+        for (int j = 0; j < kArmJoints; ++j)
+            q(j) = c[j];
+        fk.JntToCart(q, frame);
+    }
     KDL::Chain chain;
-    tree.getChain("base_link", "tool0", chain);
-    return chain;
-}
+    KDL::ChainFkSolverPos_recursive fk;
+    KDL::ChainJntToJacSolver jacobian_solver;
+    KDL::JntArray q;
+    KDL::Frame frame;
+    KDL::Jacobian jacobian;
+};
 
 void BM_Trajswarm_FK(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    KinematicsData data(model);
-    const auto qs = configurations(model);
-    std::size_t i = 0;
+    Arm arm;
     for (auto _ : state) {
-        forward_kinematics(model, qs[i++ & 1023].data(), data);
-        benchmark::DoNotOptimize(data.flange.translation.data());
+        forward_kinematics(arm.model, arm.next().data(), arm.data);
+        benchmark::DoNotOptimize(arm.data.flange.translation.data());
     }
 }
 BENCHMARK(BM_Trajswarm_FK);
 
 void BM_KDL_FK(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    const auto qs = configurations(model);
-    KDL::Chain chain = kdl_chain();
-    KDL::ChainFkSolverPos_recursive fk(chain);
-    KDL::JntArray q(6);
-    KDL::Frame frame;
-    std::size_t i = 0;
+    Arm arm;
+    KdlArm kdl;
     for (auto _ : state) {
-        const auto& c = qs[i++ & 1023];
-        for (int j = 0; j < 6; ++j)
-            q(j) = c[j];
-        fk.JntToCart(q, frame);
-        benchmark::DoNotOptimize(frame.p.data);
+        kdl.forward(arm.next());
+        benchmark::DoNotOptimize(kdl.frame.p.data);
     }
 }
 BENCHMARK(BM_KDL_FK);
 
 void BM_Trajswarm_FK_Jacobian(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    KinematicsData data(model);
-    const auto qs = configurations(model);
-    std::size_t i = 0;
+    Arm arm;
     for (auto _ : state) {
-        forward_kinematics(model, qs[i++ & 1023].data(), data);
-        compute_jacobian(model, data);
-        benchmark::DoNotOptimize(data.jacobian.data());
+        forward_kinematics(arm.model, arm.next().data(), arm.data);
+        compute_jacobian(arm.model, arm.data);
+        benchmark::DoNotOptimize(arm.data.jacobian.data());
     }
 }
 BENCHMARK(BM_Trajswarm_FK_Jacobian);
 
 void BM_KDL_FK_Jacobian(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    const auto qs = configurations(model);
-    KDL::Chain chain = kdl_chain();
-    KDL::ChainFkSolverPos_recursive fk(chain);
-    KDL::ChainJntToJacSolver jac(chain);
-    KDL::JntArray q(6);
-    KDL::Frame frame;
-    KDL::Jacobian j(6);
-    std::size_t i = 0;
+    Arm arm;
+    KdlArm kdl;
     for (auto _ : state) {
-        const auto& c = qs[i++ & 1023];
-        for (int k = 0; k < 6; ++k)
-            q(k) = c[k];
-        fk.JntToCart(q, frame);
-        jac.JntToJac(q, j);
-        benchmark::DoNotOptimize(j.data.data());
+        kdl.forward(arm.next());
+        kdl.jacobian_solver.JntToJac(kdl.q, kdl.jacobian);
+        benchmark::DoNotOptimize(kdl.jacobian.data.data());
     }
 }
 BENCHMARK(BM_KDL_FK_Jacobian);
 
 void BM_Trajswarm_IK_AllSolutions(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    KinematicsData data(model);
-    const InverseKinematics ik(model);
-    std::vector<Transform> poses;
-    for (const auto& q : configurations(model)) {
-        forward_kinematics(model, q.data(), data);
-        poses.push_back(data.flange);
-    }
+    Arm arm;
     IkSolutionSet set;
-    std::size_t i = 0;
-    for (auto _ : state) {
-        ik.solve(poses[i++ & 1023], set);
-        benchmark::DoNotOptimize(set.count);
-    }
+    for (auto _ : state)
+        benchmark::DoNotOptimize(arm.ik.solve(arm.poses[arm.next_index()], set));
 }
 BENCHMARK(BM_Trajswarm_IK_AllSolutions);
 
 void BM_Trajswarm_IK_NearestOnBranch(benchmark::State& state) {
-    const RobotModel model = RobotModel::from_urdf_file(kUrdf);
-    KinematicsData data(model);
-    const InverseKinematics ik(model);
-    const auto qs = configurations(model);
-    std::vector<Transform> poses;
-    std::vector<IkBranch> branches;
-    for (const auto& q : qs) {
-        forward_kinematics(model, q.data(), data);
-        poses.push_back(data.flange);
-        branches.push_back(ik.branch_of(q.data()));
-    }
-    double out[6];
-    std::size_t i = 0;
+    Arm arm;
     for (auto _ : state) {
-        const std::size_t k = i++ & 1023;
-        ik.solve_nearest(poses[k], qs[k].data(), out, &branches[k]);
-        benchmark::DoNotOptimize(out);
+        const std::size_t k = arm.next_index();
+        const IkNearest out = arm.ik.solve_nearest(arm.poses[k], arm.qs[k], arm.branches[k]);
+        benchmark::DoNotOptimize(out.joints.data());
     }
 }
 BENCHMARK(BM_Trajswarm_IK_NearestOnBranch);

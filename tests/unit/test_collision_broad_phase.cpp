@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/cost_candidates.hpp"
 #include "test_support.hpp"
 #include "trajswarm/collision/fcl_distance.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
@@ -19,9 +20,7 @@ using namespace trajswarm;
 
 namespace {
 
-double unit(std::mt19937_64& rng) {
-    return static_cast<double>(rng() >> 11) * 0x1p-53;
-}
+using test::unit;
 
 Obstacle random_obstacle(std::mt19937_64& rng, double min_range, double max_range, int index) {
     Obstacle o;
@@ -48,25 +47,6 @@ Obstacle random_obstacle(std::mt19937_64& rng, double min_range, double max_rang
         o.length = 0.1 + 0.5 * unit(rng);
     }
     return o;
-}
-
-std::vector<Eigen::VectorXd> candidates(const CostModel& model, int count, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    const auto& lo = model.path().lower_bounds();
-    const auto& hi = model.path().upper_bounds();
-    const Eigen::VectorXd guess = model.path().initial_guess();
-    std::vector<Eigen::VectorXd> out;
-    for (int i = 0; i < count; ++i) {
-        Eigen::VectorXd x(model.dimension());
-        for (int d = 0; d < model.dimension(); ++d) {
-            const double u = unit(rng);
-            x[d] = i % 2 == 0
-                       ? lo[d] + u * (hi[d] - lo[d])
-                       : std::clamp(guess[d] + 0.05 * (hi[d] - lo[d]) * (2 * u - 1), lo[d], hi[d]);
-        }
-        out.push_back(x);
-    }
-    return out;
 }
 
 bool same_bits(double a, double b) {
@@ -101,7 +81,7 @@ Comparison compare_modes(const Scenario& sc, int count, std::uint64_t seed) {
     const CostModel exhaustive(sc, CollisionSearch::kExhaustive);
     CostWorkspace fast_ws(fast), exhaustive_ws(exhaustive);
     Comparison c;
-    for (const auto& x : candidates(fast, count, seed)) {
+    for (const auto& x : test::cost_candidates(fast, count, seed)) {
         const CostBreakdown a = evaluate(fast, x.data(), fast_ws);
         const CostBreakdown b = evaluate(exhaustive, x.data(), exhaustive_ws);
         expect_identical(a, b);

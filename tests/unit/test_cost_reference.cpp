@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "../support/cost_candidates.hpp"
 #include "test_support.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 
@@ -59,36 +60,6 @@ std::vector<Case> cases() {
     std::sort(suite.begin(), suite.end());
     for (const auto& name : suite)
         out.push_back({name, 0, 12});
-    return out;
-}
-
-// Uniform in [0, 1) from the generator's bits (no library distribution: the candidates must not
-// depend on the standard library's implementation).
-double unit(std::mt19937_64& rng) {
-    return static_cast<double>(rng() >> 11) * 0x1p-53;
-}
-
-// Half of the candidates uniform in the bounds, half within 5% of the range around the initial
-// guess (these are mostly reachable, so every criterion is exercised).
-std::vector<Eigen::VectorXd> candidates(const CostModel& model, int count, std::uint64_t seed) {
-    std::mt19937_64 rng(seed);
-    const auto& lo = model.path().lower_bounds();
-    const auto& hi = model.path().upper_bounds();
-    const Eigen::VectorXd guess = model.path().initial_guess();
-    std::vector<Eigen::VectorXd> out;
-    for (int i = 0; i < count; ++i) {
-        Eigen::VectorXd x(model.dimension());
-        for (int d = 0; d < model.dimension(); ++d) {
-            const double u = unit(rng);
-            if (i % 2 == 0) {
-                x[d] = lo[d] + u * (hi[d] - lo[d]);
-            } else {
-                const double v = guess[d] + 0.05 * (hi[d] - lo[d]) * (2.0 * u - 1.0);
-                x[d] = std::min(hi[d], std::max(lo[d], v));
-            }
-        }
-        out.push_back(x);
-    }
     return out;
 }
 
@@ -160,7 +131,7 @@ std::map<std::string, std::vector<CostBreakdown>> evaluate_all() {
             sc.samples = c.samples;
         const CostModel model(sc);
         CostWorkspace ws(model);
-        const auto xs = candidates(model, c.candidates, seed++);
+        const auto xs = test::cost_candidates(model, c.candidates, seed++);
         for (std::size_t i = 0; i < xs.size(); ++i)
             out[key_of(c, static_cast<int>(i))].push_back(evaluate(model, xs[i].data(), ws));
     }

@@ -12,9 +12,9 @@
 #include <gtest/gtest.h>
 #include <Eigen/Geometry>
 
-#include "trajswarm/core/error.hpp"
 #include "trajswarm/collision/fcl_distance.hpp"
 #include "trajswarm/collision/obstacle.hpp"
+#include "trajswarm/core/error.hpp"
 
 namespace trajswarm {
 namespace {
@@ -32,29 +32,28 @@ Transform generic_pose() {
     return pose;
 }
 
-Obstacle make_sphere(double radius, const Transform& pose = generic_pose()) {
+Obstacle make_obstacle(const char* name, ObstacleShape shape, const Transform& pose) {
     Obstacle obstacle;
-    obstacle.name = "ball";
-    obstacle.shape = ObstacleShape::Sphere;
+    obstacle.name = name;
+    obstacle.shape = shape;
     obstacle.pose = pose;
+    return obstacle;
+}
+
+Obstacle make_sphere(double radius, const Transform& pose = generic_pose()) {
+    Obstacle obstacle = make_obstacle("ball", ObstacleShape::Sphere, pose);
     obstacle.radius = radius;
     return obstacle;
 }
 
 Obstacle make_box(const Eigen::Vector3d& half_extents, const Transform& pose = generic_pose()) {
-    Obstacle obstacle;
-    obstacle.name = "crate";
-    obstacle.shape = ObstacleShape::Box;
-    obstacle.pose = pose;
+    Obstacle obstacle = make_obstacle("crate", ObstacleShape::Box, pose);
     obstacle.half_extents = half_extents;
     return obstacle;
 }
 
 Obstacle make_cylinder(double radius, double length, const Transform& pose = generic_pose()) {
-    Obstacle obstacle;
-    obstacle.name = "pillar";
-    obstacle.shape = ObstacleShape::Cylinder;
-    obstacle.pose = pose;
+    Obstacle obstacle = make_obstacle("pillar", ObstacleShape::Cylinder, pose);
     obstacle.radius = radius;
     obstacle.length = length;
     return obstacle;

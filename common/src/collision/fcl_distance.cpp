@@ -74,27 +74,44 @@ double signed_distance_fcl(const fcl::CollisionGeometryd& obstacle,
 
 }  // namespace
 
-double fcl_signed_distance(const Obstacle& obstacle, const Eigen::Vector3d& sphere_centre,
-                           double sphere_radius) {
+namespace {
+
+std::unique_ptr<fcl::CollisionGeometryd> validated_geometry(const Obstacle& obstacle,
+                                                            const Eigen::Vector3d& sphere_centre,
+                                                            double sphere_radius) {
     validate_obstacle(obstacle);
     validate_sphere(sphere_centre, sphere_radius, "sphere");
-    const std::unique_ptr<fcl::CollisionGeometryd> geometry = make_geometry(obstacle);
-    const fcl::Sphered sphere(sphere_radius);
-    return signed_distance_fcl(*geometry, to_fcl(obstacle.pose), sphere,
-                               translation_only(sphere_centre));
+    return make_geometry(obstacle);
+}
+
+// The FCL side of one sphere-obstacle query (validates both).
+struct FclQuery {
+    FclQuery(const Obstacle& obstacle, const Eigen::Vector3d& sphere_centre, double sphere_radius)
+        : geometry(validated_geometry(obstacle, sphere_centre, sphere_radius)),
+          obstacle_pose(to_fcl(obstacle.pose)),
+          sphere(sphere_radius),
+          sphere_pose(translation_only(sphere_centre)) {}
+    std::unique_ptr<fcl::CollisionGeometryd> geometry;
+    fcl::Transform3d obstacle_pose;
+    fcl::Sphered sphere;
+    fcl::Transform3d sphere_pose;
+};
+
+}  // namespace
+
+double fcl_signed_distance(const Obstacle& obstacle, const Eigen::Vector3d& sphere_centre,
+                           double sphere_radius) {
+    const FclQuery q(obstacle, sphere_centre, sphere_radius);
+    return signed_distance_fcl(*q.geometry, q.obstacle_pose, q.sphere, q.sphere_pose);
 }
 
 bool fcl_in_collision(const Obstacle& obstacle, const Eigen::Vector3d& sphere_centre,
                       double sphere_radius) {
-    validate_obstacle(obstacle);
-    validate_sphere(sphere_centre, sphere_radius, "sphere");
-    const std::unique_ptr<fcl::CollisionGeometryd> geometry = make_geometry(obstacle);
-    const fcl::Sphered sphere(sphere_radius);
+    const FclQuery q(obstacle, sphere_centre, sphere_radius);
     fcl::CollisionRequestd request;
     request.gjk_solver_type = fcl::GST_INDEP;
     fcl::CollisionResultd result;
-    fcl::collide(&sphere, translation_only(sphere_centre), geometry.get(), to_fcl(obstacle.pose),
-                 request, result);
+    fcl::collide(&q.sphere, q.sphere_pose, q.geometry.get(), q.obstacle_pose, request, result);
     return result.isCollision();
 }
 
