@@ -239,6 +239,10 @@ Eigen::Vector3d NurbsCurve::point(double u) const {
     const int span = find_span(u);
     double basis[kMaxBasis];
     basis_functions(span, u, basis);
+    return point_from_basis(span, basis);
+}
+
+Eigen::Vector3d NurbsCurve::point_from_basis(int span, const double* basis) const {
     Eigen::Vector3d weighted_sum = Eigen::Vector3d::Zero();
     double weight_sum = 0.0;
     for (int j = 0; j <= degree_; ++j) {

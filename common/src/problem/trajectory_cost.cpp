@@ -55,6 +55,19 @@ CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
     if (scenario_.enforce_torque_limits)
         torque_dynamics_.emplace(scenario_.robot, tip_payload(scenario_));
     start_trig_ = JointCosSin::of(scenario_.start_joints);
+    const NurbsCurve curve = path_.make_curve();
+    const int n = scenario_.samples;
+    const int stride = curve.degree() + 1;
+    sample_basis_.resize(static_cast<std::size_t>(n * stride));
+    for (int k = 0; k < n; ++k) {
+        const double u = static_cast<double>(k) / (n - 1);
+        // As NurbsCurve::point(u) does.
+        const double clamped = std::clamp(u, curve.u_min(), curve.u_max());
+        sample_spans_.push_back(curve.find_span(clamped));
+        curve.basis_functions(sample_spans_.back(), clamped, &sample_basis_[k * stride]);
+        sample_orientations_.push_back(path_.orientation_at(u));
+        sample_rotations_.push_back(sample_orientations_.back().toRotationMatrix());
+    }
 }
 
 CostWorkspace::CostWorkspace(const CostModel& model)
@@ -409,6 +422,7 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     const std::size_t n_bodies = bodies.size();
 
     model.path_.build(x, ws.curve);
+    const int basis_stride = ws.curve.degree() + 1;
 
     CostBreakdown out;
     out.min_clearance = std::numeric_limits<double>::infinity();
@@ -418,9 +432,9 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     Joints previous = sc.start_joints;
     JointCosSin trig = model.start_trig_;
     for (int k = 0; k < n; ++k) {
-        const double u = static_cast<double>(k) / (n - 1);
-        const Eigen::Vector3d p = ws.curve.point(u);
-        const Eigen::Quaterniond q = model.path_.orientation_at(u);
+        const Eigen::Vector3d p = ws.curve.point_from_basis(model.sample_spans_[k],
+                                                            &model.sample_basis_[k * basis_stride]);
+        const Eigen::Quaterniond& q = model.sample_orientations_[k];
         ws.positions.col(k) = p;
         ws.orientations.col(k) << q.w(), q.x(), q.y(), q.z();
         double* qk = ws.joints.col(k).data();
@@ -431,7 +445,7 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
                 qk[j] = sc.start_joints[j];
         } else {
             Transform target;
-            target.rotation = q.toRotationMatrix();
+            target.rotation = model.sample_rotations_[k];
             target.translation = p;
             // Continuity by construction: each joint continues from the previous sample and is
             // never re-wrapped by 2*pi to get back inside its range.

@@ -55,6 +55,9 @@ class NurbsCurve {
 
     // Curve point; u is clamped to [u_min(), u_max()].
     Eigen::Vector3d point(double u) const;
+    // The same from find_span(u) and basis_functions(span, u) computed by the caller (they depend
+    // on the knots only: the cost computes them once per sample parameter); bit-identical.
+    Eigen::Vector3d point_from_basis(int span, const double* basis) const;
     // out[k] = k-th derivative of the curve at u for k in [0, order], order in [0, 3]; u is
     // clamped to the domain. At an interior knot the right-hand span is used.
     void derivatives(double u, int order, Eigen::Vector3d* out) const;

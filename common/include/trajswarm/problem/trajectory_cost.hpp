@@ -102,6 +102,12 @@ class CostModel {
     std::optional<DynamicsModel> torque_dynamics_;
     std::vector<int> all_obstacles_;  // 0 .. n - 1
     JointCosSin start_trig_;          // of the start joints
+    // Per sample k (u = k / (samples - 1)), what depends on u alone: the knot span and basis
+    // functions (degree + 1 per sample) and the orientation, as a quaternion and a matrix.
+    std::vector<int> sample_spans_;
+    std::vector<double> sample_basis_;
+    std::vector<Eigen::Quaterniond> sample_orientations_;
+    std::vector<Eigen::Matrix3d> sample_rotations_;
 };
 
 // Per-thread buffers; after evaluate() they hold the evaluated trajectory (for writing files).
