@@ -187,20 +187,30 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
     const std::size_t n_bodies = bodies.size();
     const int n = model.samples();
     int* const needed = ws.obstacle_scratch.data();
+    const unsigned char* const active = broad.active_flags();
+    const ObstacleQuery* const query = queries.data();
+    const CollisionSphere* const sphere = spheres.data();
+    const CollisionBody* const body_list = bodies.data();
     // Bodies move by at most this much more than the computed distance between their centres.
     constexpr double kMoveRounding = 1e-12;
-    CollisionTotals out;
+    CollisionTotals out;  // a local (not the return slot) that the flag stores cannot alias
     for (int k = 0; k < n; ++k) {
         const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
         const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
         const Eigen::Vector3d* previous = k > 0 ? centres - n_spheres : nullptr;
         const Eigen::Vector3d* previous_body_centres = k > 0 ? body_centres - n_bodies : nullptr;
-        double* distances = ws.pair_distances.data();
-        double* previous_distances = ws.previous_pair_distances.data();
+        // Raw pointers, loaded once per sample: the flag stores (unsigned char) may alias
+        // anything, so the compiler would reload every vector's data through `ws` after each.
+        double* const distances = ws.pair_distances.data();
+        double* const previous_distances = ws.previous_pair_distances.data();
+        double* const bounds = ws.body_bounds.data();
+        const double* const previous_bounds = ws.previous_body_bounds.data();
+        unsigned char* const computed = ws.body_computed.data();
+        unsigned char* const previous_computed = ws.previous_body_computed.data();
         bool colliding = false;
         bool uncertified = false;
         for (std::size_t b = 0; b < n_bodies; ++b) {
-            const CollisionBody& body = bodies[b];
+            const CollisionBody& body = body_list[b];
             const double threshold = std::max(margin, out.min_clearance);
             // A bound at the previous sample, less how far the body's centre moved, is still one.
             const double moved =
@@ -209,32 +219,32 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             int n_needed = 0;
             for (const int o : obstacles) {
                 const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
-                ws.body_computed[g] = 0;
-                if (!broad.active(b, static_cast<std::size_t>(o))) {
-                    ws.body_bounds[g] = std::numeric_limits<double>::infinity();
+                computed[g] = 0;
+                if (!active[g]) {
+                    bounds[g] = std::numeric_limits<double>::infinity();
                     continue;
                 }
                 double bound = -std::numeric_limits<double>::infinity();
                 if (!exhaustive) {
                     if (k > 0)
-                        bound = ws.previous_body_bounds[g] - moved;
+                        bound = previous_bounds[g] - moved;
                     if (!(bound >= threshold)) {
                         bound = std::max(bound,
                                          broad.lower_bound(queries, b, static_cast<std::size_t>(o),
                                                            body_centres[b], threshold));
                     }
                 }
-                ws.body_bounds[g] = bound;
+                bounds[g] = bound;
                 if (bound < threshold) {
-                    ws.body_computed[g] = 1;
+                    computed[g] = 1;
                     needed[n_needed++] = o;
                 }
             }
             for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
-                const double radius = spheres[s].radius;
+                const double radius = sphere[s].radius;
                 for (int i = 0; i < n_needed; ++i) {
                     const std::size_t o = static_cast<std::size_t>(needed[i]);
-                    const double d = signed_distance(queries[o], centres[s], radius);
+                    const double d = signed_distance(query[o], centres[s], radius);
                     distances[s * n_obstacles + o] = d;
                     out.min_clearance = std::min(out.min_clearance, d);
                     if (d < margin) {
@@ -248,7 +258,7 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         if (k > 0) {
             double segment_travel = 0;
             for (std::size_t b = 0; b < n_bodies; ++b) {
-                const CollisionBody& body = bodies[b];
+                const CollisionBody& body = body_list[b];
                 // One square root per body: sqrt is monotone and correctly rounded, so the
                 // root of the largest square is the largest root, to the bit.
                 double travel_sq = 0;
@@ -260,23 +270,22 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                 int n_needed = 0;
                 for (const int o : obstacles) {
                     const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
-                    if (!broad.active(b, static_cast<std::size_t>(o)))
+                    if (!active[g])
                         continue;
-                    if (!exhaustive && ws.previous_body_bounds[g] + ws.body_bounds[g] - travel > 0)
+                    if (!exhaustive && previous_bounds[g] + bounds[g] - travel > 0)
                         continue;
                     // The exact distances at both ends, where the sample did not need them.
                     for (int pass = 0; pass < 2; ++pass) {
-                        unsigned char& computed =
-                            pass == 0 ? ws.body_computed[g] : ws.previous_body_computed[g];
-                        if (computed)
+                        unsigned char& done = pass == 0 ? computed[g] : previous_computed[g];
+                        if (done)
                             continue;
                         const Eigen::Vector3d* at = pass == 0 ? centres : previous;
                         double* into = pass == 0 ? distances : previous_distances;
                         for (int s = body.first_sphere; s < body.end_sphere; ++s) {
                             into[s * n_obstacles + static_cast<std::size_t>(o)] = signed_distance(
-                                queries[static_cast<std::size_t>(o)], at[s], spheres[s].radius);
+                                query[static_cast<std::size_t>(o)], at[s], sphere[s].radius);
                         }
-                        computed = 1;
+                        done = 1;
                     }
                     needed[n_needed++] = o;
                 }
@@ -308,7 +317,8 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         if (colliding)
             ++out.colliding_samples;
     }
-    return out;
+    const CollisionTotals result = out;
+    return result;
 }
 
 // The obstacles the broad phase dropped add no penalty and no collision (their bounds are at

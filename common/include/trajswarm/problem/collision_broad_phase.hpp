@@ -53,6 +53,8 @@ class CollisionBroadPhase {
     bool active(std::size_t b, std::size_t o) const {
         return body_active_[b * num_obstacles() + o] != 0;
     }
+    // The same flags as one array (body-major), for the cost's inner loop.
+    const unsigned char* active_flags() const { return body_active_.data(); }
     // Obstacles some body can come within the margin of (ascending), and the others, by
     // increasing static bound (dropped_bounds(), the smallest over the obstacle's active bodies).
     const std::vector<int>& near_obstacles() const { return near_; }
