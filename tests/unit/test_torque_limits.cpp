@@ -269,7 +269,9 @@ TEST(TorqueLimits, CostIncludesTheScalingWithoutAllocating) {
 
 // Costs of the shipped scenarios (initial guess and 5 seeded random vectors) as computed at
 // 9a6e4f8, before the torque term existed: a scenario without `enforce_torque_limits` costs the
-// same to the last bit. (A deliberate change of the cost's arithmetic re-records them.)
+// same to the last bit. (A deliberate change of the cost's arithmetic re-records them: the
+// obstacle scenarios were re-recorded when forward kinematics started taking the IK's cosines and
+// sines, issue 18, which moves the obstacle term by 1-3 units in the last place of the total.)
 TEST(TorqueLimits, ScenariosWithoutTheKeyCostWhatTheyCostBefore) {
     struct Golden {
         const char* scenario;
@@ -280,11 +282,11 @@ TEST(TorqueLimits, ScenariosWithoutTheKeyCostWhatTheyCostBefore) {
          {0x1.04114b9949e9ap+1, 0x1.3169e0014f2eep+9, 0x1.957484d767f48p+9, 0x1.b08c1a0bd812p+2,
           0x1.54808fe7af417p+3, 0x1.6b86b333a5fdep+3}},
         {"one_obstacle",
-         {0x1.27e70c5cc68b3p+12, 0x1.591851b53686p+11, 0x1.01fc27cc20007p+11, 0x1.411d3608d82fep+8,
-          0x1.24f4d0134b922p+11, 0x1.6fc80ed633328p+11}},
+         {0x1.27e70c5cc68b3p+12, 0x1.591851b53685dp+11, 0x1.01fc27cc20006p+11, 0x1.411d3608d83p+8,
+          0x1.24f4d0134b921p+11, 0x1.6fc80ed633327p+11}},
         {"two_obstacles",
-         {0x1.4bae1b996a9f3p+13, 0x1.8ccc6a3af94cap+11, 0x1.8e667a2e30e92p+11,
-          0x1.d820f6443a8a9p+10, 0x1.3e510aa204a66p+13, 0x1.453a7b59ad8fcp+12}},
+         {0x1.4bae1b996a9f4p+13, 0x1.8ccc6a3af94c7p+11, 0x1.8e667a2e30e92p+11,
+          0x1.d820f6443a8a8p+10, 0x1.3e510aa204a65p+13, 0x1.453a7b59ad8fbp+12}},
     };
     for (const Golden& g : golden) {
         for (const bool explicit_off : {false, true}) {
