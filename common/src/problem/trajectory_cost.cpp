@@ -54,6 +54,20 @@ CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
     }
     if (scenario_.enforce_torque_limits)
         torque_dynamics_.emplace(scenario_.robot, tip_payload(scenario_));
+    start_trig_ = JointCosSin::of(scenario_.start_joints);
+    const NurbsCurve curve = path_.make_curve();
+    const int n = scenario_.samples;
+    const int stride = curve.degree() + 1;
+    sample_basis_.resize(static_cast<std::size_t>(n * stride));
+    for (int k = 0; k < n; ++k) {
+        const double u = static_cast<double>(k) / (n - 1);
+        // As NurbsCurve::point(u) does.
+        const double clamped = std::clamp(u, curve.u_min(), curve.u_max());
+        sample_spans_.push_back(curve.find_span(clamped));
+        curve.basis_functions(sample_spans_.back(), clamped, &sample_basis_[k * stride]);
+        sample_orientations_.push_back(path_.orientation_at(u));
+        sample_rotations_.push_back(sample_orientations_.back().toRotationMatrix());
+    }
 }
 
 CostWorkspace::CostWorkspace(const CostModel& model)
@@ -77,7 +91,6 @@ CostWorkspace::CostWorkspace(const CostModel& model)
       body_computed(body_bounds.size(), 0),
       previous_body_computed(body_bounds.size(), 0),
       obstacle_scratch(model.obstacle_queries().size()),
-      sphere_travel(model.robot().collision_spheres().size()),
       segment_travel(static_cast<std::size_t>(model.samples()), 0.0) {
     if (model.torque_dynamics() != nullptr)
         torque_data.emplace(*model.torque_dynamics());
@@ -174,21 +187,30 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
     const std::size_t n_bodies = bodies.size();
     const int n = model.samples();
     int* const needed = ws.obstacle_scratch.data();
-    double* const sphere_travel = ws.sphere_travel.data();
+    const unsigned char* const active = broad.active_flags();
+    const ObstacleQuery* const query = queries.data();
+    const CollisionSphere* const sphere = spheres.data();
+    const CollisionBody* const body_list = bodies.data();
     // Bodies move by at most this much more than the computed distance between their centres.
     constexpr double kMoveRounding = 1e-12;
-    CollisionTotals out;
+    CollisionTotals out;  // a local (not the return slot) that the flag stores cannot alias
     for (int k = 0; k < n; ++k) {
         const Eigen::Vector3d* centres = &ws.sample_sphere_centres[k * n_spheres];
         const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
         const Eigen::Vector3d* previous = k > 0 ? centres - n_spheres : nullptr;
         const Eigen::Vector3d* previous_body_centres = k > 0 ? body_centres - n_bodies : nullptr;
-        double* distances = ws.pair_distances.data();
-        double* previous_distances = ws.previous_pair_distances.data();
+        // Raw pointers, loaded once per sample: the flag stores (unsigned char) may alias
+        // anything, so the compiler would reload every vector's data through `ws` after each.
+        double* const distances = ws.pair_distances.data();
+        double* const previous_distances = ws.previous_pair_distances.data();
+        double* const bounds = ws.body_bounds.data();
+        const double* const previous_bounds = ws.previous_body_bounds.data();
+        unsigned char* const computed = ws.body_computed.data();
+        unsigned char* const previous_computed = ws.previous_body_computed.data();
         bool colliding = false;
         bool uncertified = false;
         for (std::size_t b = 0; b < n_bodies; ++b) {
-            const CollisionBody& body = bodies[b];
+            const CollisionBody& body = body_list[b];
             const double threshold = std::max(margin, out.min_clearance);
             // A bound at the previous sample, less how far the body's centre moved, is still one.
             const double moved =
@@ -197,32 +219,32 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
             int n_needed = 0;
             for (const int o : obstacles) {
                 const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
-                ws.body_computed[g] = 0;
-                if (!broad.active(b, static_cast<std::size_t>(o))) {
-                    ws.body_bounds[g] = std::numeric_limits<double>::infinity();
+                computed[g] = 0;
+                if (!active[g]) {
+                    bounds[g] = std::numeric_limits<double>::infinity();
                     continue;
                 }
                 double bound = -std::numeric_limits<double>::infinity();
                 if (!exhaustive) {
                     if (k > 0)
-                        bound = ws.previous_body_bounds[g] - moved;
+                        bound = previous_bounds[g] - moved;
                     if (!(bound >= threshold)) {
                         bound = std::max(bound,
                                          broad.lower_bound(queries, b, static_cast<std::size_t>(o),
                                                            body_centres[b], threshold));
                     }
                 }
-                ws.body_bounds[g] = bound;
+                bounds[g] = bound;
                 if (bound < threshold) {
-                    ws.body_computed[g] = 1;
+                    computed[g] = 1;
                     needed[n_needed++] = o;
                 }
             }
             for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
-                const double radius = spheres[s].radius;
+                const double radius = sphere[s].radius;
                 for (int i = 0; i < n_needed; ++i) {
                     const std::size_t o = static_cast<std::size_t>(needed[i]);
-                    const double d = signed_distance(queries[o], centres[s], radius);
+                    const double d = signed_distance(query[o], centres[s], radius);
                     distances[s * n_obstacles + o] = d;
                     out.min_clearance = std::min(out.min_clearance, d);
                     if (d < margin) {
@@ -236,44 +258,47 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         if (k > 0) {
             double segment_travel = 0;
             for (std::size_t b = 0; b < n_bodies; ++b) {
-                const CollisionBody& body = bodies[b];
-                double travel = 0;
-                for (int s = body.first_sphere; s < body.end_sphere; ++s) {
-                    sphere_travel[s] = (centres[s] - previous[s]).norm();
-                    travel = std::max(travel, sphere_travel[s]);
-                }
+                const CollisionBody& body = body_list[b];
+                // One square root per body: sqrt is monotone and correctly rounded, so the
+                // root of the largest square is the largest root, to the bit.
+                double travel_sq = 0;
+                for (int s = body.first_sphere; s < body.end_sphere; ++s)
+                    travel_sq = std::max(travel_sq, (centres[s] - previous[s]).squaredNorm());
+                const double travel = std::sqrt(travel_sq);
                 out.max_travel = std::max(out.max_travel, travel);
                 segment_travel = std::max(segment_travel, travel);
                 int n_needed = 0;
                 for (const int o : obstacles) {
                     const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
-                    if (!broad.active(b, static_cast<std::size_t>(o)))
+                    if (!active[g])
                         continue;
-                    if (!exhaustive && ws.previous_body_bounds[g] + ws.body_bounds[g] - travel > 0)
+                    if (!exhaustive && previous_bounds[g] + bounds[g] - travel > 0)
                         continue;
                     // The exact distances at both ends, where the sample did not need them.
                     for (int pass = 0; pass < 2; ++pass) {
-                        unsigned char& computed =
-                            pass == 0 ? ws.body_computed[g] : ws.previous_body_computed[g];
-                        if (computed)
+                        unsigned char& done = pass == 0 ? computed[g] : previous_computed[g];
+                        if (done)
                             continue;
                         const Eigen::Vector3d* at = pass == 0 ? centres : previous;
                         double* into = pass == 0 ? distances : previous_distances;
                         for (int s = body.first_sphere; s < body.end_sphere; ++s) {
                             into[s * n_obstacles + static_cast<std::size_t>(o)] = signed_distance(
-                                queries[static_cast<std::size_t>(o)], at[s], spheres[s].radius);
+                                query[static_cast<std::size_t>(o)], at[s], sphere[s].radius);
                         }
-                        computed = 1;
+                        done = 1;
                     }
                     needed[n_needed++] = o;
                 }
                 for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
+                    // (= norm(), which is the root of squaredNorm())
+                    const double sphere_travel =
+                        std::sqrt((centres[s] - previous[s]).squaredNorm());
                     for (int i = 0; i < n_needed; ++i) {
                         const std::size_t pair =
                             s * n_obstacles + static_cast<std::size_t>(needed[i]);
                         const double before = previous_distances[pair];
                         const double after = distances[pair];
-                        const double slack = before + after - sphere_travel[s];
+                        const double slack = before + after - sphere_travel;
                         if (before >= 0 && after >= 0 && slack <= 0) {
                             uncertified = true;
                             const double depth = -0.5 * slack * inv_margin;
@@ -292,7 +317,8 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         if (colliding)
             ++out.colliding_samples;
     }
-    return out;
+    const CollisionTotals result = out;
+    return result;
 }
 
 // The obstacles the broad phase dropped add no penalty and no collision (their bounds are at
@@ -406,54 +432,64 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
     const std::size_t n_bodies = bodies.size();
 
     model.path_.build(x, ws.curve);
+    const int basis_stride = ws.curve.degree() + 1;
 
     CostBreakdown out;
     out.min_clearance = std::numeric_limits<double>::infinity();
     out.min_manipulability = std::numeric_limits<double>::infinity();
-    const double* previous = sc.start_joints.data();
+    // The previous sample's joints and their cosines and sines (forward kinematics takes the
+    // IK's, so it calls no sincos).
+    Joints previous = sc.start_joints;
+    JointCosSin trig = model.start_trig_;
     for (int k = 0; k < n; ++k) {
-        const double u = static_cast<double>(k) / (n - 1);
-        const Eigen::Vector3d p = ws.curve.point(u);
-        const Eigen::Quaterniond q = model.path_.orientation_at(u);
+        const Eigen::Vector3d p = ws.curve.point_from_basis(model.sample_spans_[k],
+                                                            &model.sample_basis_[k * basis_stride]);
+        const Eigen::Quaterniond& q = model.sample_orientations_[k];
         ws.positions.col(k) = p;
         ws.orientations.col(k) << q.w(), q.x(), q.y(), q.z();
         double* qk = ws.joints.col(k).data();
         bool ok = true;
         if (k == 0) {
             // The path starts exactly at the start pose; its configuration is given.
-            for (int j = 0; j < 6; ++j)
+            for (int j = 0; j < kArmJoints; ++j)
                 qk[j] = sc.start_joints[j];
         } else {
             Transform target;
-            target.rotation = q.toRotationMatrix();
+            target.rotation = model.sample_rotations_[k];
             target.translation = p;
             // Continuity by construction: each joint continues from the previous sample and is
             // never re-wrapped by 2*pi to get back inside its range.
-            const IkStatus status = model.ik_.solve_continuous(target, previous, sc.branch, qk);
-            ok = status == IkStatus::kOk;
-            if (!ok) {
-                // Hold the previous configuration so the rest of the path stays comparable.
-                for (int j = 0; j < 6; ++j)
+            const IkContinuation ik = model.ik_.solve_continuous(target, previous, sc.branch);
+            ok = ik.status == IkStatus::kOk;
+            if (ok) {
+                for (int j = 0; j < kArmJoints; ++j)
+                    qk[j] = ik.joints[j];
+                trig = ik.trig;
+            } else {
+                // Hold the previous configuration (and its trig) so the rest of the path stays
+                // comparable.
+                for (int j = 0; j < kArmJoints; ++j)
                     qk[j] = previous[j];
-                if (status == IkStatus::kOutsideLimits) {
+                if (ik.status == IkStatus::kOutsideLimits) {
                     ++out.joint_limit_samples;
                 } else {
                     ++out.unreachable_samples;
                 }
             }
             if (ok && k >= 2 && ws.reachable[static_cast<std::size_t>(k - 1)] &&
-                passes_limit_between(robot, ws.joints.col(k - 2).data(), previous, qk)) {
+                passes_limit_between(robot, ws.joints.col(k - 2).data(), previous.data(), qk)) {
                 // Within limits at the samples, but the joint peaks outside between them.
                 ++out.joint_limit_samples;
             }
-            for (int j = 0; j < 6; ++j)
+            for (int j = 0; j < kArmJoints; ++j)
                 out.joint_distance += std::abs(qk[j] - previous[j]);
             out.cartesian_length += (p - ws.positions.col(k - 1)).norm();
         }
         ws.reachable[static_cast<std::size_t>(k)] = ok ? 1 : 0;
-        previous = qk;
+        for (int j = 0; j < kArmJoints; ++j)
+            previous[j] = qk[j];
 
-        forward_kinematics_frames(robot, qk, ws.kinematics);
+        forward_kinematics_frames(robot, trig, ws.kinematics);
         const double m = model.manipulability_(ws.kinematics);
         out.min_manipulability = std::min(out.min_manipulability, m);
         if (m < pen.manipulability_threshold) {
