@@ -379,7 +379,10 @@ TEST(Protocol, BatchSizesFollowTheParameters) {
 TEST(Protocol, GaElitesSurviveUnchanged) {
     // Track the population's costs from the outside: the 2 cheapest (ties: lower index) carry
     // over in front of the children. The history mean must be the mean of exactly that set.
-    GeneticAlgorithm ga(box(3, -1, 1), 8, {{"population", 12}, {"elites", 2}});
+    GeneticAlgorithm::Parameters parameters;
+    parameters.population = 12;
+    parameters.elites = 2;
+    GeneticAlgorithm ga(box(3, -1, 1), 8, parameters);
     std::vector<double> population;
     for (int iteration = 1; iteration <= 8; ++iteration) {
         const std::vector<Candidate> batch = ga.ask();

@@ -365,7 +365,8 @@ TuningResult tune_gains_ga(const TrackingSimulation& simulation, const Gains& ba
         start[n + j] = std::clamp(baseline.kv[j] / (2.0 * wn), options.zeta_min, options.zeta_max);
     }
     GeneticAlgorithm ga(bounds, options.seed,
-                        {{"population", static_cast<double>(options.population)}});
+                        GeneticAlgorithm::parse_parameters(
+                            {{"population", static_cast<double>(options.population)}}));
     ga.set_initial_guess(start);
 
     TuningResult result;

@@ -7,6 +7,7 @@
 
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 
 namespace trajswarm {
 namespace {
@@ -31,9 +32,11 @@ std::string known_parameter_names(const std::vector<ParameterSpec>& specs) {
     return names;
 }
 
-std::vector<std::pair<std::string, double>> resolve_parameters(
-    const std::string& algorithm, const std::vector<ParameterSpec>& specs,
-    const AlgorithmParameters& overrides) {
+}  // namespace
+
+void check_parameter_overrides(const std::string& algorithm,
+                               const std::vector<ParameterSpec>& specs,
+                               const AlgorithmParameters& overrides) {
     for (const auto& [name, value] : overrides) {
         // An init-capture: C++17 cannot capture a structured binding (clang refuses it).
         const auto spec =
@@ -55,6 +58,14 @@ std::vector<std::pair<std::string, double>> resolve_parameters(
             throw Error(what + " must be an integer, got " + format_number(value));
         }
     }
+}
+
+namespace {
+
+std::vector<std::pair<std::string, double>> resolve_parameters(
+    const std::string& algorithm, const std::vector<ParameterSpec>& specs,
+    const AlgorithmParameters& overrides) {
+    check_parameter_overrides(algorithm, specs, overrides);
     std::vector<std::pair<std::string, double>> resolved;
     resolved.reserve(specs.size());
     for (const ParameterSpec& spec : specs) {
@@ -148,6 +159,16 @@ Optimizer::Optimizer(std::string algorithm, Bounds bounds, std::uint64_t seed,
     : algorithm_(std::move(algorithm)), bounds_(std::move(bounds)), seed_(seed), random_(seed) {
     validate_bounds(bounds_);
     parameters_ = resolve_parameters(algorithm_, specs, overrides);
+}
+
+Optimizer::Optimizer(std::string algorithm, Bounds bounds, std::uint64_t seed,
+                     std::vector<std::pair<std::string, double>> resolved_parameters)
+    : algorithm_(std::move(algorithm)),
+      bounds_(std::move(bounds)),
+      seed_(seed),
+      parameters_(std::move(resolved_parameters)),
+      random_(seed) {
+    validate_bounds(bounds_);
 }
 
 double Optimizer::parameter(const std::string& name) const {

@@ -205,8 +205,8 @@ class CoarseToFine : public Optimizer {
         auto* coarse_cma = dynamic_cast<const CmaEs*>(coarse_.get());
         const bool warm =
             coarse_cma != nullptr && coarse_->evaluations() > 0 && parameter(kFineWarmStart) != 0.0;
-        if (name() == "cmaes" && !warm) {
-            fine["sigma0"] = parameter(kFineSigma0);  // search around the coarse best
+        if (!warm && fine.count("sigma0") != 0) {  // CMA-ES: search around the coarse best
+            fine["sigma0"] = parameter(kFineSigma0);
         }
         fine_ = make_optimizer(name(), bounds(), fine_stage_seed(seed()), fine);
         if (warm) {

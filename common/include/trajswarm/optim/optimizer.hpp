@@ -135,7 +135,12 @@ class Optimizer {
     // Validates bounds and overrides against specs (throws Error naming the culprit).
     Optimizer(std::string algorithm, Bounds bounds, std::uint64_t seed,
               const std::vector<ParameterSpec>& specs, const AlgorithmParameters& overrides);
+    // An engine with typed parameters (algorithms/typed_parameters.hpp) passes its resolved
+    // name=value list, typed_parameter_list(parameters). Validates the bounds.
+    Optimizer(std::string algorithm, Bounds bounds, std::uint64_t seed,
+              std::vector<std::pair<std::string, double>> resolved_parameters);
 
+    // The resolved value of a parameter by name (for compositions without a typed struct).
     double parameter(const std::string& name) const;
     Random& random() { return random_; }
     bool has_initial_guess() const { return !initial_guess_.empty(); }

@@ -33,11 +33,12 @@ std::string choose_algorithm(const std::string& requested, const std::string& sc
 // Throws Error for an unknown algorithm.
 AlgorithmParameters planner_defaults(const std::string& algorithm);
 
-// The parameters a run uses: planner defaults, then `overrides`, then what is derived from the
-// budget unless overridden: PSO's max_iterations (the iterations that fit in max_evaluations, or
-// budget.max_iterations if that is smaller and set), SA's cooling (T reaches 1e-6 T0 as the
-// budget runs out) and CMA-ES's lambda (max_evaluations / 235 within [14, 42]; 0, the engine's
-// automatic value, without max_evaluations).
+// The parameters a run uses: planner defaults, then `overrides`, then what the registry's budget
+// hook (fit_parameters_to_budget) derives from the budget unless overridden: PSO's max_iterations
+// (the iterations that fit in max_evaluations, or budget.max_iterations if that is smaller and
+// set), SA's cooling (T reaches 1e-6 T0 as the budget runs out) and CMA-ES's lambda
+// (max_evaluations / 235 within [14, 42]; 0, the engine's automatic value, without
+// max_evaluations).
 AlgorithmParameters resolve_parameters(const std::string& algorithm,
                                        const AlgorithmParameters& overrides, const Budget& budget);
 

@@ -6,6 +6,7 @@
 
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/core/random.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 
 namespace trajswarm {
 namespace {
@@ -86,26 +87,47 @@ const char* to_string(CmaRestartReason reason) {
     return "unknown";
 }
 
-const std::vector<ParameterSpec>& CmaEs::parameter_specs() {
-    static const std::vector<ParameterSpec> specs = {
-        {"lambda", 0, 0, kMaxLambda, true, "candidates per generation; 0 = 4 + floor(3 ln n)"},
-        {"sigma0", 0.3, 1e-9, 1, false, "initial step, fraction of each coordinate's range"},
-        {"restarts", 1, 0, 1, true, "IPOP restarts with a growing population: 1 on, 0 off"},
-        {"population_growth", 2, 1, 10, false, "lambda factor at each restart"},
-        {"tol_fun", 1e-12, 0, 1e300, false, "restart when recent costs vary less than this"},
-        {"tol_x", 1e-12, 0, 1, false, "restart when the steps fall below this times sigma0"},
-    };
-    return specs;
+template <typename Self, typename Visitor>
+void CmaEsParameters::visit(Self& p, Visitor&& field) {
+    field(p.lambda, "lambda", 0, kMaxLambda, "candidates per generation; 0 = 4 + floor(3 ln n)");
+    field(p.sigma0, "sigma0", 1e-9, 1, "initial step, fraction of each coordinate's range");
+    field(p.restarts, "restarts", 0, 1, "IPOP restarts with a growing population: 1 on, 0 off");
+    field(p.population_growth, "population_growth", 1, 10, "lambda factor at each restart");
+    field(p.tol_fun, "tol_fun", 0, 1e300, "restart when recent costs vary less than this");
+    field(p.tol_x, "tol_x", 0, 1, "restart when the steps fall below this times sigma0");
 }
 
-CmaEs::CmaEs(const Bounds& bounds, std::uint64_t seed, const AlgorithmParameters& overrides)
-    : Optimizer("cmaes", bounds, seed, parameter_specs(), overrides),
-      first_lambda_(static_cast<std::size_t>(parameter("lambda"))),
-      sigma0_(parameter("sigma0")),
-      restarts_enabled_(parameter("restarts") != 0.0),
-      population_growth_(parameter("population_growth")),
-      tol_fun_(parameter("tol_fun")),
-      tol_x_(parameter("tol_x")) {
+const std::vector<ParameterSpec>& CmaEs::parameter_specs() {
+    return typed_parameter_specs<Parameters>();
+}
+
+CmaEs::Parameters CmaEs::parse_parameters(const AlgorithmParameters& overrides) {
+    return parse_typed_parameters<Parameters>("cmaes", overrides);
+}
+
+void CmaEs::fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                          const Budget& budget) {
+    if (overrides.count("lambda") != 0) {
+        return;
+    }
+    // A larger population when the budget allows it: lambda = max_evaluations / 235 (at
+    // least 235 generations), within [14, 42] (the engine's 4 + floor(3 ln n) and three
+    // times it for the shipped scenarios' n = 33). Measured on those scenarios, seeds 1..10
+    // (docs/algorithms.md): at 9,901 and 20,000 evaluations 42 put our best median at or
+    // below the best pagmo anchor's in 4 of 6 cells, 14 and 28 in 3; at 2,000 and 4,000 the
+    // engine's 14 was 5 to 54% lower than 42. Without max_evaluations: the engine's value.
+    constexpr double kGenerationsAtLeast = 235;
+    parameters["lambda"] = budget.max_evaluations > 0
+                               ? std::clamp(std::floor(static_cast<double>(budget.max_evaluations) /
+                                                       kGenerationsAtLeast),
+                                            14.0, 42.0)
+                               : 0.0;
+}
+
+CmaEs::CmaEs(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters)
+    : Optimizer("cmaes", bounds, seed, typed_parameter_list(parameters)),
+      params_(parameters),
+      first_lambda_(params_.lambda) {
     const std::size_t n = dimension();
     if (first_lambda_ == 1) {
         throw Error(
@@ -188,7 +210,7 @@ void CmaEs::start_run() {
             mean_(static_cast<Eigen::Index>(d)) = random().uniform();
         }
     }
-    sigma_ = sigma0_;
+    sigma_ = params_.sigma0;
     path_decay_ = 1.0;
     path_sigma_.setZero();
     path_c_.setZero();
@@ -395,7 +417,7 @@ CmaRestartReason CmaEs::stop_criterion() const {
     const std::uint64_t fun_window = std::min<std::uint64_t>(
         10 + static_cast<std::uint64_t>(std::ceil(30.0 * n / static_cast<double>(lambda_))),
         kHistory);
-    if (generation_ >= fun_window && current_range_ < tol_fun_) {
+    if (generation_ >= fun_window && current_range_ < params_.tol_fun) {
         double low = kInfinity;
         double high = -kInfinity;
         for (std::uint64_t k = 0; k < fun_window; ++k) {
@@ -404,7 +426,7 @@ CmaRestartReason CmaEs::stop_criterion() const {
             low = std::min(low, value);
             high = std::max(high, value);
         }
-        if (high - low < tol_fun_) {
+        if (high - low < params_.tol_fun) {
             return CmaRestartReason::tol_fun;
         }
     }
@@ -412,7 +434,8 @@ CmaRestartReason CmaEs::stop_criterion() const {
     bool coordinate_without_effect = false;
     for (Eigen::Index d = 0; d < dim; ++d) {
         const double deviation = sigma_ * std::sqrt(covariance_(d, d));
-        if (!(sigma_ * std::fabs(path_c_(d)) < tol_x_ * sigma0_ && deviation < tol_x_ * sigma0_)) {
+        if (!(sigma_ * std::fabs(path_c_(d)) < params_.tol_x * params_.sigma0 &&
+              deviation < params_.tol_x * params_.sigma0)) {
             small_steps = false;
         }
         if (mean_(d) + 0.2 * deviation == mean_(d)) {
@@ -474,10 +497,10 @@ double CmaEs::absorb(const std::vector<Candidate>&, const std::vector<double>& c
     if (reason != CmaRestartReason::none) {
         ++stops_detected_;
         last_stop_reason_ = reason;
-        if (restarts_enabled_) {
+        if (params_.restarts) {
             ++restarts_;
             lambda_ = static_cast<std::size_t>(std::min(
-                kMaxLambda, std::floor(static_cast<double>(lambda_) * population_growth_)));
+                kMaxLambda, std::floor(static_cast<double>(lambda_) * params_.population_growth)));
             run_started_ = false;
         } else if (reason == CmaRestartReason::numerical) {
             covariance_.setIdentity();

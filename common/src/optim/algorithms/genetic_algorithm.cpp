@@ -6,46 +6,46 @@
 #include <numeric>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 
 namespace trajswarm {
 
+template <typename Self, typename Visitor>
+void GeneticAlgorithmParameters::visit(Self& p, Visitor&& field) {
+    field(p.population, "population", 2, 1e6, "members per generation");
+    field(p.elites, "elites", 0, 1e6, "best members carried unchanged (< population)");
+    field(p.selection, "selection", 0, 2, "0 tournament, 1 roulette on rank, 2 roulette on cost");
+    field(p.tournament_size, "tournament_size", 1, 1e6, "members per tournament (<= population)");
+    field(p.crossover, "crossover", 0, 2, "0 arithmetic, 1 SBX, 2 BLX-alpha");
+    field(p.crossover_probability, "crossover_probability", 0, 1,
+          "probability that a pair is crossed");
+    field(p.sbx_eta, "sbx_eta", 0, 1000, "SBX distribution index");
+    field(p.blx_alpha, "blx_alpha", 0, 10, "BLX-alpha interval extension");
+    field(p.mutation_probability, "mutation_probability", 0, 1, "per-gene mutation probability");
+    field(p.mutation_sigma, "mutation_sigma", 0, 10, "mutation std-dev as a fraction of the range");
+}
+
 const std::vector<ParameterSpec>& GeneticAlgorithm::parameter_specs() {
-    static const std::vector<ParameterSpec> specs = {
-        {"population", 40, 2, 1e6, true, "members per generation"},
-        {"elites", 2, 0, 1e6, true, "best members carried unchanged (< population)"},
-        {"selection", 0, 0, 2, true, "0 tournament, 1 roulette on rank, 2 roulette on cost"},
-        {"tournament_size", 2, 1, 1e6, true, "members per tournament (<= population)"},
-        {"crossover", 1, 0, 2, true, "0 arithmetic, 1 SBX, 2 BLX-alpha"},
-        {"crossover_probability", 0.9, 0, 1, false, "probability that a pair is crossed"},
-        {"sbx_eta", 15, 0, 1000, false, "SBX distribution index"},
-        {"blx_alpha", 0.5, 0, 10, false, "BLX-alpha interval extension"},
-        {"mutation_probability", 0.1, 0, 1, false, "per-gene mutation probability"},
-        {"mutation_sigma", 0.1, 0, 10, false, "mutation std-dev as a fraction of the range"},
-    };
-    return specs;
+    return typed_parameter_specs<Parameters>();
+}
+
+GeneticAlgorithm::Parameters GeneticAlgorithm::parse_parameters(
+    const AlgorithmParameters& overrides) {
+    return parse_typed_parameters<Parameters>("ga", overrides);
 }
 
 GeneticAlgorithm::GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed,
-                                   const AlgorithmParameters& overrides)
-    : Optimizer("ga", bounds, seed, parameter_specs(), overrides),
-      population_size_(static_cast<std::size_t>(parameter("population"))),
-      elite_count_(static_cast<std::size_t>(parameter("elites"))),
-      selection_(static_cast<GaSelection>(static_cast<int>(parameter("selection")))),
-      tournament_size_(static_cast<std::size_t>(parameter("tournament_size"))),
-      crossover_(static_cast<GaCrossover>(static_cast<int>(parameter("crossover")))),
-      crossover_probability_(parameter("crossover_probability")),
-      sbx_eta_(parameter("sbx_eta")),
-      blx_alpha_(parameter("blx_alpha")),
-      mutation_probability_(parameter("mutation_probability")),
-      mutation_sigma_(parameter("mutation_sigma")) {
-    if (elite_count_ >= population_size_) {
-        throw Error("parameter 'elites' of algorithm 'ga' (" + std::to_string(elite_count_) +
-                    ") must be less than 'population' (" + std::to_string(population_size_) + ")");
+                                   const Parameters& parameters)
+    : Optimizer("ga", bounds, seed, typed_parameter_list(parameters)), params_(parameters) {
+    if (params_.elites >= params_.population) {
+        throw Error("parameter 'elites' of algorithm 'ga' (" + std::to_string(params_.elites) +
+                    ") must be less than 'population' (" + std::to_string(params_.population) +
+                    ")");
     }
-    if (tournament_size_ > population_size_) {
+    if (params_.tournament_size > params_.population) {
         throw Error("parameter 'tournament_size' of algorithm 'ga' (" +
-                    std::to_string(tournament_size_) + ") must not exceed 'population' (" +
-                    std::to_string(population_size_) + ")");
+                    std::to_string(params_.tournament_size) + ") must not exceed 'population' (" +
+                    std::to_string(params_.population) + ")");
     }
 }
 
@@ -54,8 +54,8 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
     const std::size_t dim = dimension();
     if (members_.empty()) {
         elite_indices_.clear();
-        points.resize(population_size_);
-        for (std::size_t i = 0; i < population_size_; ++i) {
+        points.resize(params_.population);
+        for (std::size_t i = 0; i < params_.population; ++i) {
             points[i].resize(dim);
             for (std::size_t d = 0; d < dim; ++d) {
                 points[i][d] = random().uniform(box.lower[d], box.upper[d]);
@@ -69,7 +69,7 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
         return;
     }
 
-    rank_order_.resize(population_size_);
+    rank_order_.resize(params_.population);
     std::iota(rank_order_.begin(), rank_order_.end(), std::size_t{0});
     // By cost, ties by index: a stable sort's order without its temporary buffer. Costs are
     // never NaN (told NaNs become +inf); a NaN from a corrupt snapshot sorts as +inf, so the
@@ -84,17 +84,17 @@ void GeneticAlgorithm::propose(std::vector<std::vector<double>>& points) {
         return cost_a < cost_b || (cost_a == cost_b && a < b);
     });
     elite_indices_.assign(rank_order_.begin(),
-                          rank_order_.begin() + static_cast<std::ptrdiff_t>(elite_count_));
+                          rank_order_.begin() + static_cast<std::ptrdiff_t>(params_.elites));
     prepare_selection();
 
-    const std::size_t child_count = population_size_ - elite_count_;
+    const std::size_t child_count = params_.population - params_.elites;
     points.resize(child_count);
     for (std::size_t made = 0; made < child_count; made += 2) {
         const std::vector<double>& first = members_[select_parent()];
         const std::vector<double>& second = members_[select_parent()];
         std::vector<double>& child_a = points[made];
         std::vector<double>& child_b = made + 1 < child_count ? points[made + 1] : spare_child_;
-        if (random().uniform() < crossover_probability_) {
+        if (random().uniform() < params_.crossover_probability) {
             cross(first, second, child_a, child_b);
         } else {
             child_a = first;
@@ -130,13 +130,13 @@ double GeneticAlgorithm::absorb(const std::vector<Candidate>& batch,
 }
 
 void GeneticAlgorithm::prepare_selection() {
-    if (selection_ == GaSelection::tournament) {
+    if (params_.selection == GaSelection::tournament) {
         return;
     }
-    const std::size_t n = population_size_;
+    const std::size_t n = params_.population;
     std::vector<double>& weights = cumulative_weights_;
     weights.assign(n, 0.0);
-    if (selection_ == GaSelection::roulette_rank) {
+    if (params_.selection == GaSelection::roulette_rank) {
         for (std::size_t rank = 0; rank < n; ++rank) {
             weights[rank_order_[rank]] = static_cast<double>(n - rank);
         }
@@ -170,10 +170,10 @@ void GeneticAlgorithm::prepare_selection() {
 }
 
 std::size_t GeneticAlgorithm::select_parent() {
-    const std::size_t n = population_size_;
-    if (selection_ == GaSelection::tournament) {
+    const std::size_t n = params_.population;
+    if (params_.selection == GaSelection::tournament) {
         std::size_t winner = static_cast<std::size_t>(random().below(n));
-        for (std::size_t k = 1; k < tournament_size_; ++k) {
+        for (std::size_t k = 1; k < params_.tournament_size; ++k) {
             const std::size_t challenger = static_cast<std::size_t>(random().below(n));
             if (member_costs_[challenger] < member_costs_[winner]) {
                 winner = challenger;
@@ -193,7 +193,7 @@ void GeneticAlgorithm::cross(const std::vector<double>& first, const std::vector
     const std::size_t dim = dimension();
     child_a.resize(dim);
     child_b.resize(dim);
-    switch (crossover_) {
+    switch (params_.crossover) {
         case GaCrossover::arithmetic: {
             const double weight = random().uniform();
             for (std::size_t d = 0; d < dim; ++d) {
@@ -205,7 +205,7 @@ void GeneticAlgorithm::cross(const std::vector<double>& first, const std::vector
             break;
         }
         case GaCrossover::sbx: {
-            const double exponent = 1.0 / (sbx_eta_ + 1.0);
+            const double exponent = 1.0 / (params_.sbx_eta + 1.0);
             for (std::size_t d = 0; d < dim; ++d) {
                 child_a[d] = first[d];
                 child_b[d] = second[d];
@@ -226,7 +226,7 @@ void GeneticAlgorithm::cross(const std::vector<double>& first, const std::vector
             for (std::size_t d = 0; d < dim; ++d) {
                 const double low = std::min(first[d], second[d]);
                 const double high = std::max(first[d], second[d]);
-                const double extension = blx_alpha_ * (high - low);
+                const double extension = params_.blx_alpha * (high - low);
                 const double a = random().uniform(low - extension, high + extension);
                 const double b = random().uniform(low - extension, high + extension);
                 child_a[d] = reflect_into_bounds(a, box.lower[d], box.upper[d]);
@@ -240,11 +240,11 @@ void GeneticAlgorithm::cross(const std::vector<double>& first, const std::vector
 void GeneticAlgorithm::mutate(std::vector<double>& genes) {
     const Bounds& box = bounds();
     for (std::size_t d = 0; d < genes.size(); ++d) {
-        if (random().uniform() >= mutation_probability_) {
+        if (random().uniform() >= params_.mutation_probability) {
             continue;
         }
         const double range = box.upper[d] - box.lower[d];
-        const double moved = genes[d] + mutation_sigma_ * range * random().normal();
+        const double moved = genes[d] + params_.mutation_sigma * range * random().normal();
         genes[d] = reflect_into_bounds(moved, box.lower[d], box.upper[d]);
     }
 }
@@ -263,9 +263,9 @@ void GeneticAlgorithm::save_state(ByteWriter& writer) const {
 
 void GeneticAlgorithm::load_state(ByteReader& reader) {
     const std::uint64_t member_count = reader.read_length(16);
-    if (member_count != 0 && member_count != population_size_) {
+    if (member_count != 0 && member_count != params_.population) {
         throw Error("restore: ga snapshot holds " + std::to_string(member_count) +
-                    " members, expected " + std::to_string(population_size_));
+                    " members, expected " + std::to_string(params_.population));
     }
     members_.resize(member_count);
     member_costs_.resize(member_count);

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 
 namespace trajswarm {
 namespace {
@@ -35,31 +36,48 @@ std::vector<std::vector<double>> read_rows(ByteReader& reader, std::size_t expec
 
 }  // namespace
 
-const std::vector<ParameterSpec>& ParticleSwarm::parameter_specs() {
-    static const std::vector<ParameterSpec> specs = {
-        {"swarm_size", 30, 1, 1e6, true, "particles"},
-        {"inertia_start", 0.9, 0, 2, false, "inertia weight at the first move"},
-        {"inertia_end", 0.4, 0, 2, false, "inertia weight from max_iterations on"},
-        {"max_iterations", 1000, 1, 1e9, true, "iterations over which the inertia decreases"},
-        {"c1", 1.8, 0, 10, false, "cognitive acceleration (towards the personal best)"},
-        {"c2", 1.8, 0, 10, false, "social acceleration (towards the neighbourhood best)"},
-        {"velocity_clamp", 0.2, 1e-9, 2, false, "max speed as a fraction of the range"},
-        {"topology", 0, 0, 1, true, "0 global best, 1 ring"},
-    };
-    return specs;
+template <typename Self, typename Visitor>
+void ParticleSwarmParameters::visit(Self& p, Visitor&& field) {
+    field(p.swarm_size, "swarm_size", 1, 1e6, "particles");
+    field(p.inertia_start, "inertia_start", 0, 2, "inertia weight at the first move");
+    field(p.inertia_end, "inertia_end", 0, 2, "inertia weight from max_iterations on");
+    field(p.max_iterations, "max_iterations", 1, 1e9,
+          "iterations over which the inertia decreases");
+    field(p.c1, "c1", 0, 10, "cognitive acceleration (towards the personal best)");
+    field(p.c2, "c2", 0, 10, "social acceleration (towards the neighbourhood best)");
+    field(p.velocity_clamp, "velocity_clamp", 1e-9, 2, "max speed as a fraction of the range");
+    field(p.topology, "topology", 0, 1, "0 global best, 1 ring");
 }
 
-ParticleSwarm::ParticleSwarm(const Bounds& bounds, std::uint64_t seed,
-                             const AlgorithmParameters& overrides)
-    : Optimizer("pso", bounds, seed, parameter_specs(), overrides),
-      swarm_size_(static_cast<std::size_t>(parameter("swarm_size"))),
-      inertia_start_(parameter("inertia_start")),
-      inertia_end_(parameter("inertia_end")),
-      max_iterations_(parameter("max_iterations")),
-      c1_(parameter("c1")),
-      c2_(parameter("c2")),
-      topology_(static_cast<PsoTopology>(static_cast<int>(parameter("topology")))) {
-    const double clamp = parameter("velocity_clamp");
+const std::vector<ParameterSpec>& ParticleSwarm::parameter_specs() {
+    return typed_parameter_specs<Parameters>();
+}
+
+ParticleSwarm::Parameters ParticleSwarm::parse_parameters(const AlgorithmParameters& overrides) {
+    return parse_typed_parameters<Parameters>("pso", overrides);
+}
+
+void ParticleSwarm::fit_to_budget(AlgorithmParameters& parameters,
+                                  const AlgorithmParameters& overrides, const Budget& budget) {
+    if (overrides.count("max_iterations") != 0) {
+        return;
+    }
+    const double swarm = parameters.at("swarm_size");
+    double iterations = parameters.at("max_iterations");
+    if (budget.max_evaluations > 0 && std::isfinite(swarm) && swarm >= 1) {
+        iterations = std::floor(static_cast<double>(budget.max_evaluations) / swarm);
+    }
+    if (budget.max_iterations > 0) {
+        iterations = budget.max_evaluations > 0
+                         ? std::min(iterations, static_cast<double>(budget.max_iterations))
+                         : static_cast<double>(budget.max_iterations);
+    }
+    parameters["max_iterations"] = std::max(1.0, iterations);
+}
+
+ParticleSwarm::ParticleSwarm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters)
+    : Optimizer("pso", bounds, seed, typed_parameter_list(parameters)), params_(parameters) {
+    const double clamp = params_.velocity_clamp;
     max_velocity_.resize(dimension());
     for (std::size_t d = 0; d < dimension(); ++d) {
         max_velocity_[d] = clamp * (this->bounds().upper[d] - this->bounds().lower[d]);
@@ -67,17 +85,18 @@ ParticleSwarm::ParticleSwarm(const Bounds& bounds, std::uint64_t seed,
 }
 
 double ParticleSwarm::inertia() const {
-    const double progress = std::min(1.0, static_cast<double>(iteration()) / max_iterations_);
-    return inertia_start_ - (inertia_start_ - inertia_end_) * progress;
+    const double progress = std::min(
+        1.0, static_cast<double>(iteration()) / static_cast<double>(params_.max_iterations));
+    return params_.inertia_start - (params_.inertia_start - params_.inertia_end) * progress;
 }
 
 std::size_t ParticleSwarm::neighbourhood_best(std::size_t particle) const {
-    if (topology_ == PsoTopology::global_best) {
+    if (params_.topology == PsoTopology::global_best) {
         return static_cast<std::size_t>(
             std::min_element(personal_best_costs_.begin(), personal_best_costs_.end()) -
             personal_best_costs_.begin());
     }
-    const std::size_t n = swarm_size_;
+    const std::size_t n = params_.swarm_size;
     const std::size_t left = (particle + n - 1) % n;
     const std::size_t right = (particle + 1) % n;
     std::size_t best = std::min({left, particle, right});
@@ -95,9 +114,9 @@ void ParticleSwarm::propose(std::vector<std::vector<double>>& points) {
     const Bounds& box = bounds();
     const std::size_t dim = dimension();
     if (!initialised_) {
-        positions_.assign(swarm_size_, std::vector<double>(dim));
-        velocities_.assign(swarm_size_, std::vector<double>(dim));
-        for (std::size_t i = 0; i < swarm_size_; ++i) {
+        positions_.assign(params_.swarm_size, std::vector<double>(dim));
+        velocities_.assign(params_.swarm_size, std::vector<double>(dim));
+        for (std::size_t i = 0; i < params_.swarm_size; ++i) {
             for (std::size_t d = 0; d < dim; ++d) {
                 positions_[i][d] = random().uniform(box.lower[d], box.upper[d]);
                 velocities_[i][d] = random().uniform(-max_velocity_[d], max_velocity_[d]);
@@ -107,8 +126,8 @@ void ParticleSwarm::propose(std::vector<std::vector<double>>& points) {
             positions_[0] = initial_guess();
         }
         personal_best_positions_ = positions_;
-        personal_best_costs_.assign(swarm_size_, std::numeric_limits<double>::infinity());
-        costs_.assign(swarm_size_, std::numeric_limits<double>::infinity());
+        personal_best_costs_.assign(params_.swarm_size, std::numeric_limits<double>::infinity());
+        costs_.assign(params_.swarm_size, std::numeric_limits<double>::infinity());
         initialised_ = true;
         points = positions_;
         return;
@@ -117,9 +136,9 @@ void ParticleSwarm::propose(std::vector<std::vector<double>>& points) {
     const double w = inertia();
     // Personal bests do not change during the move, so the global best is one look-up.
     const std::size_t global_best = neighbourhood_best(0);
-    for (std::size_t i = 0; i < swarm_size_; ++i) {
+    for (std::size_t i = 0; i < params_.swarm_size; ++i) {
         const std::size_t guide =
-            topology_ == PsoTopology::global_best ? global_best : neighbourhood_best(i);
+            params_.topology == PsoTopology::global_best ? global_best : neighbourhood_best(i);
         const std::vector<double>& own_best = personal_best_positions_[i];
         const std::vector<double>& guide_best = personal_best_positions_[guide];
         std::vector<double>& x = positions_[i];
@@ -127,8 +146,8 @@ void ParticleSwarm::propose(std::vector<std::vector<double>>& points) {
         for (std::size_t d = 0; d < dim; ++d) {
             const double r1 = random().uniform();
             const double r2 = random().uniform();
-            double speed =
-                w * v[d] + c1_ * r1 * (own_best[d] - x[d]) + c2_ * r2 * (guide_best[d] - x[d]);
+            double speed = w * v[d] + params_.c1 * r1 * (own_best[d] - x[d]) +
+                           params_.c2 * r2 * (guide_best[d] - x[d]);
             speed = std::min(std::max(speed, -max_velocity_[d]), max_velocity_[d]);
             double moved = x[d] + speed;
             if (moved < box.lower[d]) {
@@ -175,12 +194,12 @@ void ParticleSwarm::load_state(ByteReader& reader) {
         return;
     }
     const std::size_t dim = dimension();
-    positions_ = read_rows(reader, swarm_size_, dim);
-    velocities_ = read_rows(reader, swarm_size_, dim);
+    positions_ = read_rows(reader, params_.swarm_size, dim);
+    velocities_ = read_rows(reader, params_.swarm_size, dim);
     costs_ = reader.read_f64_vector();
-    personal_best_positions_ = read_rows(reader, swarm_size_, dim);
+    personal_best_positions_ = read_rows(reader, params_.swarm_size, dim);
     personal_best_costs_ = reader.read_f64_vector();
-    if (costs_.size() != swarm_size_ || personal_best_costs_.size() != swarm_size_) {
+    if (costs_.size() != params_.swarm_size || personal_best_costs_.size() != params_.swarm_size) {
         throw Error("restore: pso snapshot costs do not match the swarm size");
     }
 }

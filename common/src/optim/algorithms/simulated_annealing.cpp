@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/core/random.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 
 namespace trajswarm {
 namespace {
@@ -15,27 +17,59 @@ constexpr double kMaxStep = 1.0;
 
 }  // namespace
 
+template <typename Self, typename Visitor>
+void SimulatedAnnealingParameters::visit(Self& p, Visitor&& field) {
+    field(p.neighbours, "neighbours", 1, 1e6, "candidates per iteration");
+    field(p.initial_temperature, "initial_temperature", 0, 1e300,
+          "T0; 0 = chosen from the first batch");
+    field(p.cooling, "cooling", 0, 1, "geometric cooling factor per iteration");
+    field(p.initial_step, "initial_step", 1e-12, 1, "neighbourhood std-dev, fraction of the range");
+    field(p.target_acceptance, "target_acceptance", 0.001, 0.999,
+          "acceptance ratio the step aims at");
+    field(p.step_adaptation, "step_adaptation", 1, 10,
+          "step factor per iteration (1 = fixed step)");
+}
+
 const std::vector<ParameterSpec>& SimulatedAnnealing::parameter_specs() {
-    static const std::vector<ParameterSpec> specs = {
-        {"neighbours", 16, 1, 1e6, true, "candidates per iteration"},
-        {"initial_temperature", 0, 0, 1e300, false, "T0; 0 = chosen from the first batch"},
-        {"cooling", 0.99, 0, 1, false, "geometric cooling factor per iteration"},
-        {"initial_step", 0.1, 1e-12, 1, false, "neighbourhood std-dev, fraction of the range"},
-        {"target_acceptance", 0.2, 0.001, 0.999, false, "acceptance ratio the step aims at"},
-        {"step_adaptation", 1.2, 1, 10, false, "step factor per iteration (1 = fixed step)"},
-    };
-    return specs;
+    return typed_parameter_specs<Parameters>();
+}
+
+SimulatedAnnealing::Parameters SimulatedAnnealing::parse_parameters(
+    const AlgorithmParameters& overrides) {
+    return parse_typed_parameters<Parameters>("sa", overrides);
+}
+
+void SimulatedAnnealing::fit_to_budget(AlgorithmParameters& parameters,
+                                       const AlgorithmParameters& overrides, const Budget& budget) {
+    if (overrides.count("cooling") != 0) {
+        return;
+    }
+    // The engine cools once per neighbour iteration, so a fixed factor ends hot on a short
+    // budget (16 neighbours, 9,901 evaluations: 0.99^619 = 2e-3 of T0, about the penalties'
+    // scale, docs/algorithms.md). Cool so that T reaches this fraction of T0 as the budget
+    // runs out: the first iteration evaluates the start point alone, each later one
+    // `neighbours` points.
+    constexpr double kFinalTemperatureRatio = 1e-6;
+    const double neighbours = parameters.at("neighbours");
+    double iterations = 0.0;  // neighbour iterations the budget allows; 0 = unknown
+    if (budget.max_evaluations > 0 && std::isfinite(neighbours) && neighbours >= 1) {
+        iterations = std::floor(static_cast<double>(budget.max_evaluations - 1) / neighbours);
+    }
+    if (budget.max_iterations > 0) {
+        const double allowed = static_cast<double>(budget.max_iterations - 1);
+        iterations = budget.max_evaluations > 0 ? std::min(iterations, allowed) : allowed;
+    }
+    if (iterations >= 1) {
+        parameters["cooling"] = portable_pow(kFinalTemperatureRatio, 1.0 / iterations);
+    }
 }
 
 SimulatedAnnealing::SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed,
-                                       const AlgorithmParameters& overrides)
-    : Optimizer("sa", bounds, seed, parameter_specs(), overrides),
-      neighbour_count_(static_cast<std::size_t>(parameter("neighbours"))),
-      cooling_(parameter("cooling")),
-      target_acceptance_(parameter("target_acceptance")),
-      step_adaptation_(parameter("step_adaptation")),
-      temperature_(parameter("initial_temperature")),
-      step_(parameter("initial_step")),
+                                       const Parameters& parameters)
+    : Optimizer("sa", bounds, seed, typed_parameter_list(parameters)),
+      params_(parameters),
+      temperature_(params_.initial_temperature),
+      step_(params_.initial_step),
       current_cost_(std::numeric_limits<double>::infinity()) {
     temperature_chosen_ = temperature_ > 0.0;
 }
@@ -55,7 +89,7 @@ void SimulatedAnnealing::propose(std::vector<std::vector<double>>& points) {
         }
         return;
     }
-    points.resize(neighbour_count_);
+    points.resize(params_.neighbours);
     for (std::vector<double>& point : points) {
         point.resize(dim);
         random().normals(point.data(), dim);  // the steps' N(0, 1) draws, turned into the point
@@ -125,9 +159,10 @@ double SimulatedAnnealing::absorb(const std::vector<Candidate>& batch,
         current_cost_ = costs[chosen];
     }
     const double ratio = static_cast<double>(acceptable) / static_cast<double>(batch.size());
-    step_ = ratio > target_acceptance_ ? step_ * step_adaptation_ : step_ / step_adaptation_;
+    step_ = ratio > params_.target_acceptance ? step_ * params_.step_adaptation
+                                              : step_ / params_.step_adaptation;
     step_ = std::min(std::max(step_, kMinStep), kMaxStep);
-    temperature_ *= cooling_;
+    temperature_ *= params_.cooling;
     return mean_of_finite(costs);
 }
 

@@ -84,11 +84,33 @@ enum class CmaRestartReason {
 
 const char* to_string(CmaRestartReason reason);
 
+// The parameters above; the initialisers are the defaults, visit() (cma_es.cpp) lists names,
+// ranges and descriptions (typed_parameters.hpp).
+struct CmaEsParameters {
+    std::size_t lambda = 0;  // 0: 4 + floor(3 ln n)
+    double sigma0 = 0.3;
+    bool restarts = true;
+    double population_growth = 2;
+    double tol_fun = 1e-12;
+    double tol_x = 1e-12;
+
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field);
+};
+
 class CmaEs : public Optimizer {
   public:
-    CmaEs(const Bounds& bounds, std::uint64_t seed, const AlgorithmParameters& overrides = {});
+    using Parameters = CmaEsParameters;
+    // Throws Error for lambda 1.
+    CmaEs(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
     static const std::vector<ParameterSpec>& parameter_specs();
+    // The defaults with `overrides` applied; Error naming a bad name or value.
+    static Parameters parse_parameters(const AlgorithmParameters& overrides);
+    // Budget hook (algorithm_registry.hpp): unless overridden, lambda = max_evaluations / 235
+    // within [14, 42]; 0 (automatic) without max_evaluations.
+    static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                              const Budget& budget);
 
     std::size_t population_size() const { return lambda_; }  // of the current run
     std::uint64_t restarts() const { return restarts_; }     // restarts made so far
@@ -129,12 +151,8 @@ class CmaEs : public Optimizer {
                           std::uint64_t count) const;
 
     // Parameters.
-    std::size_t first_lambda_;
-    double sigma0_;
-    bool restarts_enabled_;
-    double population_growth_;
-    double tol_fun_;
-    double tol_x_;
+    const Parameters params_;
+    std::size_t first_lambda_;   // params_.lambda, or the automatic value
     std::vector<double> range_;  // upper - lower per coordinate
 
     // Strategy parameters of the current lambda (derived, not stored in snapshots).

@@ -45,12 +45,33 @@ namespace trajswarm {
 enum class GaSelection { tournament = 0, roulette_rank = 1, roulette_cost = 2 };
 enum class GaCrossover { arithmetic = 0, sbx = 1, blx_alpha = 2 };
 
+// The parameters above; the initialisers are the defaults, visit() (genetic_algorithm.cpp) lists
+// names, ranges and descriptions (typed_parameters.hpp).
+struct GeneticAlgorithmParameters {
+    std::size_t population = 40;
+    std::size_t elites = 2;
+    GaSelection selection = GaSelection::tournament;
+    std::size_t tournament_size = 2;
+    GaCrossover crossover = GaCrossover::sbx;
+    double crossover_probability = 0.9;
+    double sbx_eta = 15;
+    double blx_alpha = 0.5;
+    double mutation_probability = 0.1;
+    double mutation_sigma = 0.1;
+
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field);
+};
+
 class GeneticAlgorithm : public Optimizer {
   public:
-    GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed,
-                     const AlgorithmParameters& overrides = {});
+    using Parameters = GeneticAlgorithmParameters;
+    // Throws Error if elites >= population or tournament_size > population.
+    GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
     static const std::vector<ParameterSpec>& parameter_specs();
+    // The defaults with `overrides` applied; Error naming a bad name or value.
+    static Parameters parse_parameters(const AlgorithmParameters& overrides);
 
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
@@ -65,16 +86,7 @@ class GeneticAlgorithm : public Optimizer {
     void mutate(std::vector<double>& genes);
     void prepare_selection();
 
-    std::size_t population_size_;
-    std::size_t elite_count_;
-    GaSelection selection_;
-    std::size_t tournament_size_;
-    GaCrossover crossover_;
-    double crossover_probability_;
-    double sbx_eta_;
-    double blx_alpha_;
-    double mutation_probability_;
-    double mutation_sigma_;
+    const Parameters params_;
 
     // Current population (empty before the first generation is evaluated), and its costs.
     std::vector<std::vector<double>> members_;

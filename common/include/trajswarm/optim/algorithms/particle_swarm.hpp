@@ -39,12 +39,34 @@ namespace trajswarm {
 
 enum class PsoTopology { global_best = 0, ring = 1 };
 
+// The parameters above; the initialisers are the defaults, visit() (particle_swarm.cpp) lists
+// names, ranges and descriptions (typed_parameters.hpp).
+struct ParticleSwarmParameters {
+    std::size_t swarm_size = 30;
+    double inertia_start = 0.9;
+    double inertia_end = 0.4;
+    std::uint64_t max_iterations = 1000;
+    double c1 = 1.8;
+    double c2 = 1.8;
+    double velocity_clamp = 0.2;
+    PsoTopology topology = PsoTopology::global_best;
+
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field);
+};
+
 class ParticleSwarm : public Optimizer {
   public:
-    ParticleSwarm(const Bounds& bounds, std::uint64_t seed,
-                  const AlgorithmParameters& overrides = {});
+    using Parameters = ParticleSwarmParameters;
+    ParticleSwarm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
     static const std::vector<ParameterSpec>& parameter_specs();
+    // The defaults with `overrides` applied; Error naming a bad name or value.
+    static Parameters parse_parameters(const AlgorithmParameters& overrides);
+    // Budget hook (algorithm_registry.hpp): unless overridden, max_iterations becomes the
+    // iterations that fit in max_evaluations, or budget.max_iterations if that is smaller and set.
+    static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                              const Budget& budget);
 
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
@@ -56,13 +78,7 @@ class ParticleSwarm : public Optimizer {
     std::size_t neighbourhood_best(std::size_t particle) const;
     double inertia() const;
 
-    std::size_t swarm_size_;
-    double inertia_start_;
-    double inertia_end_;
-    double max_iterations_;
-    double c1_;
-    double c2_;
-    PsoTopology topology_;
+    const Parameters params_;
     std::vector<double> max_velocity_;
 
     bool initialised_ = false;  // true once the initial positions have been proposed

@@ -25,7 +25,7 @@
 //  neighbours: 16 [1, 1e6]               candidates per iteration.
 //  initial_temperature: 0 [0, 1e300]     0 = automatic (above).
 //  cooling: 0.99 [0, 1]                  geometric factor per iteration (the planner derives it
-//                                        from the budget: resolve_parameters in planner.hpp).
+//                                        from the budget: fit_to_budget below).
 //  initial_step: 0.1 [1e-12, 1]          fraction of the range.
 //  target_acceptance: 0.2 [0.001, 0.999]
 //  step_adaptation: 1.2 [1, 10]          1 disables the adaptation.
@@ -42,12 +42,32 @@
 
 namespace trajswarm {
 
+// The parameters above; the initialisers are the defaults, visit() (simulated_annealing.cpp)
+// lists names, ranges and descriptions (typed_parameters.hpp).
+struct SimulatedAnnealingParameters {
+    std::size_t neighbours = 16;
+    double initial_temperature = 0;
+    double cooling = 0.99;
+    double initial_step = 0.1;
+    double target_acceptance = 0.2;
+    double step_adaptation = 1.2;
+
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field);
+};
+
 class SimulatedAnnealing : public Optimizer {
   public:
-    SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed,
-                       const AlgorithmParameters& overrides = {});
+    using Parameters = SimulatedAnnealingParameters;
+    SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
     static const std::vector<ParameterSpec>& parameter_specs();
+    // The defaults with `overrides` applied; Error naming a bad name or value.
+    static Parameters parse_parameters(const AlgorithmParameters& overrides);
+    // Budget hook (algorithm_registry.hpp): unless overridden, cooling such that T reaches 1e-6
+    // T0 as the budget (max_evaluations and/or max_iterations) runs out.
+    static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                              const Budget& budget);
 
     double temperature() const { return temperature_; }
     double step() const { return step_; }  // fraction of the range
@@ -61,10 +81,7 @@ class SimulatedAnnealing : public Optimizer {
   private:
     void choose_initial_temperature(const std::vector<double>& costs);
 
-    std::size_t neighbour_count_;
-    double cooling_;
-    double target_acceptance_;
-    double step_adaptation_;
+    const Parameters params_;
 
     bool started_ = false;             // the start point has been evaluated
     bool temperature_chosen_ = false;  // T0 is known (given, or chosen automatically)
