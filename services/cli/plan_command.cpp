@@ -347,15 +347,7 @@ int run_distributed(const PlanRequest& request, const PlanArguments& a) {
     data.robot_urdf = sources.urdf_xml;
     data.acceleration_limits = sources.acceleration_limits;
     data.torque_limits = sources.torque_limits;
-    data.algorithm = o.algorithm;
-    for (const auto& [name, value] : o.parameters) {
-        data.parameter_names.push_back(name);
-        data.parameter_values.push_back(value);
-    }
-    data.seed = o.seed;
-    data.max_evaluations = o.budget.max_evaluations;
-    data.stall_iterations = o.budget.stall_iterations;
-    data.max_wall_seconds = o.budget.max_wall_seconds;
+    coordinator::set_run_request(data, o);  // the run in the wire's conventions
     // Only this participant, or whoever holds the token, may cancel the request: `trajswarm
     // cancel` finds it in the token directory while the request runs.
     const std::string cancel_token = coordinator::make_cancel_token();

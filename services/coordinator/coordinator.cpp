@@ -320,7 +320,6 @@ void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_st
     running.erase(std::remove(running.begin(), running.end(), r.data.request_id), running.end());
     r.finished_at = clock.now();
     r.scheduler.reset();
-    r.results.clear();
     r.model.reset();
     r.session.reset();
     r.checkpoint = Checkpoint();  // its buffers: the record on disk is final
@@ -368,33 +367,28 @@ void Coordinator::Impl::on_evaluation(const trajswarm_idl::EvaluationBatch& e,
                              std::max<std::uint32_t>(1, workers.threads(e.worker_id())))) {
         return;  // duplicate, late (other iteration) or not matching the batch
     }
-    for (std::size_t i = 0; i < results.size(); ++i) {
-        r.results.emplace(e.candidate_ids()[i], results[i]);
-    }
     r.evaluation_seconds += seconds;
     ++r.answered_by[e.worker_id()];
-    if (r.scheduler->iteration_complete()) {
-        complete_iteration(r);
+    // The session holds the iteration's results until all have arrived; then the claims that
+    // would become the best are checked (best_claims.hpp) before the optimiser sees them.
+    const PlanSession& session = *r.session;
+    const auto verify = [&](const std::vector<std::uint64_t>& ids,
+                            std::vector<CostBreakdown>& claims) {
+        verify_best_claims(*r.model, session, ids, claims, r.data.request_id);
+    };
+    bool completed = false;
+    try {
+        completed = r.session->tell(e.candidate_ids(), results, r.elapsed(clock.now()), verify);
+    } catch (const std::exception& error) {
+        fail(r, std::string("internal error while telling results: ") + error.what());
+        return;
+    }
+    if (completed) {
+        after_iteration(r);
     }
 }
 
-void Coordinator::Impl::complete_iteration(RequestRecord& r) {
-    std::vector<std::uint64_t> ids;
-    std::vector<double> costs;
-    r.scheduler->results(ids, costs);
-    std::vector<CostBreakdown> results;
-    results.reserve(ids.size());
-    for (std::uint64_t id : ids) {
-        results.push_back(r.results.at(id));
-    }
-    r.results.clear();
-    verify_best_claims(*r.model, *r.session, ids, results, r.data.request_id);
-    try {
-        r.session->tell(ids, results, r.elapsed(clock.now()));
-    } catch (const std::exception& e) {
-        fail(r, std::string("internal error while telling results: ") + e.what());
-        return;
-    }
+void Coordinator::Impl::after_iteration(RequestRecord& r) {
     r.max_threads = std::max(r.max_threads, dispatcher.workers().total_threads());
     const double best = r.session->optimizer().best().cost;
     const bool improved = !r.has_known_best || best < r.known_best;

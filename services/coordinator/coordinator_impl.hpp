@@ -44,7 +44,7 @@ struct Coordinator::Impl {
     void finish(RequestRecord& r, const std::string& note = "",
                 idl_state forced = trajswarm_idl::SUCCEEDED);
     void on_evaluation(const trajswarm_idl::EvaluationBatch& e, const dds::ParticipantId& from);
-    void complete_iteration(RequestRecord& r);
+    void after_iteration(RequestRecord& r);
     void tick();
     void retire_finished(double t);
     void on_request_writers(const std::vector<dds::WriterMatchEvent>& events);

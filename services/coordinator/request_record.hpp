@@ -66,10 +66,8 @@ struct RequestRecord {
     // The run, while active (accepted, not finished).
     std::unique_ptr<CostModel> model;
     std::unique_ptr<PlanSession> session;
-    std::unique_ptr<BatchScheduler> scheduler;  // the iteration's batches and their answers
-    // The breakdowns of the current iteration's answers, by candidate id (the scheduler keeps
-    // only their totals, the session takes both when the iteration is complete).
-    std::map<std::uint64_t, CostBreakdown> results;
+    // The iteration's batches and who answered them; the answers themselves wait in the session.
+    std::unique_ptr<BatchScheduler> scheduler;
     std::uint64_t revision = 1;
     double started = 0.0;         // coordinator clock when this run (re)started it
     double elapsed_offset = 0.0;  // wall time of earlier runs (from the checkpoint)

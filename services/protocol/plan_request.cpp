@@ -1,6 +1,78 @@
 #include "protocol/plan_request.hpp"
 
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "trajswarm/core/error.hpp"
+
 namespace trajswarm::coordinator {
+
+std::string number(double value) {
+    std::ostringstream out;
+    out.precision(17);
+    out << value;
+    return out.str();
+}
+
+AlgorithmParameters run_parameters(const PlanRequestData& request) {
+    if (request.parameter_names.size() != request.parameter_values.size()) {
+        throw Error("parameters: " + std::to_string(request.parameter_names.size()) +
+                    " names but " + std::to_string(request.parameter_values.size()) + " values");
+    }
+    AlgorithmParameters overrides;
+    for (std::size_t i = 0; i < request.parameter_names.size(); ++i) {
+        if (!overrides.emplace(request.parameter_names[i], request.parameter_values[i]).second) {
+            throw Error("parameters: '" + request.parameter_names[i] + "' is given twice");
+        }
+    }
+    return overrides;
+}
+
+Budget run_budget(const PlanRequestData& request) {
+    Budget budget;
+    budget.max_evaluations =
+        request.max_evaluations == 0 ? kDefaultPlanEvaluations : request.max_evaluations;
+    budget.max_iterations = request.max_iterations;
+    budget.stall_iterations = request.stall_iterations;
+    if (std::isnan(request.max_wall_seconds) || request.max_wall_seconds < 0.0) {
+        throw Error("budget: max_wall_seconds must be >= 0 (0 = no limit), got " +
+                    number(request.max_wall_seconds));
+    }
+    budget.max_wall_seconds = request.max_wall_seconds;
+    if (!std::isfinite(request.target_cost)) {
+        throw Error("budget: target_cost must be finite (0 = no target), got " +
+                    number(request.target_cost));
+    }
+    budget.target_cost =
+        request.target_cost > 0.0 ? request.target_cost : -std::numeric_limits<double>::infinity();
+    return budget;
+}
+
+RunRequest run_request(const PlanRequestData& request) {
+    RunRequest run;
+    run.algorithm = request.algorithm;
+    run.seed = request.seed;
+    run.parameters = run_parameters(request);
+    run.budget = run_budget(request);
+    return run;
+}
+
+void set_run_request(PlanRequestData& request, const RunRequest& run) {
+    request.algorithm = run.algorithm;
+    request.parameter_names.clear();
+    request.parameter_values.clear();
+    for (const auto& [name, value] : run.parameters) {
+        request.parameter_names.push_back(name);
+        request.parameter_values.push_back(value);
+    }
+    request.seed = run.seed;
+    request.max_evaluations = run.budget.max_evaluations;
+    request.max_iterations = run.budget.max_iterations;
+    request.max_wall_seconds = run.budget.max_wall_seconds;
+    request.target_cost = std::isfinite(run.budget.target_cost) ? run.budget.target_cost : 0.0;
+    request.stall_iterations = run.budget.stall_iterations;
+}
 
 void write_request(ByteWriter& writer, const PlanRequestData& request) {
     writer.write_string(request.request_id);

@@ -1,11 +1,14 @@
 #pragma once
 // A plan request as plain data: the coordinator's transport-free logic (validation, checkpoints)
-// works on this mirror of trajswarm_idl::PlanRequest, so it is testable without DDS.
+// works on this mirror of trajswarm_idl::PlanRequest, so it is testable without DDS. Its run
+// fields keep the wire's conventions (0 = default or none, see below); run_request() and
+// set_run_request() are the one conversion to and from the core's RunRequest.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "trajswarm/core/byte_stream.hpp"
+#include "trajswarm/planning/run_request.hpp"
 
 namespace trajswarm::coordinator {
 
@@ -29,6 +32,21 @@ struct PlanRequestData {
     // submitting participant may cancel.
     std::string cancel_token_digest;
 };
+
+// The run a request asks for, in RunRequest's conventions: max_evaluations 0 means the planner's
+// default (20,000); max_iterations, stall_iterations 0 and max_wall_seconds 0 or +inf mean no
+// limit of that kind; target_cost <= 0 means no target (-inf). Throws Error for mismatched or
+// repeated parameter names, a NaN or negative wall time or a non-finite target.
+RunRequest run_request(const PlanRequestData& request);
+// Its two checked parts: the parameter overrides and the budget.
+AlgorithmParameters run_parameters(const PlanRequestData& request);
+Budget run_budget(const PlanRequestData& request);
+// The reverse, what a client puts on the wire: the budget's -inf target becomes 0 (a target
+// <= 0 is none either way); max_evaluations 0 would mean the default, not unlimited.
+void set_run_request(PlanRequestData& request, const RunRequest& run);
+
+// A value as errors print it: 17 significant digits, so the number the user sent is recognisable.
+std::string number(double value);
 
 void write_request(ByteWriter& writer, const PlanRequestData& request);
 PlanRequestData read_request(ByteReader& reader);

@@ -17,27 +17,6 @@ namespace {
 // Longest id on the wire (idl/trajswarm.idl ID_MAX; no DDS dependency here).
 constexpr std::size_t kMaxRequestIdLength = 64;
 
-std::string number(double value) {
-    std::ostringstream out;
-    out.precision(17);
-    out << value;
-    return out.str();
-}
-
-AlgorithmParameters parameter_overrides(const PlanRequestData& request) {
-    if (request.parameter_names.size() != request.parameter_values.size()) {
-        throw Error("parameters: " + std::to_string(request.parameter_names.size()) +
-                    " names but " + std::to_string(request.parameter_values.size()) + " values");
-    }
-    AlgorithmParameters overrides;
-    for (std::size_t i = 0; i < request.parameter_names.size(); ++i) {
-        if (!overrides.emplace(request.parameter_names[i], request.parameter_values[i]).second) {
-            throw Error("parameters: '" + request.parameter_names[i] + "' is given twice");
-        }
-    }
-    return overrides;
-}
-
 void check_count(std::uint64_t value, const char* what, const RequestLimits& limits) {
     if (value > limits.max_count) {
         throw Error(std::string("budget: ") + what + " " + std::to_string(value) +
@@ -47,47 +26,18 @@ void check_count(std::uint64_t value, const char* what, const RequestLimits& lim
 
 }  // namespace
 
-const char* batch_size_parameter(const std::string& algorithm) {
-    if (algorithm == "ga")
-        return "population";
-    if (algorithm == "pso")
-        return "swarm_size";
-    if (algorithm == "sa")
-        return "neighbours";
-    if (algorithm == "cmaes")
-        return "lambda";  // of the first run; IPOP restarts grow it
-    throw Error("unknown optimization algorithm '" + algorithm +
-                "' (known: " + available_algorithm_list() + ")");
-}
-
 Budget request_budget(const PlanRequestData& request, const RequestLimits& limits) {
-    Budget budget;
     check_count(request.max_evaluations, "max_evaluations", limits);
     check_count(request.max_iterations, "max_iterations", limits);
     check_count(request.stall_iterations, "stall_iterations", limits);
-    budget.max_evaluations =
-        request.max_evaluations == 0 ? kDefaultPlanEvaluations : request.max_evaluations;
-    budget.max_iterations = request.max_iterations;
-    budget.stall_iterations = request.stall_iterations;
-    if (std::isnan(request.max_wall_seconds) || request.max_wall_seconds < 0.0) {
-        throw Error("budget: max_wall_seconds must be >= 0 (0 = no limit), got " +
-                    number(request.max_wall_seconds));
-    }
-    budget.max_wall_seconds = request.max_wall_seconds;
-    if (!std::isfinite(request.target_cost)) {
-        throw Error("budget: target_cost must be finite (0 = no target), got " +
-                    number(request.target_cost));
-    }
-    budget.target_cost =
-        request.target_cost > 0.0 ? request.target_cost : -std::numeric_limits<double>::infinity();
-    return budget;
+    return run_budget(request);
 }
 
 PlanSessionSpec session_spec(const PlanRequestData& request, const CostModel& model) {
     PlanSessionSpec spec;
     spec.algorithm = request.algorithm;
     spec.seed = request.seed;
-    spec.parameters = parameter_overrides(request);
+    spec.parameters = run_parameters(request);
     spec.bounds = search_bounds(model.path());
     spec.has_path = true;  // as plan() does: a rich path may start with a coarse stage
     spec.path = model.path().spec();
@@ -110,12 +60,11 @@ ValidatedRequest validate_request(const PlanRequestData& request, const RequestL
                     " bytes of YAML + URDF (the coordinator accepts at most " +
                     std::to_string(limits.max_request_bytes) + ", --max-request-bytes)");
     }
-    batch_size_parameter(request.algorithm);  // unknown algorithm
-    const AlgorithmParameters overrides = parameter_overrides(request);
+    const char* batch_name = batch_size_parameter(request.algorithm);  // Error if unknown
+    const AlgorithmParameters overrides = run_parameters(request);
     const Budget budget = request_budget(request, limits);
 
     // Before anything allocates a population: the resolved batch size against the cap.
-    const char* batch_name = batch_size_parameter(request.algorithm);
     const AlgorithmParameters resolved = resolve_parameters(request.algorithm, overrides, budget);
     const auto batch = resolved.find(batch_name);
     if (batch != resolved.end() && batch->second > static_cast<double>(limits.max_population)) {

@@ -53,8 +53,4 @@ Budget request_budget(const PlanRequestData& request, const RequestLimits& limit
 // session (parameter values and ranges, first batch within the budget). Throws Error.
 ValidatedRequest validate_request(const PlanRequestData& request, const RequestLimits& limits);
 
-// The parameter that sets an algorithm's batch size ("population", "swarm_size", "neighbours",
-// "lambda").
-const char* batch_size_parameter(const std::string& algorithm);
-
 }  // namespace trajswarm::coordinator

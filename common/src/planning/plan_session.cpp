@@ -7,6 +7,7 @@
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/budget_fields.hpp"
 #include "trajswarm/planning/coarse_to_fine.hpp"
 #include "trajswarm/planning/plan_defaults.hpp"
 #include "trajswarm/problem/cost_breakdown_fields.hpp"
@@ -44,6 +45,19 @@ struct BreakdownReader {
     void operator()(const char*, double& value) const { value = reader.read_f64(); }
     void operator()(const char*, int& value) const { value = static_cast<int>(reader.read_u64()); }
     void operator()(const char*, bool& value) const { value = reader.read_u8() != 0; }
+};
+
+// Counts as u64, seconds and costs as f64, in the field list's order.
+struct BudgetWriter {
+    ByteWriter& writer;
+    void operator()(const char*, std::uint64_t value) const { writer.write_u64(value); }
+    void operator()(const char*, double value) const { writer.write_f64(value); }
+};
+
+struct BudgetReader {
+    ByteReader& reader;
+    void operator()(const char*, std::uint64_t& value) const { value = reader.read_u64(); }
+    void operator()(const char*, double& value) const { value = reader.read_f64(); }
 };
 
 void write_breakdown(ByteWriter& writer, const CostBreakdown& b) {
@@ -157,7 +171,8 @@ std::vector<Candidate> PlanSession::pending() const {
 }
 
 bool PlanSession::tell(const std::vector<std::uint64_t>& ids,
-                       const std::vector<CostBreakdown>& results, double elapsed_seconds) {
+                       const std::vector<CostBreakdown>& results, double elapsed_seconds,
+                       const IterationCheck& check) {
     if (ids.size() != results.size()) {
         throw Error("PlanSession::tell: " + std::to_string(ids.size()) + " ids but " +
                     std::to_string(results.size()) + " results");
@@ -182,22 +197,31 @@ bool PlanSession::tell(const std::vector<std::uint64_t>& ids,
     if (told_.size() < batch_.size()) {
         return false;
     }
-    complete_iteration(elapsed_seconds);
+    complete_iteration(elapsed_seconds, check);
     return true;
 }
 
-void PlanSession::complete_iteration(double elapsed_seconds) {
+void PlanSession::complete_iteration(double elapsed_seconds, const IterationCheck& check) {
     // Track the best breakdown and the first feasible candidate exactly as the optimiser ranks:
     // candidate-id order, strict improvement, NaN as +inf.
     const std::uint64_t evaluations_before = optimizer_->evaluations();
     double best_cost = optimizer_->best().cost;
     bool has_point = !optimizer_->best().x.empty();
     std::vector<std::uint64_t> ids;
-    std::vector<double> costs;
-    ids.reserve(batch_.size());
-    costs.reserve(batch_.size());
-    std::size_t position = 0;
+    std::vector<CostBreakdown> results;
+    ids.reserve(told_.size());
+    results.reserve(told_.size());
     for (const auto& [id, result] : told_) {  // std::map: id order
+        ids.push_back(id);
+        results.push_back(result);
+    }
+    if (check) {
+        check(ids, results);
+    }
+    std::vector<double> costs;
+    costs.reserve(results.size());
+    for (std::size_t position = 0; position < results.size(); ++position) {
+        const CostBreakdown& result = results[position];
         const double cost = cost_of(result);
         if (cost < best_cost || !has_point) {
             if (cost < best_cost) {
@@ -210,9 +234,7 @@ void PlanSession::complete_iteration(double elapsed_seconds) {
         if (first_feasible_ < 0 && result.feasible) {
             first_feasible_ = static_cast<std::int64_t>(evaluations_before + position + 1);
         }
-        ids.push_back(id);
         costs.push_back(result.total);
-        ++position;
     }
     optimizer_->tell(ids, costs);
     start_next_iteration();
@@ -262,11 +284,7 @@ void PlanSession::write_snapshot(ByteWriter& writer) const {
         writer.write_string(name);
         writer.write_f64(value);
     }
-    writer.write_u64(spec_.budget.max_evaluations);
-    writer.write_u64(spec_.budget.max_iterations);
-    writer.write_f64(spec_.budget.max_wall_seconds);
-    writer.write_f64(spec_.budget.target_cost);
-    writer.write_u64(spec_.budget.stall_iterations);
+    visit_budget_fields(spec_.budget, BudgetWriter{writer});
     writer.write_f64_vector(spec_.bounds.lower);
     writer.write_f64_vector(spec_.bounds.upper);
     writer.write_f64_vector(spec_.initial_guess);
@@ -308,11 +326,7 @@ std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t
         std::string name = reader.read_string();
         s.spec_.parameters[name] = reader.read_f64();
     }
-    s.spec_.budget.max_evaluations = reader.read_u64();
-    s.spec_.budget.max_iterations = reader.read_u64();
-    s.spec_.budget.max_wall_seconds = reader.read_f64();
-    s.spec_.budget.target_cost = reader.read_f64();
-    s.spec_.budget.stall_iterations = reader.read_u64();
+    visit_budget_fields(s.spec_.budget, BudgetReader{reader});
     s.spec_.bounds.lower = reader.read_f64_vector();
     s.spec_.bounds.upper = reader.read_f64_vector();
     s.spec_.initial_guess = reader.read_f64_vector();

@@ -50,10 +50,7 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
     // The session holds the run's rules (budget never exceeded, first feasible in candidate-id
     // order, stop rules after every iteration); the coordinator drives the same class over DDS.
     PlanSessionSpec spec;
-    spec.algorithm = options.algorithm;
-    spec.seed = options.seed;
-    spec.parameters = options.parameters;
-    spec.budget = options.budget;
+    static_cast<RunRequest&>(spec) = options;
     spec.bounds = search_bounds(model.path());
     spec.has_path = true;  // a rich path may start with a coarse stage (coarse_to_fine.hpp)
     spec.path = model.path().spec();

@@ -21,23 +21,22 @@
 //    the clock: the session stores the elapsed time last passed in, and a restored session's
 //    caller continues counting from elapsed_seconds().
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/run_request.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm {
 
-// Everything a run depends on, independent of any CostModel (a coordinator knows the bounds and
-// the initial guess from the scenario it validated).
-struct PlanSessionSpec {
-    std::string algorithm = "ga";
-    std::uint64_t seed = 1;
-    AlgorithmParameters parameters;     // overrides of planner_defaults(algorithm)
-    Budget budget;                      // must set at least one stop rule
+// Everything a run depends on, independent of any CostModel: the run (run_request.hpp; its
+// budget must set at least one stop rule) and what a coordinator knows from the scenario it
+// validated (the bounds and the initial guess).
+struct PlanSessionSpec : RunRequest {
     Bounds bounds;                      // the search box (search_bounds(path))
     std::vector<double> initial_guess;  // empty: the engine starts without one
     // The path the decision vector describes (model.path().spec()): lets a rich path start with
@@ -67,14 +66,22 @@ class PlanSession {
     // The whole current iteration, told or not (empty once stopped).
     const std::vector<Candidate>& iteration_candidates() const { return batch_; }
 
-    // Records results; results[k].total is the cost of ids[k] (NaN counts as +inf). Ids of the
-    // current iteration that were already told, and ids of earlier iterations, are ignored; an id
-    // that was never handed out throws Error (nothing of the call is applied). When the iteration
-    // becomes complete it is told to the optimiser and the stop rules are applied with
-    // `elapsed_seconds` (the run's wall time so far). Returns true if this call completed an
-    // iteration. Ignored (returns false) once stopped.
+    // Called with the complete iteration's results (ids ascending, results[k] for ids[k]) before
+    // they are told to the optimiser; may correct results in place (the coordinator re-evaluates
+    // claims that would become the best, best_claims.hpp).
+    using IterationCheck =
+        std::function<void(const std::vector<std::uint64_t>& ids, std::vector<CostBreakdown>&)>;
+
+    // Records results, in any number of parts: the session is the one place the current
+    // iteration's results wait until it is complete. results[k].total is the cost of ids[k] (NaN
+    // counts as +inf). Ids of the current iteration that were already told, and ids of earlier
+    // iterations, are ignored; an id that was never handed out throws Error (nothing of the call
+    // is applied). When the iteration becomes complete, `check` (if any) sees it, it is told to
+    // the optimiser and the stop rules are applied with `elapsed_seconds` (the run's wall time so
+    // far). Returns true if this call completed an iteration. Ignored (returns false) once
+    // stopped.
     bool tell(const std::vector<std::uint64_t>& ids, const std::vector<CostBreakdown>& results,
-              double elapsed_seconds);
+              double elapsed_seconds, const IterationCheck& check = nullptr);
 
     // Applies the wall-time rule between results (e.g. while waiting for workers). Returns the
     // stop reason (none: keep going).
@@ -101,7 +108,7 @@ class PlanSession {
     struct Restoring {};
     explicit PlanSession(Restoring) {}
     void start_next_iteration();
-    void complete_iteration(double elapsed_seconds);
+    void complete_iteration(double elapsed_seconds, const IterationCheck& check);
 
     PlanSessionSpec spec_;
     std::unique_ptr<Optimizer> optimizer_;

@@ -24,18 +24,16 @@
 #include <utility>
 #include <vector>
 
+#include "trajswarm/optim/optimizer.hpp"
 #include "trajswarm/planning/batch_runner.hpp"
 #include "trajswarm/planning/plan_defaults.hpp"
-#include "trajswarm/optim/optimizer.hpp"
+#include "trajswarm/planning/run_request.hpp"
 #include "trajswarm/problem/trajectory_cost.hpp"
 
 namespace trajswarm {
 
-struct PlanOptions {
-    std::string algorithm = "ga";  // one of available_algorithms()
-    std::uint64_t seed = 1;
-    AlgorithmParameters parameters;  // overrides of planner_defaults(algorithm)
-    Budget budget = default_plan_budget();
+// The run (run_request.hpp) and how to carry it out in this process.
+struct PlanOptions : RunRequest {
     std::size_t threads = 1;
     bool use_initial_guess = true;  // seed the engine with the path model's initial guess
     // Checked after every iteration: once set, the run stops with StopReason::cancelled and
