@@ -100,7 +100,8 @@ class BatchScheduler {
 
     bool iteration_complete() const;
     bool idle() const { return batches_.empty(); }
-    // All costs of the iteration, in candidate-id order (call when complete).
+    // All costs of the iteration, in candidate-id order (call when complete). The coordinator
+    // does not use these two: the PlanSession holds the results and says when it is complete.
     void results(std::vector<std::uint64_t>& ids, std::vector<double>& costs) const;
 
     std::uint64_t next_batch_id() const { return next_batch_id_; }

@@ -14,7 +14,7 @@ namespace {
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
 // Generations kept per run for tol_fun and stagnation (the stagnation window's upper bound).
 constexpr std::size_t kHistory = 20000;
-constexpr double kMaxLambda = 1e6;
+constexpr double kMaxLambda = CmaEsParameters::kMaxLambda;
 constexpr double kMaxCondition = 1e14;
 // sigma is a step in the unit box: far beyond it every sample is repaired onto a corner.
 constexpr double kMaxSigma = 1e6;
@@ -87,24 +87,6 @@ const char* to_string(CmaRestartReason reason) {
     return "unknown";
 }
 
-template <typename Self, typename Visitor>
-void CmaEsParameters::visit(Self& p, Visitor&& field) {
-    field(p.lambda, "lambda", 0, kMaxLambda, "candidates per generation; 0 = 4 + floor(3 ln n)");
-    field(p.sigma0, "sigma0", 1e-9, 1, "initial step, fraction of each coordinate's range");
-    field(p.restarts, "restarts", 0, 1, "IPOP restarts with a growing population: 1 on, 0 off");
-    field(p.population_growth, "population_growth", 1, 10, "lambda factor at each restart");
-    field(p.tol_fun, "tol_fun", 0, 1e300, "restart when recent costs vary less than this");
-    field(p.tol_x, "tol_x", 0, 1, "restart when the steps fall below this times sigma0");
-}
-
-const std::vector<ParameterSpec>& CmaEs::parameter_specs() {
-    return typed_parameter_specs<Parameters>();
-}
-
-CmaEs::Parameters CmaEs::parse_parameters(const AlgorithmParameters& overrides) {
-    return parse_typed_parameters<Parameters>("cmaes", overrides);
-}
-
 void CmaEs::fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
                           const Budget& budget) {
     if (overrides.count("lambda") != 0) {
@@ -125,9 +107,7 @@ void CmaEs::fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParame
 }
 
 CmaEs::CmaEs(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters)
-    : Optimizer("cmaes", bounds, seed, typed_parameter_list(parameters)),
-      params_(parameters),
-      first_lambda_(params_.lambda) {
+    : TypedEngine(bounds, seed, parameters), first_lambda_(params_.lambda) {
     const std::size_t n = dimension();
     if (first_lambda_ == 1) {
         throw Error(

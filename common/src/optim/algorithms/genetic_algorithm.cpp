@@ -10,33 +10,9 @@
 
 namespace trajswarm {
 
-template <typename Self, typename Visitor>
-void GeneticAlgorithmParameters::visit(Self& p, Visitor&& field) {
-    field(p.population, "population", 2, 1e6, "members per generation");
-    field(p.elites, "elites", 0, 1e6, "best members carried unchanged (< population)");
-    field(p.selection, "selection", 0, 2, "0 tournament, 1 roulette on rank, 2 roulette on cost");
-    field(p.tournament_size, "tournament_size", 1, 1e6, "members per tournament (<= population)");
-    field(p.crossover, "crossover", 0, 2, "0 arithmetic, 1 SBX, 2 BLX-alpha");
-    field(p.crossover_probability, "crossover_probability", 0, 1,
-          "probability that a pair is crossed");
-    field(p.sbx_eta, "sbx_eta", 0, 1000, "SBX distribution index");
-    field(p.blx_alpha, "blx_alpha", 0, 10, "BLX-alpha interval extension");
-    field(p.mutation_probability, "mutation_probability", 0, 1, "per-gene mutation probability");
-    field(p.mutation_sigma, "mutation_sigma", 0, 10, "mutation std-dev as a fraction of the range");
-}
-
-const std::vector<ParameterSpec>& GeneticAlgorithm::parameter_specs() {
-    return typed_parameter_specs<Parameters>();
-}
-
-GeneticAlgorithm::Parameters GeneticAlgorithm::parse_parameters(
-    const AlgorithmParameters& overrides) {
-    return parse_typed_parameters<Parameters>("ga", overrides);
-}
-
 GeneticAlgorithm::GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed,
                                    const Parameters& parameters)
-    : Optimizer("ga", bounds, seed, typed_parameter_list(parameters)), params_(parameters) {
+    : TypedEngine(bounds, seed, parameters) {
     if (params_.elites >= params_.population) {
         throw Error("parameter 'elites' of algorithm 'ga' (" + std::to_string(params_.elites) +
                     ") must be less than 'population' (" + std::to_string(params_.population) +

@@ -36,27 +36,6 @@ std::vector<std::vector<double>> read_rows(ByteReader& reader, std::size_t expec
 
 }  // namespace
 
-template <typename Self, typename Visitor>
-void ParticleSwarmParameters::visit(Self& p, Visitor&& field) {
-    field(p.swarm_size, "swarm_size", 1, 1e6, "particles");
-    field(p.inertia_start, "inertia_start", 0, 2, "inertia weight at the first move");
-    field(p.inertia_end, "inertia_end", 0, 2, "inertia weight from max_iterations on");
-    field(p.max_iterations, "max_iterations", 1, 1e9,
-          "iterations over which the inertia decreases");
-    field(p.c1, "c1", 0, 10, "cognitive acceleration (towards the personal best)");
-    field(p.c2, "c2", 0, 10, "social acceleration (towards the neighbourhood best)");
-    field(p.velocity_clamp, "velocity_clamp", 1e-9, 2, "max speed as a fraction of the range");
-    field(p.topology, "topology", 0, 1, "0 global best, 1 ring");
-}
-
-const std::vector<ParameterSpec>& ParticleSwarm::parameter_specs() {
-    return typed_parameter_specs<Parameters>();
-}
-
-ParticleSwarm::Parameters ParticleSwarm::parse_parameters(const AlgorithmParameters& overrides) {
-    return parse_typed_parameters<Parameters>("pso", overrides);
-}
-
 void ParticleSwarm::fit_to_budget(AlgorithmParameters& parameters,
                                   const AlgorithmParameters& overrides, const Budget& budget) {
     if (overrides.count("max_iterations") != 0) {
@@ -76,7 +55,7 @@ void ParticleSwarm::fit_to_budget(AlgorithmParameters& parameters,
 }
 
 ParticleSwarm::ParticleSwarm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters)
-    : Optimizer("pso", bounds, seed, typed_parameter_list(parameters)), params_(parameters) {
+    : TypedEngine(bounds, seed, parameters) {
     const double clamp = params_.velocity_clamp;
     max_velocity_.resize(dimension());
     for (std::size_t d = 0; d < dimension(); ++d) {

@@ -17,28 +17,6 @@ constexpr double kMaxStep = 1.0;
 
 }  // namespace
 
-template <typename Self, typename Visitor>
-void SimulatedAnnealingParameters::visit(Self& p, Visitor&& field) {
-    field(p.neighbours, "neighbours", 1, 1e6, "candidates per iteration");
-    field(p.initial_temperature, "initial_temperature", 0, 1e300,
-          "T0; 0 = chosen from the first batch");
-    field(p.cooling, "cooling", 0, 1, "geometric cooling factor per iteration");
-    field(p.initial_step, "initial_step", 1e-12, 1, "neighbourhood std-dev, fraction of the range");
-    field(p.target_acceptance, "target_acceptance", 0.001, 0.999,
-          "acceptance ratio the step aims at");
-    field(p.step_adaptation, "step_adaptation", 1, 10,
-          "step factor per iteration (1 = fixed step)");
-}
-
-const std::vector<ParameterSpec>& SimulatedAnnealing::parameter_specs() {
-    return typed_parameter_specs<Parameters>();
-}
-
-SimulatedAnnealing::Parameters SimulatedAnnealing::parse_parameters(
-    const AlgorithmParameters& overrides) {
-    return parse_typed_parameters<Parameters>("sa", overrides);
-}
-
 void SimulatedAnnealing::fit_to_budget(AlgorithmParameters& parameters,
                                        const AlgorithmParameters& overrides, const Budget& budget) {
     if (overrides.count("cooling") != 0) {
@@ -66,8 +44,7 @@ void SimulatedAnnealing::fit_to_budget(AlgorithmParameters& parameters,
 
 SimulatedAnnealing::SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed,
                                        const Parameters& parameters)
-    : Optimizer("sa", bounds, seed, typed_parameter_list(parameters)),
-      params_(parameters),
+    : TypedEngine(bounds, seed, parameters),
       temperature_(params_.initial_temperature),
       step_(params_.initial_step),
       current_cost_(std::numeric_limits<double>::infinity()) {

@@ -66,6 +66,7 @@
 #include <Eigen/Core>
 
 #include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
@@ -84,8 +85,8 @@ enum class CmaRestartReason {
 
 const char* to_string(CmaRestartReason reason);
 
-// The parameters above; the initialisers are the defaults, visit() (cma_es.cpp) lists names,
-// ranges and descriptions (typed_parameters.hpp).
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
 struct CmaEsParameters {
     std::size_t lambda = 0;  // 0: 4 + floor(3 ln n)
     double sigma0 = 0.3;
@@ -94,19 +95,26 @@ struct CmaEsParameters {
     double tol_fun = 1e-12;
     double tol_x = 1e-12;
 
+    static constexpr const char* kAlgorithm = "cmaes";
+    static constexpr double kMaxLambda = 1e6;
+    // The one list: member, name, range, description.
     template <typename Self, typename Visitor>
-    static void visit(Self& p, Visitor&& field);
+    static void visit(Self& p, Visitor&& field) {
+        field(p.lambda, "lambda", 0, kMaxLambda,
+              "candidates per generation; 0 = 4 + floor(3 ln n)");
+        field(p.sigma0, "sigma0", 1e-9, 1, "initial step, fraction of each coordinate's range");
+        field(p.restarts, "restarts", 0, 1, "IPOP restarts with a growing population: 1 on, 0 off");
+        field(p.population_growth, "population_growth", 1, 10, "lambda factor at each restart");
+        field(p.tol_fun, "tol_fun", 0, 1e300, "restart when recent costs vary less than this");
+        field(p.tol_x, "tol_x", 0, 1, "restart when the steps fall below this times sigma0");
+    }
 };
 
-class CmaEs : public Optimizer {
+class CmaEs : public TypedEngine<CmaEsParameters> {
   public:
-    using Parameters = CmaEsParameters;
     // Throws Error for lambda 1.
     CmaEs(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
-    static const std::vector<ParameterSpec>& parameter_specs();
-    // The defaults with `overrides` applied; Error naming a bad name or value.
-    static Parameters parse_parameters(const AlgorithmParameters& overrides);
     // Budget hook (algorithm_registry.hpp): unless overridden, lambda = max_evaluations / 235
     // within [14, 42]; 0 (automatic) without max_evaluations.
     static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
@@ -151,7 +159,6 @@ class CmaEs : public Optimizer {
                           std::uint64_t count) const;
 
     // Parameters.
-    const Parameters params_;
     std::size_t first_lambda_;   // params_.lambda, or the automatic value
     std::vector<double> range_;  // upper - lower per coordinate
 

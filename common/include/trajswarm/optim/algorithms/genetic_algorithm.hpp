@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
@@ -45,8 +46,8 @@ namespace trajswarm {
 enum class GaSelection { tournament = 0, roulette_rank = 1, roulette_cost = 2 };
 enum class GaCrossover { arithmetic = 0, sbx = 1, blx_alpha = 2 };
 
-// The parameters above; the initialisers are the defaults, visit() (genetic_algorithm.cpp) lists
-// names, ranges and descriptions (typed_parameters.hpp).
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
 struct GeneticAlgorithmParameters {
     std::size_t population = 40;
     std::size_t elites = 2;
@@ -59,19 +60,32 @@ struct GeneticAlgorithmParameters {
     double mutation_probability = 0.1;
     double mutation_sigma = 0.1;
 
+    static constexpr const char* kAlgorithm = "ga";
+    // The one list: member, name, range, description.
     template <typename Self, typename Visitor>
-    static void visit(Self& p, Visitor&& field);
+    static void visit(Self& p, Visitor&& field) {
+        field(p.population, "population", 2, 1e6, "members per generation");
+        field(p.elites, "elites", 0, 1e6, "best members carried unchanged (< population)");
+        field(p.selection, "selection", 0, 2,
+              "0 tournament, 1 roulette on rank, 2 roulette on cost");
+        field(p.tournament_size, "tournament_size", 1, 1e6,
+              "members per tournament (<= population)");
+        field(p.crossover, "crossover", 0, 2, "0 arithmetic, 1 SBX, 2 BLX-alpha");
+        field(p.crossover_probability, "crossover_probability", 0, 1,
+              "probability that a pair is crossed");
+        field(p.sbx_eta, "sbx_eta", 0, 1000, "SBX distribution index");
+        field(p.blx_alpha, "blx_alpha", 0, 10, "BLX-alpha interval extension");
+        field(p.mutation_probability, "mutation_probability", 0, 1,
+              "per-gene mutation probability");
+        field(p.mutation_sigma, "mutation_sigma", 0, 10,
+              "mutation std-dev as a fraction of the range");
+    }
 };
 
-class GeneticAlgorithm : public Optimizer {
+class GeneticAlgorithm : public TypedEngine<GeneticAlgorithmParameters> {
   public:
-    using Parameters = GeneticAlgorithmParameters;
     // Throws Error if elites >= population or tournament_size > population.
     GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
-
-    static const std::vector<ParameterSpec>& parameter_specs();
-    // The defaults with `overrides` applied; Error naming a bad name or value.
-    static Parameters parse_parameters(const AlgorithmParameters& overrides);
 
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
@@ -85,8 +99,6 @@ class GeneticAlgorithm : public Optimizer {
                std::vector<double>& child_a, std::vector<double>& child_b);
     void mutate(std::vector<double>& genes);
     void prepare_selection();
-
-    const Parameters params_;
 
     // Current population (empty before the first generation is evaluated), and its costs.
     std::vector<std::vector<double>> members_;

@@ -33,14 +33,15 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 
 enum class PsoTopology { global_best = 0, ring = 1 };
 
-// The parameters above; the initialisers are the defaults, visit() (particle_swarm.cpp) lists
-// names, ranges and descriptions (typed_parameters.hpp).
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
 struct ParticleSwarmParameters {
     std::size_t swarm_size = 30;
     double inertia_start = 0.9;
@@ -51,18 +52,26 @@ struct ParticleSwarmParameters {
     double velocity_clamp = 0.2;
     PsoTopology topology = PsoTopology::global_best;
 
+    static constexpr const char* kAlgorithm = "pso";
+    // The one list: member, name, range, description.
     template <typename Self, typename Visitor>
-    static void visit(Self& p, Visitor&& field);
+    static void visit(Self& p, Visitor&& field) {
+        field(p.swarm_size, "swarm_size", 1, 1e6, "particles");
+        field(p.inertia_start, "inertia_start", 0, 2, "inertia weight at the first move");
+        field(p.inertia_end, "inertia_end", 0, 2, "inertia weight from max_iterations on");
+        field(p.max_iterations, "max_iterations", 1, 1e9,
+              "iterations over which the inertia decreases");
+        field(p.c1, "c1", 0, 10, "cognitive acceleration (towards the personal best)");
+        field(p.c2, "c2", 0, 10, "social acceleration (towards the neighbourhood best)");
+        field(p.velocity_clamp, "velocity_clamp", 1e-9, 2, "max speed as a fraction of the range");
+        field(p.topology, "topology", 0, 1, "0 global best, 1 ring");
+    }
 };
 
-class ParticleSwarm : public Optimizer {
+class ParticleSwarm : public TypedEngine<ParticleSwarmParameters> {
   public:
-    using Parameters = ParticleSwarmParameters;
     ParticleSwarm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
-    static const std::vector<ParameterSpec>& parameter_specs();
-    // The defaults with `overrides` applied; Error naming a bad name or value.
-    static Parameters parse_parameters(const AlgorithmParameters& overrides);
     // Budget hook (algorithm_registry.hpp): unless overridden, max_iterations becomes the
     // iterations that fit in max_evaluations, or budget.max_iterations if that is smaller and set.
     static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
@@ -78,7 +87,6 @@ class ParticleSwarm : public Optimizer {
     std::size_t neighbourhood_best(std::size_t particle) const;
     double inertia() const;
 
-    const Parameters params_;
     std::vector<double> max_velocity_;
 
     bool initialised_ = false;  // true once the initial positions have been proposed

@@ -38,12 +38,13 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 
-// The parameters above; the initialisers are the defaults, visit() (simulated_annealing.cpp)
-// lists names, ranges and descriptions (typed_parameters.hpp).
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
 struct SimulatedAnnealingParameters {
     std::size_t neighbours = 16;
     double initial_temperature = 0;
@@ -52,18 +53,27 @@ struct SimulatedAnnealingParameters {
     double target_acceptance = 0.2;
     double step_adaptation = 1.2;
 
+    static constexpr const char* kAlgorithm = "sa";
+    // The one list: member, name, range, description.
     template <typename Self, typename Visitor>
-    static void visit(Self& p, Visitor&& field);
+    static void visit(Self& p, Visitor&& field) {
+        field(p.neighbours, "neighbours", 1, 1e6, "candidates per iteration");
+        field(p.initial_temperature, "initial_temperature", 0, 1e300,
+              "T0; 0 = chosen from the first batch");
+        field(p.cooling, "cooling", 0, 1, "geometric cooling factor per iteration");
+        field(p.initial_step, "initial_step", 1e-12, 1,
+              "neighbourhood std-dev, fraction of the range");
+        field(p.target_acceptance, "target_acceptance", 0.001, 0.999,
+              "acceptance ratio the step aims at");
+        field(p.step_adaptation, "step_adaptation", 1, 10,
+              "step factor per iteration (1 = fixed step)");
+    }
 };
 
-class SimulatedAnnealing : public Optimizer {
+class SimulatedAnnealing : public TypedEngine<SimulatedAnnealingParameters> {
   public:
-    using Parameters = SimulatedAnnealingParameters;
     SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
-    static const std::vector<ParameterSpec>& parameter_specs();
-    // The defaults with `overrides` applied; Error naming a bad name or value.
-    static Parameters parse_parameters(const AlgorithmParameters& overrides);
     // Budget hook (algorithm_registry.hpp): unless overridden, cooling such that T reaches 1e-6
     // T0 as the budget (max_evaluations and/or max_iterations) runs out.
     static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
@@ -80,8 +90,6 @@ class SimulatedAnnealing : public Optimizer {
 
   private:
     void choose_initial_temperature(const std::vector<double>& costs);
-
-    const Parameters params_;
 
     bool started_ = false;             // the start point has been evaluated
     bool temperature_chosen_ = false;  // T0 is known (given, or chosen automatically)

@@ -6,9 +6,11 @@
 // carry) and the resolved name=value list an engine reports and snapshots.
 //
 // A parameter struct P provides
+//   static constexpr const char* kAlgorithm;  // the registry name of its engine
 //   template <typename Self, typename Visitor> static void visit(Self& p, Visitor&& field);
-// calling field(member, "name", min, max, "description") for every member, where the member is
-// a double, an unsigned count, a bool (0/1) or an enum (its integer values).
+// with visit calling field(member, "name", min, max, "description") for every member, where the
+// member is a double, an unsigned count, a bool (0/1) or an enum (its integer values). An engine
+// derives from TypedEngine<P> (below).
 #include <cmath>
 #include <cstdint>
 #include <string>
@@ -97,5 +99,28 @@ std::vector<std::pair<std::string, double>> typed_parameter_list(const P& parame
              });
     return list;
 }
+
+// The base of an engine with typed parameters P: its specs and the parsing of a name=value map
+// (what the registry's factory calls), and the parameters themselves as params_.
+template <typename P>
+class TypedEngine : public Optimizer {
+  public:
+    using Parameters = P;
+
+    static const std::vector<ParameterSpec>& parameter_specs() {
+        return typed_parameter_specs<P>();
+    }
+    // The defaults with `overrides` applied; Error naming a bad name or value.
+    static P parse_parameters(const AlgorithmParameters& overrides) {
+        return parse_typed_parameters<P>(P::kAlgorithm, overrides);
+    }
+
+  protected:
+    TypedEngine(const Bounds& bounds, std::uint64_t seed, const P& parameters)
+        : Optimizer(P::kAlgorithm, bounds, seed, typed_parameter_list(parameters)),
+          params_(parameters) {}
+
+    const P params_;
+};
 
 }  // namespace trajswarm
