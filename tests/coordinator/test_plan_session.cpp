@@ -7,9 +7,9 @@
 #include <cmath>
 #include <random>
 
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/planning/batch_runner.hpp"
-#include "trajswarm/core/error.hpp"
 #include "trajswarm/planning/plan_session.hpp"
 #include "trajswarm/planning/planner.hpp"
 
@@ -269,6 +269,46 @@ TEST(PlanSession, CancelAndWallTimeStopWithoutTellingThePartialIteration) {
     PlanSession unknown_id(spec("ga", 400));
     EXPECT_THROW(unknown_id.tell({40}, {CostBreakdown{}}, 0.0), Error);
     EXPECT_THROW(unknown_id.tell({0, 1}, {CostBreakdown{}}, 0.0), Error);
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 20 item 4: results told in parts wait in the session; the completion hook sees the
+// whole iteration in id order once, and what it corrects is what the optimiser ranks.
+TEST(PlanSession, PartialTellsWaitInTheSessionAndTheCheckSeesTheWholeIteration) {
+    PlanSession session(spec("ga", 2000));
+    const std::vector<Candidate> batch = session.pending();
+    ASSERT_GE(batch.size(), 4u);
+    const std::vector<CostBreakdown> results = evaluate_all(batch);
+    int calls = 0;
+    const std::uint64_t forged = batch[1].id;
+    const PlanSession::IterationCheck check = [&](const std::vector<std::uint64_t>& ids,
+                                                  std::vector<CostBreakdown>& claims) {
+        ++calls;
+        ASSERT_EQ(ids.size(), batch.size());
+        EXPECT_TRUE(std::is_sorted(ids.begin(), ids.end()));
+        for (std::size_t k = 0; k < ids.size(); ++k) {
+            if (ids[k] == forged) {
+                claims[k].total = -1.0;  // the check's correction wins
+            }
+        }
+    };
+    // Second half first, then the first half: nothing reaches the optimiser before the end.
+    const std::size_t half = batch.size() / 2;
+    std::vector<std::uint64_t> ids = ids_of(batch);
+    EXPECT_FALSE(session.tell({ids.begin() + half, ids.end()},
+                              {results.begin() + half, results.end()}, 0.0, check));
+    EXPECT_EQ(session.evaluations(), 0u);
+    EXPECT_EQ(session.pending().size(), half);
+    EXPECT_EQ(calls, 0);
+    EXPECT_TRUE(session.tell({ids.begin(), ids.begin() + half},
+                             {results.begin(), results.begin() + half}, 0.0, check));
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(session.evaluations(), batch.size());
+    EXPECT_EQ(session.optimizer().best().cost, -1.0);
+    EXPECT_EQ(session.optimizer().best().x, batch[1].x);
 }
 
 }  // namespace

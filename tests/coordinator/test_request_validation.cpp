@@ -557,3 +557,48 @@ TEST_F(CheckpointFiles, LockIsReleasedAndTemporariesAreCleanedOnOpen) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 20 item 6: the wire's conventions (0 = default evaluations, target <= 0 = none) become
+// RunRequest's (Budget: -inf = no target) in one place, and back.
+TEST(RunRequestConversion, WireConventionsMapToTheBudgetsAndBack) {
+    PlanRequestData wire;
+    wire.algorithm = "pso";
+    wire.seed = 9;
+    wire.parameter_names = {"swarm_size", "topology"};
+    wire.parameter_values = {12, 1};
+    wire.max_evaluations = 0;
+    wire.target_cost = 0.0;
+    RunRequest run = run_request(wire);
+    EXPECT_EQ(run.algorithm, "pso");
+    EXPECT_EQ(run.seed, 9u);
+    EXPECT_EQ(run.parameters, (AlgorithmParameters{{"swarm_size", 12}, {"topology", 1}}));
+    EXPECT_EQ(run.budget.max_evaluations, kDefaultPlanEvaluations);
+    EXPECT_EQ(run.budget.target_cost, -std::numeric_limits<double>::infinity());
+    wire.target_cost = -3.0;  // an old client's "no target" too
+    EXPECT_EQ(run_request(wire).budget.target_cost, -std::numeric_limits<double>::infinity());
+    wire.target_cost = 2.5;
+    EXPECT_EQ(run_request(wire).budget.target_cost, 2.5);
+
+    run.budget.max_evaluations = 700;
+    run.budget.stall_iterations = 4;
+    run.budget.target_cost = -std::numeric_limits<double>::infinity();
+    PlanRequestData sent;
+    set_run_request(sent, run);
+    EXPECT_EQ(sent.algorithm, "pso");
+    EXPECT_EQ(sent.seed, 9u);
+    EXPECT_EQ(sent.parameter_names, (std::vector<std::string>{"swarm_size", "topology"}));
+    EXPECT_EQ(sent.parameter_values, (std::vector<double>{12, 1}));
+    EXPECT_EQ(sent.max_evaluations, 700u);
+    EXPECT_EQ(sent.stall_iterations, 4u);
+    EXPECT_EQ(sent.target_cost, 0.0);  // what old coordinators read as "no target"
+    const RunRequest back = run_request(sent);
+    EXPECT_EQ(back.budget.max_evaluations, 700u);
+    EXPECT_EQ(back.budget.stall_iterations, 4u);
+    EXPECT_EQ(back.budget.target_cost, -std::numeric_limits<double>::infinity());
+    sent.parameter_names.push_back("c1");
+    EXPECT_THROW(run_request(sent), Error);  // names and values differ in length
+}
+
+}  // namespace
