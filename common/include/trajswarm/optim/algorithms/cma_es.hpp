@@ -66,6 +66,7 @@
 #include <Eigen/Core>
 
 #include "trajswarm/optim/algorithms/symmetric_eigen.hpp"
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
@@ -84,11 +85,40 @@ enum class CmaRestartReason {
 
 const char* to_string(CmaRestartReason reason);
 
-class CmaEs : public Optimizer {
-  public:
-    CmaEs(const Bounds& bounds, std::uint64_t seed, const AlgorithmParameters& overrides = {});
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
+struct CmaEsParameters {
+    std::size_t lambda = 0;  // 0: 4 + floor(3 ln n)
+    double sigma0 = 0.3;
+    bool restarts = true;
+    double population_growth = 2;
+    double tol_fun = 1e-12;
+    double tol_x = 1e-12;
 
-    static const std::vector<ParameterSpec>& parameter_specs();
+    static constexpr const char* kAlgorithm = "cmaes";
+    static constexpr double kMaxLambda = 1e6;
+    // The one list: member, name, range, description.
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field) {
+        field(p.lambda, "lambda", 0, kMaxLambda,
+              "candidates per generation; 0 = 4 + floor(3 ln n)");
+        field(p.sigma0, "sigma0", 1e-9, 1, "initial step, fraction of each coordinate's range");
+        field(p.restarts, "restarts", 0, 1, "IPOP restarts with a growing population: 1 on, 0 off");
+        field(p.population_growth, "population_growth", 1, 10, "lambda factor at each restart");
+        field(p.tol_fun, "tol_fun", 0, 1e300, "restart when recent costs vary less than this");
+        field(p.tol_x, "tol_x", 0, 1, "restart when the steps fall below this times sigma0");
+    }
+};
+
+class CmaEs : public TypedEngine<CmaEsParameters> {
+  public:
+    // Throws Error for lambda 1.
+    CmaEs(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
+
+    // Budget hook (algorithm_registry.hpp): unless overridden, lambda = max_evaluations / 235
+    // within [14, 42]; 0 (automatic) without max_evaluations.
+    static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                              const Budget& budget);
 
     std::size_t population_size() const { return lambda_; }  // of the current run
     std::uint64_t restarts() const { return restarts_; }     // restarts made so far
@@ -129,12 +159,7 @@ class CmaEs : public Optimizer {
                           std::uint64_t count) const;
 
     // Parameters.
-    std::size_t first_lambda_;
-    double sigma0_;
-    bool restarts_enabled_;
-    double population_growth_;
-    double tol_fun_;
-    double tol_x_;
+    std::size_t first_lambda_;   // params_.lambda, or the automatic value
     std::vector<double> range_;  // upper - lower per coordinate
 
     // Strategy parameters of the current lambda (derived, not stored in snapshots).

@@ -38,6 +38,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
@@ -45,12 +46,46 @@ namespace trajswarm {
 enum class GaSelection { tournament = 0, roulette_rank = 1, roulette_cost = 2 };
 enum class GaCrossover { arithmetic = 0, sbx = 1, blx_alpha = 2 };
 
-class GeneticAlgorithm : public Optimizer {
-  public:
-    GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed,
-                     const AlgorithmParameters& overrides = {});
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
+struct GeneticAlgorithmParameters {
+    std::size_t population = 40;
+    std::size_t elites = 2;
+    GaSelection selection = GaSelection::tournament;
+    std::size_t tournament_size = 2;
+    GaCrossover crossover = GaCrossover::sbx;
+    double crossover_probability = 0.9;
+    double sbx_eta = 15;
+    double blx_alpha = 0.5;
+    double mutation_probability = 0.1;
+    double mutation_sigma = 0.1;
 
-    static const std::vector<ParameterSpec>& parameter_specs();
+    static constexpr const char* kAlgorithm = "ga";
+    // The one list: member, name, range, description.
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field) {
+        field(p.population, "population", 2, 1e6, "members per generation");
+        field(p.elites, "elites", 0, 1e6, "best members carried unchanged (< population)");
+        field(p.selection, "selection", 0, 2,
+              "0 tournament, 1 roulette on rank, 2 roulette on cost");
+        field(p.tournament_size, "tournament_size", 1, 1e6,
+              "members per tournament (<= population)");
+        field(p.crossover, "crossover", 0, 2, "0 arithmetic, 1 SBX, 2 BLX-alpha");
+        field(p.crossover_probability, "crossover_probability", 0, 1,
+              "probability that a pair is crossed");
+        field(p.sbx_eta, "sbx_eta", 0, 1000, "SBX distribution index");
+        field(p.blx_alpha, "blx_alpha", 0, 10, "BLX-alpha interval extension");
+        field(p.mutation_probability, "mutation_probability", 0, 1,
+              "per-gene mutation probability");
+        field(p.mutation_sigma, "mutation_sigma", 0, 10,
+              "mutation std-dev as a fraction of the range");
+    }
+};
+
+class GeneticAlgorithm : public TypedEngine<GeneticAlgorithmParameters> {
+  public:
+    // Throws Error if elites >= population or tournament_size > population.
+    GeneticAlgorithm(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
 
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
@@ -64,17 +99,6 @@ class GeneticAlgorithm : public Optimizer {
                std::vector<double>& child_a, std::vector<double>& child_b);
     void mutate(std::vector<double>& genes);
     void prepare_selection();
-
-    std::size_t population_size_;
-    std::size_t elite_count_;
-    GaSelection selection_;
-    std::size_t tournament_size_;
-    GaCrossover crossover_;
-    double crossover_probability_;
-    double sbx_eta_;
-    double blx_alpha_;
-    double mutation_probability_;
-    double mutation_sigma_;
 
     // Current population (empty before the first generation is evaluated), and its costs.
     std::vector<std::vector<double>> members_;

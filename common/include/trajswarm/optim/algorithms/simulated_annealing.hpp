@@ -25,7 +25,7 @@
 //  neighbours: 16 [1, 1e6]               candidates per iteration.
 //  initial_temperature: 0 [0, 1e300]     0 = automatic (above).
 //  cooling: 0.99 [0, 1]                  geometric factor per iteration (the planner derives it
-//                                        from the budget: resolve_parameters in planner.hpp).
+//                                        from the budget: fit_to_budget below).
 //  initial_step: 0.1 [1e-12, 1]          fraction of the range.
 //  target_acceptance: 0.2 [0.001, 0.999]
 //  step_adaptation: 1.2 [1, 10]          1 disables the adaptation.
@@ -38,16 +38,46 @@
 #include <cstdint>
 #include <vector>
 
+#include "trajswarm/optim/algorithms/typed_parameters.hpp"
 #include "trajswarm/optim/optimizer.hpp"
 
 namespace trajswarm {
 
-class SimulatedAnnealing : public Optimizer {
-  public:
-    SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed,
-                       const AlgorithmParameters& overrides = {});
+// The parameters above: the initialisers are the defaults, visit() lists names, ranges and
+// descriptions (typed_parameters.hpp).
+struct SimulatedAnnealingParameters {
+    std::size_t neighbours = 16;
+    double initial_temperature = 0;
+    double cooling = 0.99;
+    double initial_step = 0.1;
+    double target_acceptance = 0.2;
+    double step_adaptation = 1.2;
 
-    static const std::vector<ParameterSpec>& parameter_specs();
+    static constexpr const char* kAlgorithm = "sa";
+    // The one list: member, name, range, description.
+    template <typename Self, typename Visitor>
+    static void visit(Self& p, Visitor&& field) {
+        field(p.neighbours, "neighbours", 1, 1e6, "candidates per iteration");
+        field(p.initial_temperature, "initial_temperature", 0, 1e300,
+              "T0; 0 = chosen from the first batch");
+        field(p.cooling, "cooling", 0, 1, "geometric cooling factor per iteration");
+        field(p.initial_step, "initial_step", 1e-12, 1,
+              "neighbourhood std-dev, fraction of the range");
+        field(p.target_acceptance, "target_acceptance", 0.001, 0.999,
+              "acceptance ratio the step aims at");
+        field(p.step_adaptation, "step_adaptation", 1, 10,
+              "step factor per iteration (1 = fixed step)");
+    }
+};
+
+class SimulatedAnnealing : public TypedEngine<SimulatedAnnealingParameters> {
+  public:
+    SimulatedAnnealing(const Bounds& bounds, std::uint64_t seed, const Parameters& parameters = {});
+
+    // Budget hook (algorithm_registry.hpp): unless overridden, cooling such that T reaches 1e-6
+    // T0 as the budget (max_evaluations and/or max_iterations) runs out.
+    static void fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParameters& overrides,
+                              const Budget& budget);
 
     double temperature() const { return temperature_; }
     double step() const { return step_; }  // fraction of the range
@@ -60,11 +90,6 @@ class SimulatedAnnealing : public Optimizer {
 
   private:
     void choose_initial_temperature(const std::vector<double>& costs);
-
-    std::size_t neighbour_count_;
-    double cooling_;
-    double target_acceptance_;
-    double step_adaptation_;
 
     bool started_ = false;             // the start point has been evaluated
     bool temperature_chosen_ = false;  // T0 is known (given, or chosen automatically)
