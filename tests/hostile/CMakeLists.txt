@@ -35,7 +35,7 @@ set_source_files_properties(${HOSTILE_GENERATED} PROPERTIES COMPILE_OPTIONS "-w"
 
 set(HOSTILE_ATTACKS long_keys deep_urdf forged_evaluations oversize forged_status problem_revision
   second_coordinator vanished_client spoofed_heartbeats forged_batches duplicate_id forged_cancel
-  heavy flood)
+  heavy flood fake_worker)
 # 190-199, then 160-169 (200 and up belong to other tests).
 include(${PROJECT_SOURCE_DIR}/tests/support/case_tests.cmake)
 trajswarm_add_case_tests(hostile ${CMAKE_CURRENT_SOURCE_DIR}/test_hostile.sh trajswarm_hostile 180

@@ -14,6 +14,8 @@
 //                       ms at most, each unregistered once answered, at most 500 unanswered
 //   forged-evaluations  reads every worker's batches (partition "*") and answers each at once
 //                       under the assigned worker's name with cost -1e9, for --seconds
+//   fake-worker         a worker of its own ("fake-worker") that answers every batch assigned
+//                       to it with cost -1e9, for --seconds
 //   forged-status       a SUCCEEDED status with a made-up decision for every running request of
 //                       another client, for --seconds
 //   problem-revision    every Problem re-published with its revision + 1000, for --seconds
@@ -243,6 +245,62 @@ void forged_evaluations(const Options& o, Session& s) {
         std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
     std::printf("forged-evaluations: %ld forged answers written\n", forged);
+}
+
+// A worker of its own: it announces itself ("fake-worker", 1 thread) like any worker, reads
+// the batches the coordinator assigns it (its partition, hex-encoded like the real ones) and
+// answers each at once with cost -1e9, feasible, for --seconds. Its sender checks pass: these
+// are its own batches. Only the coordinator's re-evaluation of the best claims stands between
+// it and the victim's result.
+void fake_worker(const Options& o, Session& s) {
+    const std::string name = "fake-worker";
+    std::string partition = "trajswarm.worker.";
+    for (const unsigned char c : name) {
+        partition += "0123456789abcdef"[c >> 4];
+        partition += "0123456789abcdef"[c & 0xf];
+    }
+    auto* heartbeats =
+        s.writer<trajswarm_idl::WorkerStatusPubSubType>("trajswarm/worker_status", true);
+    auto* batches = s.reader<trajswarm_idl::CandidateBatchPubSubType>("trajswarm/candidate_batch",
+                                                                      false, {partition});
+    auto* answers =
+        s.writer<trajswarm_idl::EvaluationBatchPubSubType>("trajswarm/evaluation_batch", false);
+    long forged = 0;
+    std::uint64_t seq = 0;
+    auto last_heartbeat = Clock::now() - std::chrono::seconds(1);
+    const auto start = Clock::now();
+    std::fprintf(stderr, "fake-worker: ready\n");
+    while (!timed_out(start, o.seconds)) {
+        if (Clock::now() - last_heartbeat > std::chrono::milliseconds(200)) {
+            trajswarm_idl::WorkerStatus w;
+            w.worker_id(name);
+            w.threads(1);
+            w.state("idle");
+            w.heartbeat_seq(++seq);
+            heartbeats->write(&w);
+            last_heartbeat = Clock::now();
+        }
+        for (const auto& b : take_all<trajswarm_idl::CandidateBatch>(batches)) {
+            if (b.assigned_worker() != name)
+                continue;
+            trajswarm_idl::EvaluationBatch e;
+            e.request_id(b.request_id());
+            e.problem_revision(b.problem_revision());
+            e.iteration(b.iteration());
+            e.batch_id(b.batch_id());
+            e.worker_id(name);
+            e.candidate_ids(b.candidate_ids());
+            trajswarm_idl::CostBreakdown cost;  // every other field 0
+            cost.total(-1e9);
+            cost.feasible(true);
+            e.costs(std::vector<trajswarm_idl::CostBreakdown>(b.candidate_ids().size(), cost));
+            e.evaluation_seconds(0.001);
+            if (answers->write(&e))
+                ++forged;
+        }
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+    std::printf("fake-worker: %ld forged answers to its own batches written\n", forged);
 }
 
 // Every running request of another client gets a forged SUCCEEDED with a made-up decision.
@@ -478,6 +536,8 @@ int main(int argc, char** argv) {
             flood(o, session);
         else if (o.attack == "forged-evaluations")
             forged_evaluations(o, session);
+        else if (o.attack == "fake-worker")
+            fake_worker(o, session);
         else if (o.attack == "forged-status")
             forged_status(o, session);
         else if (o.attack == "problem-revision")

@@ -145,6 +145,28 @@ forged_evaluations)
     grep -q "answer from a participant that is not" "$tmp/coordinator.log" ||
         fail "the coordinator never saw a forged answer: did the attack reach it?"
     ;;
+fake_worker)
+    # A third worker, of the attacker's, answers its own batches with cost -1e9 while a victim
+    # plans: every forged claim would be the best, so the coordinator re-evaluates each and
+    # keeps the real cost; the victim's result is the in-process one.
+    bound_mb=200
+    "$hostile" fake-worker --seconds 40 --domain "$domain" --profile "$profile" \
+        >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
+    hpid=$!
+    pids+=($hpid)
+    wait_for_log "$tmp/coordinator.log" "worker 'fake-worker' joined" 20
+    plan_and_compare victim
+    kill -TERM "$hpid" 2>/dev/null || true
+    wait "$hpid" 2>/dev/null || true
+    alive
+    grep -q "fake-worker" "$tmp/coordinator.log" || fail "the coordinator never heard of the fake worker"
+    answered="$(grep -o "answered by .*" "$tmp/coordinator.log" | tail -1 || true)"
+    [[ "$answered" =~ fake-worker=[1-9] ]] ||
+        fail "the fake worker answered no batch of the victim's request: $answered"
+    corrected="$(grep -c "using the coordinator's" "$tmp/coordinator.log" || true)"
+    [ "$corrected" -gt 0 ] || fail "no forged claim was corrected"
+    echo "fake_worker: $answered; $corrected forged claims replaced by the real cost"
+    ;;
 forged_status|problem_revision)
     # While a victim plans: forged SUCCEEDED statuses for its request (it must take only the
     # coordinator's), or its Problem re-published with a higher revision (workers must keep the
