@@ -40,9 +40,18 @@ std::string hex(std::uint64_t value) {
     return text;
 }
 
-// FNV-1a's mixing applied to 8-byte little-endian words (then the remaining bytes): detects a
-// damaged or truncated file, eight times fewer multiplications than byte-wise FNV-1a.
-std::uint64_t checksum(const std::uint8_t* data, std::size_t size) {
+std::uint64_t read_u64_at(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
+    std::uint64_t value = 0;
+    for (int k = 0; k < 8; ++k) {
+        value |= static_cast<std::uint64_t>(bytes[offset + k]) << (8 * k);
+    }
+    return value;
+}
+
+}  // namespace
+
+// Eight times fewer multiplications than byte-wise FNV-1a.
+std::uint64_t checkpoint_checksum(const std::uint8_t* data, std::size_t size) {
     constexpr std::uint64_t kPrime = 0x100000001b3ULL;
     std::uint64_t hash = 0xcbf29ce484222325ULL ^ size;
     std::size_t i = 0;
@@ -59,16 +68,6 @@ std::uint64_t checksum(const std::uint8_t* data, std::size_t size) {
     }
     return hash;
 }
-
-std::uint64_t read_u64_at(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
-    std::uint64_t value = 0;
-    for (int k = 0; k < 8; ++k) {
-        value |= static_cast<std::uint64_t>(bytes[offset + k]) << (8 * k);
-    }
-    return value;
-}
-
-}  // namespace
 
 namespace {
 
@@ -88,7 +87,7 @@ void encode_with_sequence(const Checkpoint& checkpoint, std::uint64_t sequence,
     writer.write_u8(checkpoint.finished ? 1 : 0);
     writer.write_u64(checkpoint.final_state);
     writer.write_string(checkpoint.final_reason);
-    writer.write_u64(checksum(writer.bytes().data(), writer.bytes().size()));
+    writer.write_u64(checkpoint_checksum(writer.bytes().data(), writer.bytes().size()));
 }
 
 }  // namespace
@@ -112,7 +111,8 @@ Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes) {
         throw Error("checkpoint: unsupported version " + std::to_string(version) +
                     " (this coordinator reads version " + std::to_string(kCheckpointVersion) + ")");
     }
-    if (read_u64_at(bytes, bytes.size() - 8) != checksum(bytes.data(), bytes.size() - 8)) {
+    if (read_u64_at(bytes, bytes.size() - 8) !=
+        checkpoint_checksum(bytes.data(), bytes.size() - 8)) {
         throw Error("checkpoint: checksum mismatch (damaged or truncated file)");
     }
     const std::vector<std::uint8_t> body(bytes.begin(), bytes.end() - 8);

@@ -37,6 +37,10 @@ std::vector<std::uint8_t> encode_checkpoint(const Checkpoint& checkpoint);
 // Throws Error for a truncated, corrupt or foreign file content.
 Checkpoint decode_checkpoint(const std::vector<std::uint8_t>& bytes);
 
+// The trailing checksum of a checkpoint file over its first `size` bytes (FNV-1a's mixing on
+// 8-byte little-endian words, then the remaining bytes): detects a damaged or truncated file.
+std::uint64_t checkpoint_checksum(const std::uint8_t* data, std::size_t size);
+
 // $XDG_STATE_HOME/trajswarm, else $HOME/.local/state/trajswarm, else ./trajswarm-state.
 std::string default_state_directory();
 

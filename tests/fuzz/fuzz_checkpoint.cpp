@@ -15,23 +15,6 @@
 
 namespace {
 
-// checkpoint.cpp's checksum (word-wise FNV-1a), repeated here: the reader keeps it private.
-std::uint64_t checksum(const std::uint8_t* data, std::size_t size) {
-    constexpr std::uint64_t kPrime = 0x100000001b3ULL;
-    std::uint64_t hash = 0xcbf29ce484222325ULL ^ size;
-    std::size_t i = 0;
-    for (; i + 8 <= size; i += 8) {
-        std::uint64_t word = 0;
-        for (int k = 0; k < 8; ++k)
-            word |= static_cast<std::uint64_t>(data[i + k]) << (8 * k);
-        hash = (hash ^ word) * kPrime;
-        hash ^= hash >> 29;
-    }
-    for (; i < size; ++i)
-        hash = (hash ^ data[i]) * kPrime;
-    return hash;
-}
-
 void append_u64(std::vector<std::uint8_t>& bytes, std::uint64_t value) {
     for (int k = 0; k < 8; ++k)
         bytes.push_back(static_cast<std::uint8_t>(value >> (8 * k)));
@@ -49,7 +32,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         append_u64(file, 0x31544b43534a5254ULL);  // "TRJSCKT1"
         append_u64(file, 2);                      // the version this coordinator reads
         file.insert(file.end(), data + 1, data + size);
-        append_u64(file, checksum(file.data(), file.size()));
+        append_u64(file, trajswarm::coordinator::checkpoint_checksum(file.data(), file.size()));
     }
     try {
         const trajswarm::coordinator::Checkpoint checkpoint =
