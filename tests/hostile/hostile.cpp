@@ -269,8 +269,12 @@ void fake_worker(const Options& o, Session& s) {
     std::uint64_t seq = 0;
     auto last_heartbeat = Clock::now() - std::chrono::seconds(1);
     const auto start = Clock::now();
-    std::fprintf(stderr, "fake-worker: ready\n");
+    bool ready = false;
     while (!timed_out(start, o.seconds)) {
+        if (!ready && timed_out(start, 1.0)) {  // five heartbeats: the coordinator knows us
+            std::fprintf(stderr, "fake-worker: ready\n");
+            ready = true;
+        }
         if (Clock::now() - last_heartbeat > std::chrono::milliseconds(200)) {
             trajswarm_idl::WorkerStatus w;
             w.worker_id(name);

@@ -150,16 +150,10 @@ fake_worker)
     # plans: every forged claim would be the best, so the coordinator re-evaluates each and
     # keeps the real cost; the victim's result is the in-process one.
     bound_mb=200
-    "$hostile" fake-worker --seconds 40 --domain "$domain" --profile "$profile" \
-        >"$tmp/hostile.out" 2>"$tmp/hostile.log" &
-    hpid=$!
-    pids+=($hpid)
-    wait_for_log "$tmp/coordinator.log" "worker 'fake-worker' joined" 20
-    plan_and_compare victim
-    kill -TERM "$hpid" 2>/dev/null || true
-    wait "$hpid" 2>/dev/null || true
+    attack_during_victim_plan fake-worker --seconds 40
     alive
-    grep -q "fake-worker" "$tmp/coordinator.log" || fail "the coordinator never heard of the fake worker"
+    grep -q "worker 'fake-worker' joined" "$tmp/coordinator.log" ||
+        fail "the coordinator never registered the fake worker"
     answered="$(grep -o "answered by .*" "$tmp/coordinator.log" | tail -1 || true)"
     [[ "$answered" =~ fake-worker=[1-9] ]] ||
         fail "the fake worker answered no batch of the victim's request: $answered"
