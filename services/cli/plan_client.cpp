@@ -372,15 +372,13 @@ PlanResult plan_result_from_status(const CostModel& model,
     }
     const trajswarm_idl::PlanSummary& s = status.summary();
     PlanResult result;
-    result.algorithm = request.algorithm;
-    result.seed = request.seed;
+    result.run = coordinator::run_request(request);
     if (s.parameter_names().size() != s.parameter_values().size()) {
         throw Error("result summary: parameter names and values differ in length");
     }
     for (std::size_t i = 0; i < s.parameter_names().size(); ++i) {
         result.parameters.emplace_back(s.parameter_names()[i], s.parameter_values()[i]);
     }
-    result.budget = coordinator::request_budget(request, coordinator::RequestLimits{});
     result.threads = s.worker_threads();
     result.x = s.decision();
     result.stop_reason = coordinator::stop_reason_from_string(s.stop_reason());

@@ -236,8 +236,8 @@ int write_outputs(const Scenario& scenario, const CostModel& model, const PlanRe
 
     nlohmann::ordered_json summary;
     summary["scenario"] = scenario.name;
-    summary["algorithm"] = result.algorithm;
-    summary["seed"] = result.seed;
+    summary["algorithm"] = result.run.algorithm;
+    summary["seed"] = result.run.seed;
     summary["feasible"] = verdict.feasible;
     summary["stop_reason"] = stop_reason;
     summary["cost"] = result.cost.total;

@@ -112,15 +112,15 @@ nlohmann::ordered_json result_json(const Scenario& scenario, const std::string& 
     nlohmann::ordered_json j;
     j["scenario"] = scenario.name;
     j["scenario_file"] = scenario_file;
-    j["algorithm"] = r.algorithm;
+    j["algorithm"] = r.run.algorithm;
     nlohmann::ordered_json parameters = nlohmann::ordered_json::object();
     for (const auto& [name, value] : r.parameters) {
         parameters[name] = value;
     }
     j["parameters"] = parameters;
-    j["seed"] = r.seed;
+    j["seed"] = r.run.seed;
     j["threads"] = r.threads;
-    j["budget"] = budget_json(r.budget);
+    j["budget"] = budget_json(r.run.budget);
     j["stop_reason"] = stop_reason.empty() ? std::string(to_string(r.stop_reason)) : stop_reason;
     j["iterations"] = r.iterations;
     j["evaluations"] = r.evaluations;

@@ -479,7 +479,7 @@ TEST(CmaEsPlanner, PlansTheFreeScenarioReproduciblyOnAnyThreadCount) {
     const PlanResult one = plan(model, options);
     options.threads = 2;
     const PlanResult two = plan(model, options);
-    EXPECT_EQ(one.algorithm, "cmaes");
+    EXPECT_EQ(one.run.algorithm, "cmaes");
     EXPECT_EQ(one.x, two.x);
     EXPECT_TRUE(same_bits(one.best_cost, two.best_cost));
     EXPECT_TRUE(same_bits(one.cost.total, one.best_cost));

@@ -104,10 +104,8 @@ PlanResult plan(const CostModel& model, const PlanOptions& options,
 
     const Optimizer& optimizer = session.optimizer();
     PlanResult result;
-    result.algorithm = options.algorithm;
-    result.seed = options.seed;
+    result.run = options;
     result.parameters = optimizer.parameters();
-    result.budget = options.budget;
     result.threads = pool.thread_count();
     result.stop_reason = session.stop_reason();
     result.iterations = optimizer.iteration();

@@ -44,10 +44,8 @@ struct PlanOptions : RunRequest {
 // The outcome of a run, as plain data: also what a distributed run reports, so that the files
 // written from it do not depend on how it was obtained.
 struct PlanResult {
-    std::string algorithm;
-    std::uint64_t seed = 0;
+    RunRequest run;  // the run as it was asked: engine, seed, overrides, budget
     std::vector<std::pair<std::string, double>> parameters;  // resolved, in documented order
-    Budget budget;
     std::size_t threads = 1;
     std::vector<double> x;  // best decision vector (empty if nothing was evaluated)
     CostBreakdown cost;     // its breakdown, re-evaluated from x
