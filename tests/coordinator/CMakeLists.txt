@@ -3,8 +3,8 @@
 # own DDS domain (218-231).
 find_package(GTest REQUIRED)
 
-foreach(test_name test_plan_session test_request_validation test_worker_registry
-    test_cancel_token)
+foreach(test_name test_plan_session test_request_validation test_checkpoint_files
+    test_worker_registry test_cancel_token)
   add_executable(${test_name} ${test_name}.cpp)
   target_link_libraries(${test_name} PRIVATE trajswarm_service_core trajswarm_core
     GTest::gtest_main Threads::Threads)
@@ -18,7 +18,10 @@ endforeach()
 add_executable(silent_worker silent_worker.cpp)
 target_link_libraries(silent_worker PRIVATE trajswarm_dds)
 
-add_executable(test_coordinator_dds test_coordinator_dds.cpp coordinator_test_support.cpp)
+# One executable of three files (end to end, faults, requests) over one fixture
+# (coordinator_dds_fixture.hpp).
+add_executable(test_coordinator_dds test_coordinator_dds_end_to_end.cpp
+  test_coordinator_dds_faults.cpp test_coordinator_dds_requests.cpp coordinator_test_support.cpp)
 target_include_directories(test_coordinator_dds PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_coordinator_dds PRIVATE trajswarm_coordinator trajswarm_core
   nlohmann_json::nlohmann_json GTest::gtest_main Threads::Threads)
@@ -28,7 +31,7 @@ target_compile_definitions(test_coordinator_dds PRIVATE
   TRAJSWARM_DEPLOY_DIR="${TRAJSWARM_DEPLOY_DIR}")
 add_dependencies(test_coordinator_dds trajswarm silent_worker)
 
-# One ctest test per case, each on its own domain (see the test file).
+# One ctest test per case, each on its own domain (see the test files).
 foreach(case EndToEnd.OneTwoAndThreeWorkersGiveTheInProcessResult
     EndToEnd.WatchStartedMidRunGetsTheCurrentBestThenTheResult
     EndToEnd.CmaEsWithARestartGivesTheInProcessResult
