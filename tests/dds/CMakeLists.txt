@@ -21,6 +21,8 @@ foreach(test_name test_dds_round_trip test_dds_profile_guard test_dds_endpoints)
   target_compile_definitions(${test_name} PRIVATE ${TRAJSWARM_DDS_TEST_DEFINITIONS})
   add_dependencies(${test_name} dds_peer)
 endforeach()
+# The profile guard's LAN cases share its executable (and fixture, profile_guard_fixture.hpp).
+target_sources(test_dds_profile_guard PRIVATE test_dds_profile_guard_lan.cpp)
 
 add_test(NAME dds_round_trip COMMAND test_dds_round_trip)
 add_test(NAME dds_profile_guard COMMAND test_dds_profile_guard)
