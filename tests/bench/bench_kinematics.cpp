@@ -84,43 +84,52 @@ struct KdlArm {
     KDL::Jacobian jacobian;
 };
 
-void BM_Trajswarm_FK(benchmark::State& state) {
+// Per iteration: FK at the next configuration of the cycle, then `after` (the rest of what the
+// benchmark times, on the arm's workspace).
+template <typename After>
+void time_trajswarm_fk(benchmark::State& state, After after) {
     Arm arm;
     for (auto _ : state) {
         forward_kinematics(arm.model, arm.next().data(), arm.data);
-        benchmark::DoNotOptimize(arm.data.flange.translation.data());
+        after(arm);
     }
+}
+
+// The same with KDL's FK solver.
+template <typename After>
+void time_kdl_fk(benchmark::State& state, After after) {
+    Arm arm;
+    KdlArm kdl;
+    for (auto _ : state) {
+        kdl.forward(arm.next());
+        after(kdl);
+    }
+}
+
+void BM_Trajswarm_FK(benchmark::State& state) {
+    time_trajswarm_fk(
+        state, [](Arm& arm) { benchmark::DoNotOptimize(arm.data.flange.translation.data()); });
 }
 BENCHMARK(BM_Trajswarm_FK);
 
 void BM_KDL_FK(benchmark::State& state) {
-    Arm arm;
-    KdlArm kdl;
-    for (auto _ : state) {
-        kdl.forward(arm.next());
-        benchmark::DoNotOptimize(kdl.frame.p.data);
-    }
+    time_kdl_fk(state, [](KdlArm& kdl) { benchmark::DoNotOptimize(kdl.frame.p.data); });
 }
 BENCHMARK(BM_KDL_FK);
 
 void BM_Trajswarm_FK_Jacobian(benchmark::State& state) {
-    Arm arm;
-    for (auto _ : state) {
-        forward_kinematics(arm.model, arm.next().data(), arm.data);
+    time_trajswarm_fk(state, [](Arm& arm) {
         compute_jacobian(arm.model, arm.data);
         benchmark::DoNotOptimize(arm.data.jacobian.data());
-    }
+    });
 }
 BENCHMARK(BM_Trajswarm_FK_Jacobian);
 
 void BM_KDL_FK_Jacobian(benchmark::State& state) {
-    Arm arm;
-    KdlArm kdl;
-    for (auto _ : state) {
-        kdl.forward(arm.next());
+    time_kdl_fk(state, [](KdlArm& kdl) {
         kdl.jacobian_solver.JntToJac(kdl.q, kdl.jacobian);
         benchmark::DoNotOptimize(kdl.jacobian.data.data());
-    }
+    });
 }
 BENCHMARK(BM_KDL_FK_Jacobian);
 
