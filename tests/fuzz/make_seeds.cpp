@@ -88,6 +88,17 @@ void wire_seed(const std::string& dir, const std::string& name, std::uint8_t whi
     write_file(dir + "/" + name, bytes);
 }
 
+// Request r-1's batch 4 of candidates 1 and 2, as both batch messages identify it (the bytes
+// follow the IDL's field order, not the order of these calls).
+template <typename Batch>
+Batch batch_sample() {
+    Batch batch;
+    batch.request_id("r-1");
+    batch.batch_id(4);
+    batch.candidate_ids({1, 2});
+    return batch;
+}
+
 void wire_seeds(const std::string& dir) {
     trajswarm_idl::PlanRequest request;
     request.request_id("r-1");
@@ -117,19 +128,13 @@ void wire_seeds(const std::string& dir) {
     problem.dimension(2);
     problem.torque_limits({970, 1630, 570, 110, 120, 10});
     wire_seed(dir, "problem", 2, problem);
-    trajswarm_idl::CandidateBatch batch;
-    batch.request_id("r-1");
-    batch.batch_id(4);
+    auto batch = batch_sample<trajswarm_idl::CandidateBatch>();
     batch.assigned_worker("w-1");
-    batch.candidate_ids({1, 2});
     batch.dimension(2);
     batch.values({0.1, 0.2, 0.3, 0.4});
     wire_seed(dir, "candidate_batch", 3, batch);
-    trajswarm_idl::EvaluationBatch answer;
-    answer.request_id("r-1");
-    answer.batch_id(4);
+    auto answer = batch_sample<trajswarm_idl::EvaluationBatch>();
     answer.worker_id("w-1");
-    answer.candidate_ids({1, 2});
     std::vector<trajswarm_idl::CostBreakdown> costs(2);
     costs[0].total(1.5);
     costs[0].feasible(true);
