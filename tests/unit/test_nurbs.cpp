@@ -19,14 +19,11 @@
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/path/nurbs.hpp"
 
+// Inside trajswarm::test: the library's types and the shared test helpers without using-lists.
+namespace trajswarm::test {
 namespace {
 
-using trajswarm::test::scientific;
-using trajswarm::test::throws_error_containing;
-
 using Eigen::Vector3d;
-using trajswarm::Error;
-using trajswarm::NurbsCurve;
 
 // ---- Independent reference -------------------------------------------------------------------
 
@@ -366,7 +363,7 @@ TEST(NurbsCurve, EvaluationDoesNotAllocate) {
     Vector3d out[4];
     double basis[NurbsCurve::kMaxDegree + 1];
     double sink = 0;
-    const long before = trajswarm::test::allocation_count();
+    const long before = allocation_count();
     for (int i = 0; i <= 100; ++i) {
         const double u = i / 100.0;
         sink += curve.point(u).x();
@@ -375,7 +372,7 @@ TEST(NurbsCurve, EvaluationDoesNotAllocate) {
         sink += out[3].y() + basis[0];
     }
     sink += curve.arc_length(0.1, 0.9);
-    EXPECT_EQ(trajswarm::test::allocation_count(), before);
+    EXPECT_EQ(allocation_count(), before);
     EXPECT_TRUE(std::isfinite(sink));
 }
 
@@ -458,3 +455,4 @@ TEST(NurbsCurve, InvalidConstructionsThrowNamingTheProblem) {
 }
 
 }  // namespace
+}  // namespace trajswarm::test
