@@ -35,7 +35,6 @@ readonly port=11811
 readonly domain=232
 readonly scenario="$deploy/scenarios/two_obstacles.yaml"
 readonly request=(--scenario "$scenario" --algorithm ga --seed 3 --max-evaluations 2000)
-py=/usr/bin/python3
 
 [ "$(id -u)" = 0 ] || skip "creating network namespaces needs root (uid is $(id -u))"
 command -v ip >/dev/null || skip "iproute2 ('ip') is not installed"
@@ -47,43 +46,27 @@ ns_work="tsw-work-$$"
 ns_hub="tsw-hub-$$"
 hosts=("$ns_ds" "$ns_coord" "$ns_work")
 created=()
-pids=()
-tmp="$(mktemp -d /tmp/trajswarm_lan.XXXXXX)"
+start_process_test trajswarm_lan 20
 
-# Processes by PID (those we started, then anything left inside our own namespaces, e.g. the
-# fast-discovery-server child of `fastdds discovery`), then the namespaces with their veth pairs
-# and the bridge.
-cleanup() {
-    local status=$?
-    trap - EXIT INT TERM
-    local pid ns
-    for pid in "${pids[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
-    for ns in "${created[@]}"; do
-        for pid in $(ip netns pids "$ns" 2>/dev/null); do kill -TERM "$pid" 2>/dev/null || true; done
-    done
-    for _ in $(seq 50); do
-        local left=0
-        for ns in "${created[@]}"; do [ -z "$(ip netns pids "$ns" 2>/dev/null)" ] || left=1; done
-        [ "$left" = 0 ] && break
-        sleep 0.1
-    done
-    for ns in "${created[@]}"; do
-        for pid in $(ip netns pids "$ns" 2>/dev/null); do kill -KILL "$pid" 2>/dev/null || true; done
-    done
-    for pid in "${pids[@]}"; do wait "$pid" 2>/dev/null || true; done
+# Run first by the frame's cleanup: the processes we started and anything else inside our own
+# namespaces (e.g. the fast-discovery-server child of `fastdds discovery`), then the namespaces
+# with their veth pairs and the bridge.
+process_test_teardown() {
+    local ns pid all=()
+    # Each once: a second SIGTERM makes a trajswarm process skip its orderly stop.
+    while read -r pid; do
+        if [ -n "$pid" ]; then all+=("$pid"); fi
+    done < <({
+        printf '%s\n' "${pids[@]}"
+        for ns in "${created[@]}"; do ip netns pids "$ns" 2>/dev/null; done
+    } | sort -un)
+    stop_processes "${all[@]}"
+    pids=()  # reaped: the frame must not signal their numbers again
     for ns in "${created[@]}"; do
         ip -n "$ns" link del tsw0 2>/dev/null || true
         ip netns del "$ns" 2>/dev/null || true
     done
-    fastdds shm clean >/dev/null 2>&1 || true
-    if [ "$status" != 0 ] && [ "$status" != "$skip_code" ]; then
-        show_logs 20 "$tmp"/*.log
-    fi
-    rm -rf "$tmp"
-    exit "$status"
 }
-trap cleanup EXIT
-trap 'exit 130' INT TERM
 
 # "iface tx_packets" of every non-loopback interface of the caller's network namespace.
 host_tx() { awk 'NR > 2 { sub(/:/, " "); if ($1 != "lo") print $1, $11 }' /proc/net/dev; }
@@ -160,7 +143,6 @@ fi
 declare -A links_before
 for ns in "${hosts[@]}"; do links_before[$ns]="$(link_counters "$ns")"; done
 host_before="$(host_tx)"
-unset TRAJSWARM_DDS_PROFILE ROS_DISCOVERY_SERVER
 
 # --- the deployment --------------------------------------------------------------------------
 # Every frame between the hosts crosses the hub: count those that carry the scenario's name in
@@ -210,7 +192,7 @@ fi
 
 started_lan=$(now_ms)
 # In the background, so that INT/TERM reach the trap at once. Every wait of this test is bounded
-# (10 + 30 + 90 + 5 + 9 s): it ends, cleanup included, before ctest's 180 s would kill it.
+# (10 + 30 + 90 + 10 + 9 s): it ends, cleanup included, before ctest's 180 s would kill it.
 ip netns exec "$ns_ds" "$cli" plan "${request[@]}" --timeout 90 --domain "$domain" \
     --profile "$tmp/client_ds.xml" --out "$tmp/lan" >"$tmp/lan.json" 2>"$tmp/plan.log" &
 pids+=($!)

@@ -53,11 +53,13 @@ show_logs() {
 
 # start_process_test PREFIX LOG_LINES [DOMAIN]: the frame of a test that starts DDS processes.
 # Sets $py (Debian's Python), $tmp (a new /tmp/PREFIX.XXXXXX) and pids=() (append what you start
-# in the background). On exit: every PID in pids stopped, the shared-memory segments a killed
-# process may leave removed (of DOMAIN with deploy/dds/clean_shm.sh, which needs $deploy; all
-# unused ones without DOMAIN), the last LOG_LINES lines of $tmp/*.log and $tmp/*.out shown if the
-# test failed, $tmp removed. INT and TERM exit 130 through that cleanup. Nothing may steer the
-# processes to another profile or to discovery servers: those variables are unset.
+# in the background). On exit: process_test_teardown if the test defines one (what only the test
+# knows how to stop or remove, e.g. its network namespaces), every PID in pids stopped, the
+# shared-memory segments a killed process may leave removed (of DOMAIN with
+# deploy/dds/clean_shm.sh, which needs $deploy; all unused ones without DOMAIN), the last
+# LOG_LINES lines of $tmp/*.log and $tmp/*.out shown if the test failed (not if it skipped), $tmp
+# removed. INT and TERM exit 130 through that cleanup. Nothing may steer the processes to another
+# profile or to discovery servers: those variables are unset.
 start_process_test() {
     process_test_log_lines="$2"
     process_test_domain="${3:-}"
@@ -72,13 +74,16 @@ process_test_cleanup() {
     local status=$?
     trap - EXIT
     trap '' INT TERM  # a second signal must not cut the cleanup short
+    if declare -F process_test_teardown >/dev/null; then
+        process_test_teardown || true
+    fi
     stop_processes "${pids[@]}"
     if [ -n "$process_test_domain" ]; then
         bash "$deploy/dds/clean_shm.sh" "$process_test_domain" >/dev/null 2>&1 || true
     else
         fastdds shm clean >/dev/null 2>&1 || true
     fi
-    if [ "$status" != 0 ]; then
+    if [ "$status" != 0 ] && [ "$status" != "$skip_code" ]; then
         show_logs "$process_test_log_lines" "$tmp"/*.log "$tmp"/*.out
     fi
     rm -rf "$tmp"
