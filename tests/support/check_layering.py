@@ -9,7 +9,8 @@
 - services/protocol/ and services/support/ include nothing of the coordinator or the CLI, and
   the CLI includes only the coordinator's public header and checkpoint store;
 - no include cycle between the project's files (common, services, workers, tests);
-- no source file of common/, services/ or workers/ longer than MAX_LINES.
+- no source file (C++, Python, shell or CMake) of common/, services/, workers/, tests/ or deploy/
+  longer than MAX_LINES.
 Prints every violation and exits 1 if there is any, 0 otherwise.
 
 Usage: check_layering.py [REPO_ROOT]
@@ -51,6 +52,9 @@ SERVICE_RULES = [
 CLI_MAY_INCLUDE_FROM_COORDINATOR = {"coordinator/coordinator.hpp", "coordinator/checkpoint.hpp"}
 
 MAX_LINES = 600
+# The line limit holds for every source of these folders, in C++, Python, shell or CMake.
+LINE_LIMIT_FOLDERS = ("common", "services", "workers", "tests", "deploy")
+LINE_LIMIT_SUFFIXES = (".cpp", ".hpp", ".h", ".cc", ".py", ".sh", ".cmake")
 INCLUDE = re.compile(r'^\s*#\s*include\s*([<"])([^>"]+)[>"]')
 SOURCE_SUFFIXES = (".cpp", ".hpp", ".h", ".cc")
 
@@ -76,6 +80,15 @@ def project_files(root):
                     yield os.path.relpath(os.path.join(directory, name), root)
 
 
+def line_limited_files(root):
+    for top in LINE_LIMIT_FOLDERS:
+        for directory, dirs, files in os.walk(os.path.join(root, top)):
+            dirs[:] = [d for d in dirs if d not in ("build", "corpus", "__pycache__")]
+            for name in files:
+                if name.endswith(LINE_LIMIT_SUFFIXES) or name == "CMakeLists.txt":
+                    yield os.path.relpath(os.path.join(directory, name), root)
+
+
 def include_roots(root):
     roots = [os.path.join(root, "common", "include"), os.path.join(root, "common", "dds", "include"),
              os.path.join(root, "services"), os.path.join(root, "workers")]
@@ -95,14 +108,17 @@ def main():
     root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else
                            os.path.join(os.path.dirname(__file__), "..", ".."))
     problems = []
+    for relative in sorted(line_limited_files(root)):
+        with open(os.path.join(root, relative), encoding="utf-8", errors="replace") as handle:
+            count = sum(1 for _ in handle)
+        if count > MAX_LINES:
+            problems.append(f"{relative}: {count} lines (at most {MAX_LINES})")
     graph = {}
     for relative in sorted(project_files(root)):
         folder = core_folder(relative)
         edges = graph.setdefault(relative, [])
         with open(os.path.join(root, relative), encoding="utf-8") as handle:
             lines = handle.readlines()
-        if (relative.startswith(("common/", "services/", "workers/")) and len(lines) > MAX_LINES):
-            problems.append(f"{relative}: {len(lines)} lines (at most {MAX_LINES})")
         for number, line in enumerate(lines, 1):
             match = INCLUDE.match(line)
             if not match:
