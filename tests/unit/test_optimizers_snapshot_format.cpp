@@ -1,0 +1,155 @@
+// The byte format of optimiser snapshots (Optimizer::serialize) must not drift: checkpoints written
+// by an earlier build and the fuzz corpus (tests/fuzz/corpus/checkpoint) hold these bytes. Every
+// engine variant is run with a fixed seed and snapshotted at several points of its life (fresh,
+// with a whole batch pending, mid-run with a partly told batch, later); the sizes and an FNV-1a
+// checksum of those snapshots are compared with the values recorded from the field-by-field
+// writer the snapshots had before they were listed once per engine (commit 7614407). The engines'
+// arithmetic is that of the project's platform (Debian 12, x86-64, GCC -O2): on another libm the
+// checksums may differ although the format is the same.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "test_functions.hpp"
+#include "trajswarm/optim/algorithms/algorithm_registry.hpp"
+#include "trajswarm/optim/algorithms/cma_es.hpp"
+#include "trajswarm/optim/optimizer.hpp"
+
+namespace trajswarm {
+namespace {
+
+using namespace test;  // sphere, rastrigin, box: test_functions.hpp
+
+struct SnapshotDigest {
+    std::uint64_t bytes = 0;
+    std::uint64_t checksum = 0xcbf29ce484222325ULL;  // FNV-1a offset basis
+
+    void add(const std::vector<std::uint8_t>& snapshot) {
+        bytes += snapshot.size();
+        for (std::uint8_t byte : snapshot) {
+            checksum = (checksum ^ byte) * 0x100000001b3ULL;
+        }
+    }
+};
+
+void run_iterations(Optimizer& optimizer, double (*cost)(const std::vector<double>&),
+                    std::uint64_t iterations) {
+    for (std::uint64_t k = 0; k < iterations; ++k) {
+        const std::vector<Candidate> batch = optimizer.ask();
+        std::vector<std::uint64_t> ids;
+        std::vector<double> costs;
+        for (const Candidate& candidate : batch) {
+            ids.push_back(candidate.id);
+            costs.push_back(cost(candidate.x));
+        }
+        optimizer.tell(ids, costs);
+    }
+}
+
+// The snapshots of one run: fresh, whole batch pending, after 3 iterations, after `iterations`
+// with one candidate of the next batch told, and that state restored and snapshotted again.
+SnapshotDigest digest_of_run(Optimizer& optimizer, double (*cost)(const std::vector<double>&),
+                             std::uint64_t iterations) {
+    SnapshotDigest digest;
+    digest.add(optimizer.serialize());
+    const std::vector<Candidate> first = optimizer.ask();
+    digest.add(optimizer.serialize());
+    std::vector<std::uint64_t> ids;
+    std::vector<double> costs;
+    for (const Candidate& candidate : first) {
+        ids.push_back(candidate.id);
+        costs.push_back(cost(candidate.x));
+    }
+    optimizer.tell(ids, costs);
+    run_iterations(optimizer, cost, 2);
+    digest.add(optimizer.serialize());
+    run_iterations(optimizer, cost, iterations - 3);
+    const std::vector<Candidate> pending = optimizer.ask();
+    optimizer.tell({pending[0].id}, {cost(pending[0].x)});
+    const std::vector<std::uint8_t> mid_batch = optimizer.serialize();
+    digest.add(mid_batch);
+    digest.add(Optimizer::restore(mid_batch)->serialize());
+    return digest;
+}
+
+struct FormatCase {
+    std::string label;
+    std::string algorithm;
+    AlgorithmParameters overrides;
+    bool initial_guess;
+    double (*cost)(const std::vector<double>&);
+    std::uint64_t iterations;
+    std::uint64_t expected_bytes;
+    std::uint64_t expected_checksum;
+};
+
+TEST(SnapshotFormat, EverySnapshotMatchesTheRecordedBytes) {
+    const std::vector<FormatCase> cases = {
+        {"ga", "ga", {}, true, rastrigin, 12, 14152, 978344247862089529ULL},
+        {"ga roulette rank, arithmetic",
+         "ga",
+         {{"selection", 1}, {"crossover", 0}},
+         false,
+         rastrigin,
+         9,
+         13840,
+         10556645096298772234ULL},
+        {"ga roulette cost, blx",
+         "ga",
+         {{"selection", 2}, {"crossover", 2}},
+         true,
+         sphere,
+         7,
+         13832,
+         13346616607912833612ULL},
+        {"pso", "pso", {}, true, rastrigin, 12, 21186, 5296907948552609988ULL},
+        {"pso ring", "pso", {{"topology", 1}}, false, sphere, 8, 20810, 1686037988806625173ULL},
+        {"sa", "sa", {}, true, rastrigin, 12, 4895, 17881009471558259291ULL},
+        {"sa hot",
+         "sa",
+         {{"initial_temperature", 5}},
+         false,
+         sphere,
+         9,
+         4583,
+         7147826332006121605ULL},
+        {"cmaes", "cmaes", {}, true, rastrigin, 12, 7935, 11446797052664308277ULL},
+        {"cmaes restarts",
+         "cmaes",
+         {{"tol_fun", 1}, {"lambda", 6}},
+         false,
+         sphere,
+         80,
+         15672,
+         1854456299603253812ULL},
+        {"cmaes no restarts",
+         "cmaes",
+         {{"tol_fun", 1}, {"lambda", 6}, {"restarts", 0}},
+         false,
+         sphere,
+         80,
+         13972,
+         4924991842640632723ULL},
+    };
+    for (const FormatCase& c : cases) {
+        SCOPED_TRACE(c.label);
+        auto optimizer = make_optimizer(c.algorithm, box(3, -5.12, 5.12), 29, c.overrides);
+        if (c.initial_guess) {
+            optimizer->set_initial_guess({1, -1, 0.5});
+        }
+        const SnapshotDigest digest = digest_of_run(*optimizer, c.cost, c.iterations);
+        EXPECT_EQ(digest.bytes, c.expected_bytes);
+        EXPECT_EQ(digest.checksum, c.expected_checksum);
+        if (c.label == "cmaes restarts") {  // the restart path is covered
+            EXPECT_GT(dynamic_cast<const CmaEs&>(*optimizer).restarts(), 0u);
+        }
+        if (c.label == "cmaes no restarts") {
+            EXPECT_GT(dynamic_cast<const CmaEs&>(*optimizer).stops_detected(), 0u);
+        }
+    }
+}
+
+}  // namespace
+}  // namespace trajswarm
