@@ -76,16 +76,27 @@ std::vector<std::pair<std::string, double>> resolve_parameters(
     return resolved;
 }
 
-void write_point(ByteWriter& writer, const BestPoint& point) {
-    writer.write_f64_vector(point.x);
-    writer.write_f64(point.cost);
-}
-
-BestPoint read_point(ByteReader& reader) {
-    BestPoint point;
-    point.x = reader.read_f64_vector();
-    point.cost = reader.read_f64();
-    return point;
+// The snapshot's header: what restore() needs to make the engine before it reads the state.
+void header_fields(SnapshotArchive& archive, std::string& algorithm, Bounds& bounds,
+                   std::uint64_t& seed, std::vector<std::pair<std::string, double>>& parameters) {
+    std::uint64_t magic = kSnapshotMagic;
+    archive.field(magic);
+    if (magic != kSnapshotMagic) {
+        throw Error("restore: not a trajswarm optimizer snapshot");
+    }
+    std::uint64_t version = kSnapshotVersion;
+    archive.field(version);
+    if (version != kSnapshotVersion) {
+        throw Error("restore: unsupported snapshot version " + std::to_string(version));
+    }
+    archive.field(algorithm);
+    archive.field(bounds.lower);
+    archive.field(bounds.upper);
+    archive.field(seed);
+    archive.sequence(parameters, 16, [&archive](std::pair<std::string, double>& parameter) {
+        archive.field(parameter.first);
+        archive.field(parameter.second);
+    });
 }
 
 }  // namespace
@@ -309,41 +320,49 @@ std::vector<std::uint8_t> Optimizer::serialize() const {
 }
 
 void Optimizer::write_snapshot(ByteWriter& writer) const {
-    writer.write_u64(kSnapshotMagic);
-    writer.write_u64(kSnapshotVersion);
-    writer.write_string(algorithm_);
-    writer.write_f64_vector(bounds_.lower);
-    writer.write_f64_vector(bounds_.upper);
-    writer.write_u64(seed_);
-    writer.write_u64(parameters_.size());
-    for (const auto& [name, value] : parameters_) {
-        writer.write_string(name);
-        writer.write_f64(value);
-    }
+    SnapshotArchive archive(writer);
+    // A writing archive only reads the fields it is given (snapshot_archive.hpp).
+    Optimizer& self = const_cast<Optimizer&>(*this);
+    header_fields(archive, self.algorithm_, self.bounds_, self.seed_, self.parameters_);
+    self.base_fields(archive);
+    self.snapshot_fields(archive);
+}
 
-    random_.write(writer);
-    writer.write_f64_vector(initial_guess_);
-    writer.write_u8(started_ ? 1 : 0);
-    writer.write_u64(next_id_);
-    writer.write_u64(iteration_);
-    writer.write_u64(evaluations_);
-    writer.write_u64(last_improvement_iteration_);
-    write_point(writer, best_);
-    writer.write_u64(history_.size());
-    for (const IterationRecord& record : history_) {
-        writer.write_u64(record.iteration);
-        writer.write_u64(record.evaluations);
-        writer.write_f64(record.best_cost);
-        writer.write_f64(record.mean_cost);
+void Optimizer::base_fields(SnapshotArchive& archive) {
+    archive.field(random_);
+    archive.field(initial_guess_);
+    archive.field(started_);
+    archive.field(next_id_);
+    archive.field(iteration_);
+    archive.field(evaluations_);
+    archive.field(last_improvement_iteration_);
+    archive.field(best_.x);
+    archive.field(best_.cost);
+    archive.sequence(history_, 32, [&archive](IterationRecord& record) {
+        archive.field(record.iteration);
+        archive.field(record.evaluations);
+        archive.field(record.best_cost);
+        archive.field(record.mean_cost);
+    });
+    const std::uint64_t pending_count =
+        archive.parallel_length(33, pending_, pending_costs_, pending_told_);
+    if (archive.reading()) {
+        pending_told_count_ = 0;
     }
-    writer.write_u64(pending_.size());
-    for (std::size_t i = 0; i < pending_.size(); ++i) {
-        writer.write_u64(pending_[i].id);
-        writer.write_f64_vector(pending_[i].x);
-        writer.write_f64(pending_costs_[i]);
-        writer.write_u8(pending_told_[i]);
+    for (std::size_t i = 0; i < pending_count; ++i) {
+        archive.field(pending_[i].id);
+        archive.field(pending_[i].x);
+        archive.field(pending_costs_[i]);
+        archive.field(pending_told_[i]);
+        if (archive.reading()) {
+            const std::uint64_t expected_id = next_id_ - pending_count + i;
+            if (pending_[i].x.size() != dimension() || pending_count > next_id_ ||
+                pending_[i].id != expected_id) {
+                throw Error("restore: corrupt pending candidate " + std::to_string(i));
+            }
+            pending_told_count_ += pending_told_[i] ? 1 : 0;
+        }
     }
-    save_state(writer);
 }
 
 std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& bytes) {
@@ -353,60 +372,19 @@ std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& b
 std::unique_ptr<Optimizer> Optimizer::restore(const std::vector<std::uint8_t>& bytes,
                                               const Factory& make) {
     ByteReader reader(bytes);
-    if (reader.read_u64() != kSnapshotMagic) {
-        throw Error("restore: not a trajswarm optimizer snapshot");
-    }
-    const std::uint64_t version = reader.read_u64();
-    if (version != kSnapshotVersion) {
-        throw Error("restore: unsupported snapshot version " + std::to_string(version));
-    }
-    const std::string algorithm = reader.read_string();
+    SnapshotArchive archive(reader);
+    std::string algorithm;
     Bounds bounds;
-    bounds.lower = reader.read_f64_vector();
-    bounds.upper = reader.read_f64_vector();
-    const std::uint64_t seed = reader.read_u64();
+    std::uint64_t seed = 0;
+    std::vector<std::pair<std::string, double>> resolved;
+    header_fields(archive, algorithm, bounds, seed, resolved);
     AlgorithmParameters parameters;
-    const std::uint64_t parameter_count = reader.read_length(16);
-    for (std::uint64_t i = 0; i < parameter_count; ++i) {
-        std::string name = reader.read_string();
-        parameters[name] = reader.read_f64();
+    for (const auto& [name, value] : resolved) {
+        parameters[name] = value;  // a repeated name: the last wins
     }
     std::unique_ptr<Optimizer> optimizer = make(algorithm, bounds, seed, parameters);
-    Optimizer& o = *optimizer;
-
-    o.random_.read(reader);
-    o.initial_guess_ = reader.read_f64_vector();
-    o.started_ = reader.read_u8() != 0;
-    o.next_id_ = reader.read_u64();
-    o.iteration_ = reader.read_u64();
-    o.evaluations_ = reader.read_u64();
-    o.last_improvement_iteration_ = reader.read_u64();
-    o.best_ = read_point(reader);
-    o.history_.resize(reader.read_length(32));
-    for (IterationRecord& record : o.history_) {
-        record.iteration = reader.read_u64();
-        record.evaluations = reader.read_u64();
-        record.best_cost = reader.read_f64();
-        record.mean_cost = reader.read_f64();
-    }
-    const std::uint64_t pending_count = reader.read_length(33);
-    o.pending_.resize(pending_count);
-    o.pending_costs_.resize(pending_count);
-    o.pending_told_.resize(pending_count);
-    o.pending_told_count_ = 0;
-    for (std::size_t i = 0; i < pending_count; ++i) {
-        o.pending_[i].id = reader.read_u64();
-        o.pending_[i].x = reader.read_f64_vector();
-        o.pending_costs_[i] = reader.read_f64();
-        o.pending_told_[i] = reader.read_u8();
-        const std::uint64_t expected_id = o.next_id_ - pending_count + i;
-        if (o.pending_[i].x.size() != o.dimension() || pending_count > o.next_id_ ||
-            o.pending_[i].id != expected_id) {
-            throw Error("restore: corrupt pending candidate " + std::to_string(i));
-        }
-        o.pending_told_count_ += o.pending_told_[i] ? 1 : 0;
-    }
-    o.load_state(reader);
+    optimizer->base_fields(archive);
+    optimizer->snapshot_fields(archive);
     reader.expect_end();
     return optimizer;
 }

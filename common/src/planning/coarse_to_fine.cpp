@@ -160,7 +160,16 @@ class CoarseToFine : public Optimizer {
         return mean_of_finite(costs);
     }
 
-    void save_state(ByteWriter& writer) const override {
+    void snapshot_fields(SnapshotArchive& archive) override {
+        if (archive.reading()) {
+            load_state(archive.reader());
+        } else {
+            save_state(archive.writer());
+        }
+    }
+
+  private:
+    void save_state(ByteWriter& writer) const {
         writer.write_u8(static_cast<std::uint8_t>(stage_));
         writer.write_u8(inner_started_ ? 1 : 0);
         const std::size_t section = writer.begin_section();
@@ -168,7 +177,7 @@ class CoarseToFine : public Optimizer {
         writer.end_section(section);
     }
 
-    void load_state(ByteReader& reader) override {
+    void load_state(ByteReader& reader) {
         const std::uint8_t stage = reader.read_u8();
         if (stage > 1) {
             throw Error("restore: corrupt coarse-to-fine stage " + std::to_string(stage));
@@ -189,7 +198,6 @@ class CoarseToFine : public Optimizer {
         }
     }
 
-  private:
     static PathSpec coarse_spec(PathSpec path, int points) {
         path.free_control_points = points;
         return path;

@@ -35,6 +35,7 @@
 
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/random.hpp"
+#include "trajswarm/optim/snapshot_archive.hpp"
 
 namespace trajswarm {
 
@@ -154,11 +155,15 @@ class Optimizer {
     // already mapped to +inf) and returns the population mean cost for the history.
     virtual double absorb(const std::vector<Candidate>& batch,
                           const std::vector<double>& costs) = 0;
-    virtual void save_state(ByteWriter& writer) const = 0;
-    virtual void load_state(ByteReader& reader) = 0;
+    // The engine's own state, listed once for both directions of a snapshot: writes the fields
+    // when archive writes, reads them back (and checks them) when it reads
+    // (snapshot_archive.hpp). Called after the base's fields.
+    virtual void snapshot_fields(SnapshotArchive& archive) = 0;
 
   private:
     void complete_iteration();
+    // The base's state in the snapshot, after the header (the same list for both directions).
+    void base_fields(SnapshotArchive& archive);
 
     std::string algorithm_;
     Bounds bounds_;

@@ -20,45 +20,38 @@ constexpr double kMaxCondition = 1e14;
 constexpr double kMaxSigma = 1e6;
 constexpr double kMinSigma = 1e-300;
 
-void write_vector(ByteWriter& writer, const Eigen::VectorXd& v) {
-    writer.write_u64(static_cast<std::uint64_t>(v.size()));
+// An Eigen vector as a snapshot field: its size, then the entries. Reading checks the size.
+void vector_field(SnapshotArchive& archive, Eigen::VectorXd& v, Eigen::Index expected) {
+    std::uint64_t size = static_cast<std::uint64_t>(v.size());
+    archive.length(size, 8);
+    if (archive.reading()) {
+        if (size != static_cast<std::uint64_t>(expected)) {
+            throw Error("restore: cmaes snapshot vector of " + std::to_string(size) +
+                        " entries, expected " + std::to_string(expected));
+        }
+        v.resize(expected);
+    }
     for (Eigen::Index i = 0; i < v.size(); ++i) {
-        writer.write_f64(v(i));
+        archive.field(v(i));
     }
 }
 
-void read_vector(ByteReader& reader, Eigen::VectorXd& v, Eigen::Index expected) {
-    const std::uint64_t size = reader.read_length(8);
-    if (size != static_cast<std::uint64_t>(expected)) {
-        throw Error("restore: cmaes snapshot vector of " + std::to_string(size) +
-                    " entries, expected " + std::to_string(expected));
+// An Eigen matrix: rows, columns, then the entries column by column. Reading checks the shape.
+void matrix_field(SnapshotArchive& archive, Eigen::MatrixXd& m, Eigen::Index rows,
+                  Eigen::Index cols) {
+    std::uint64_t r = static_cast<std::uint64_t>(m.rows());
+    std::uint64_t c = static_cast<std::uint64_t>(m.cols());
+    archive.field(r);
+    archive.field(c);
+    if (archive.reading()) {
+        if (r != static_cast<std::uint64_t>(rows) || c != static_cast<std::uint64_t>(cols)) {
+            throw Error("restore: cmaes snapshot matrix of the wrong shape");
+        }
+        m.resize(rows, cols);
     }
-    v.resize(expected);
-    for (Eigen::Index i = 0; i < expected; ++i) {
-        v(i) = reader.read_f64();
-    }
-}
-
-void write_matrix(ByteWriter& writer, const Eigen::MatrixXd& m) {
-    writer.write_u64(static_cast<std::uint64_t>(m.rows()));
-    writer.write_u64(static_cast<std::uint64_t>(m.cols()));
     for (Eigen::Index j = 0; j < m.cols(); ++j) {
         for (Eigen::Index i = 0; i < m.rows(); ++i) {
-            writer.write_f64(m(i, j));
-        }
-    }
-}
-
-void read_matrix(ByteReader& reader, Eigen::MatrixXd& m, Eigen::Index rows, Eigen::Index cols) {
-    const std::uint64_t r = reader.read_u64();
-    const std::uint64_t c = reader.read_u64();
-    if (r != static_cast<std::uint64_t>(rows) || c != static_cast<std::uint64_t>(cols)) {
-        throw Error("restore: cmaes snapshot matrix of the wrong shape");
-    }
-    m.resize(rows, cols);
-    for (Eigen::Index j = 0; j < cols; ++j) {
-        for (Eigen::Index i = 0; i < rows; ++i) {
-            m(i, j) = reader.read_f64();
+            archive.field(m(i, j));
         }
     }
 }
@@ -494,78 +487,50 @@ double CmaEs::absorb(const std::vector<Candidate>&, const std::vector<double>& c
     return mean_of_finite(costs);
 }
 
-void CmaEs::save_state(ByteWriter& writer) const {
-    writer.write_u8(run_started_ ? 1 : 0);
-    writer.write_u64(restarts_);
-    writer.write_u64(stops_detected_);
-    writer.write_u8(static_cast<std::uint8_t>(last_stop_reason_));
-    writer.write_u64(lambda_);
-    writer.write_u64(generation_);
-    writer.write_u64(eigen_generation_);
-    writer.write_f64(sigma_);
-    writer.write_f64(path_decay_);
-    write_vector(writer, mean_);
-    write_vector(writer, path_sigma_);
-    write_vector(writer, path_c_);
-    write_matrix(writer, covariance_);
-    write_matrix(writer, basis_);
-    write_vector(writer, axis_lengths_);
-    if (run_started_) {
-        write_matrix(writer, z_);
-        write_matrix(writer, y_);
-        writer.write_f64_vector(repair_squared_);
-    }
-    const std::uint64_t kept = std::min<std::uint64_t>(generation_, kHistory);
-    writer.write_u64(kept);
-    for (std::uint64_t k = kept; k > 0; --k) {
-        const std::size_t slot = static_cast<std::size_t>((generation_ - k) % kHistory);
-        writer.write_f64(best_history_[slot]);
-        writer.write_f64(median_history_[slot]);
-    }
-}
-
-void CmaEs::load_state(ByteReader& reader) {
+void CmaEs::snapshot_fields(SnapshotArchive& archive) {
     const Eigen::Index dim = static_cast<Eigen::Index>(dimension());
-    run_started_ = reader.read_u8() != 0;
-    restarts_ = reader.read_u64();
-    stops_detected_ = reader.read_u64();
-    const std::uint8_t reason = reader.read_u8();
-    if (reason > static_cast<std::uint8_t>(CmaRestartReason::numerical)) {
-        throw Error("restore: corrupt cmaes stop reason");
+    archive.field(run_started_);
+    archive.field(restarts_);
+    archive.field(stops_detected_);
+    archive.enumeration(last_stop_reason_, CmaRestartReason::numerical, "cmaes stop reason");
+    std::uint64_t lambda = lambda_;
+    archive.field(lambda);
+    if (archive.reading()) {
+        if (lambda < 2 || lambda > static_cast<std::uint64_t>(kMaxLambda)) {
+            throw Error("restore: corrupt cmaes population size " + std::to_string(lambda));
+        }
+        set_strategy_parameters(static_cast<std::size_t>(lambda));
     }
-    last_stop_reason_ = static_cast<CmaRestartReason>(reason);
-    const std::uint64_t lambda = reader.read_u64();
-    if (lambda < 2 || lambda > static_cast<std::uint64_t>(kMaxLambda)) {
-        throw Error("restore: corrupt cmaes population size " + std::to_string(lambda));
-    }
-    set_strategy_parameters(static_cast<std::size_t>(lambda));
-    generation_ = reader.read_u64();
-    eigen_generation_ = reader.read_u64();
-    sigma_ = reader.read_f64();
-    path_decay_ = reader.read_f64();
-    read_vector(reader, mean_, dim);
-    read_vector(reader, path_sigma_, dim);
-    read_vector(reader, path_c_, dim);
-    read_matrix(reader, covariance_, dim, dim);
-    read_matrix(reader, basis_, dim, dim);
-    read_vector(reader, axis_lengths_, dim);
+    archive.field(generation_);
+    archive.field(eigen_generation_);
+    archive.field(sigma_);
+    archive.field(path_decay_);
+    vector_field(archive, mean_, dim);
+    vector_field(archive, path_sigma_, dim);
+    vector_field(archive, path_c_, dim);
+    matrix_field(archive, covariance_, dim, dim);
+    matrix_field(archive, basis_, dim, dim);
+    vector_field(archive, axis_lengths_, dim);
     if (run_started_) {
         const Eigen::Index cols = static_cast<Eigen::Index>(lambda_);
-        read_matrix(reader, z_, dim, cols);
-        read_matrix(reader, y_, dim, cols);
-        repair_squared_ = reader.read_f64_vector();
-        if (repair_squared_.size() != lambda_) {
+        matrix_field(archive, z_, dim, cols);
+        matrix_field(archive, y_, dim, cols);
+        archive.field(repair_squared_);
+        if (archive.reading() && repair_squared_.size() != lambda_) {
             throw Error("restore: corrupt cmaes snapshot (repairs)");
         }
     }
-    const std::uint64_t kept = reader.read_length(16);
-    if (kept != std::min<std::uint64_t>(generation_, kHistory)) {
+    // The history rings, oldest generation first.
+    const std::uint64_t expected_kept = std::min<std::uint64_t>(generation_, kHistory);
+    std::uint64_t kept = expected_kept;
+    archive.length(kept, 16);
+    if (kept != expected_kept) {
         throw Error("restore: corrupt cmaes snapshot (history)");
     }
     for (std::uint64_t k = kept; k > 0; --k) {
         const std::size_t slot = static_cast<std::size_t>((generation_ - k) % kHistory);
-        best_history_[slot] = reader.read_f64();
-        median_history_[slot] = reader.read_f64();
+        archive.field(best_history_[slot]);
+        archive.field(median_history_[slot]);
     }
 }
 

@@ -225,41 +225,25 @@ void GeneticAlgorithm::mutate(std::vector<double>& genes) {
     }
 }
 
-void GeneticAlgorithm::save_state(ByteWriter& writer) const {
-    writer.write_u64(members_.size());
-    for (std::size_t i = 0; i < members_.size(); ++i) {
-        writer.write_f64_vector(members_[i]);
-        writer.write_f64(member_costs_[i]);
-    }
-    writer.write_u64(elite_indices_.size());
-    for (std::size_t index : elite_indices_) {
-        writer.write_u64(index);
-    }
-}
-
-void GeneticAlgorithm::load_state(ByteReader& reader) {
-    const std::uint64_t member_count = reader.read_length(16);
-    if (member_count != 0 && member_count != params_.population) {
+void GeneticAlgorithm::snapshot_fields(SnapshotArchive& archive) {
+    const std::uint64_t member_count = archive.parallel_length(16, members_, member_costs_);
+    if (archive.reading() && member_count != 0 && member_count != params_.population) {
         throw Error("restore: ga snapshot holds " + std::to_string(member_count) +
                     " members, expected " + std::to_string(params_.population));
     }
-    members_.resize(member_count);
-    member_costs_.resize(member_count);
     for (std::size_t i = 0; i < member_count; ++i) {
-        members_[i] = reader.read_f64_vector();
-        member_costs_[i] = reader.read_f64();
-        if (members_[i].size() != dimension()) {
+        archive.field(members_[i]);
+        archive.field(member_costs_[i]);
+        if (archive.reading() && members_[i].size() != dimension()) {
             throw Error("restore: ga member " + std::to_string(i) + " has the wrong dimension");
         }
     }
-    const std::uint64_t elite_count = reader.read_length(8);
-    elite_indices_.resize(elite_count);
-    for (std::size_t& index : elite_indices_) {
-        index = static_cast<std::size_t>(reader.read_u64());
-        if (index >= members_.size()) {
+    archive.sequence(elite_indices_, 8, [this, &archive](std::size_t& index) {
+        archive.field(index);
+        if (archive.reading() && index >= members_.size()) {
             throw Error("restore: ga elite index out of range");
         }
-    }
+    });
 }
 
 }  // namespace trajswarm

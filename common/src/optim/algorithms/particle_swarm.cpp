@@ -10,28 +10,24 @@
 namespace trajswarm {
 namespace {
 
-void write_rows(ByteWriter& writer, const std::vector<std::vector<double>>& rows) {
-    writer.write_u64(rows.size());
-    for (const std::vector<double>& row : rows) {
-        writer.write_f64_vector(row);
+// One value per particle: a count, then the rows. Reading checks the swarm size and dimension.
+void particle_rows(SnapshotArchive& archive, std::vector<std::vector<double>>& rows,
+                   std::size_t expected_rows, std::size_t expected_columns) {
+    std::uint64_t count = rows.size();
+    archive.length(count, 8);
+    if (archive.reading()) {
+        if (count != expected_rows) {
+            throw Error("restore: pso snapshot holds " + std::to_string(count) +
+                        " particles, expected " + std::to_string(expected_rows));
+        }
+        rows.resize(count);
     }
-}
-
-std::vector<std::vector<double>> read_rows(ByteReader& reader, std::size_t expected_rows,
-                                           std::size_t expected_columns) {
-    const std::uint64_t count = reader.read_length(8);
-    if (count != expected_rows) {
-        throw Error("restore: pso snapshot holds " + std::to_string(count) +
-                    " particles, expected " + std::to_string(expected_rows));
-    }
-    std::vector<std::vector<double>> rows(count);
     for (std::vector<double>& row : rows) {
-        row = reader.read_f64_vector();
-        if (row.size() != expected_columns) {
+        archive.field(row);
+        if (archive.reading() && row.size() != expected_columns) {
             throw Error("restore: pso particle of the wrong dimension");
         }
     }
-    return rows;
 }
 
 }  // namespace
@@ -155,30 +151,19 @@ double ParticleSwarm::absorb(const std::vector<Candidate>& batch,
     return mean_of_finite(costs_);
 }
 
-void ParticleSwarm::save_state(ByteWriter& writer) const {
-    writer.write_u8(initialised_ ? 1 : 0);
-    if (!initialised_) {
-        return;
-    }
-    write_rows(writer, positions_);
-    write_rows(writer, velocities_);
-    writer.write_f64_vector(costs_);
-    write_rows(writer, personal_best_positions_);
-    writer.write_f64_vector(personal_best_costs_);
-}
-
-void ParticleSwarm::load_state(ByteReader& reader) {
-    initialised_ = reader.read_u8() != 0;
+void ParticleSwarm::snapshot_fields(SnapshotArchive& archive) {
+    archive.field(initialised_);
     if (!initialised_) {
         return;
     }
     const std::size_t dim = dimension();
-    positions_ = read_rows(reader, params_.swarm_size, dim);
-    velocities_ = read_rows(reader, params_.swarm_size, dim);
-    costs_ = reader.read_f64_vector();
-    personal_best_positions_ = read_rows(reader, params_.swarm_size, dim);
-    personal_best_costs_ = reader.read_f64_vector();
-    if (costs_.size() != params_.swarm_size || personal_best_costs_.size() != params_.swarm_size) {
+    particle_rows(archive, positions_, params_.swarm_size, dim);
+    particle_rows(archive, velocities_, params_.swarm_size, dim);
+    archive.field(costs_);
+    particle_rows(archive, personal_best_positions_, params_.swarm_size, dim);
+    archive.field(personal_best_costs_);
+    if (archive.reading() && (costs_.size() != params_.swarm_size ||
+                              personal_best_costs_.size() != params_.swarm_size)) {
         throw Error("restore: pso snapshot costs do not match the swarm size");
     }
 }

@@ -143,23 +143,14 @@ double SimulatedAnnealing::absorb(const std::vector<Candidate>& batch,
     return mean_of_finite(costs);
 }
 
-void SimulatedAnnealing::save_state(ByteWriter& writer) const {
-    writer.write_u8(started_ ? 1 : 0);
-    writer.write_u8(temperature_chosen_ ? 1 : 0);
-    writer.write_f64(temperature_);
-    writer.write_f64(step_);
-    writer.write_f64_vector(current_);
-    writer.write_f64(current_cost_);
-}
-
-void SimulatedAnnealing::load_state(ByteReader& reader) {
-    started_ = reader.read_u8() != 0;
-    temperature_chosen_ = reader.read_u8() != 0;
-    temperature_ = reader.read_f64();
-    step_ = reader.read_f64();
-    current_ = reader.read_f64_vector();
-    current_cost_ = reader.read_f64();
-    if (started_ && current_.size() != dimension()) {
+void SimulatedAnnealing::snapshot_fields(SnapshotArchive& archive) {
+    archive.field(started_);
+    archive.field(temperature_chosen_);
+    archive.field(temperature_);
+    archive.field(step_);
+    archive.field(current_);
+    archive.field(current_cost_);
+    if (archive.reading() && started_ && current_.size() != dimension()) {
         throw Error("restore: sa current point has the wrong dimension");
     }
 }

@@ -143,8 +143,7 @@ class CmaEs : public TypedEngine<CmaEsParameters> {
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
     double absorb(const std::vector<Candidate>& batch, const std::vector<double>& costs) override;
-    void save_state(ByteWriter& writer) const override;
-    void load_state(ByteReader& reader) override;
+    void snapshot_fields(SnapshotArchive& archive) override;
 
   private:
     void set_strategy_parameters(std::size_t lambda);

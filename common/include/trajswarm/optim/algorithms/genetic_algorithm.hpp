@@ -90,8 +90,7 @@ class GeneticAlgorithm : public TypedEngine<GeneticAlgorithmParameters> {
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
     double absorb(const std::vector<Candidate>& batch, const std::vector<double>& costs) override;
-    void save_state(ByteWriter& writer) const override;
-    void load_state(ByteReader& reader) override;
+    void snapshot_fields(SnapshotArchive& archive) override;
 
   private:
     std::size_t select_parent();

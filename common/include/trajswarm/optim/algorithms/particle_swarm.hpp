@@ -80,8 +80,7 @@ class ParticleSwarm : public TypedEngine<ParticleSwarmParameters> {
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
     double absorb(const std::vector<Candidate>& batch, const std::vector<double>& costs) override;
-    void save_state(ByteWriter& writer) const override;
-    void load_state(ByteReader& reader) override;
+    void snapshot_fields(SnapshotArchive& archive) override;
 
   private:
     std::size_t neighbourhood_best(std::size_t particle) const;

@@ -85,8 +85,7 @@ class SimulatedAnnealing : public TypedEngine<SimulatedAnnealingParameters> {
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
     double absorb(const std::vector<Candidate>& batch, const std::vector<double>& costs) override;
-    void save_state(ByteWriter& writer) const override;
-    void load_state(ByteReader& reader) override;
+    void snapshot_fields(SnapshotArchive& archive) override;
 
   private:
     void choose_initial_temperature(const std::vector<double>& costs);
