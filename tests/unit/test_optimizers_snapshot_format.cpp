@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "optimizer_test_support.hpp"
 #include "test_functions.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/algorithms/cma_es.hpp"
@@ -20,7 +21,7 @@
 namespace trajswarm {
 namespace {
 
-using namespace test;  // sphere, rastrigin, box: test_functions.hpp
+using namespace test;  // sphere, rastrigin, box, drive: optimizer_test_support.hpp
 
 struct SnapshotDigest {
     std::uint64_t bytes = 0;
@@ -34,38 +35,17 @@ struct SnapshotDigest {
     }
 };
 
-void run_iterations(Optimizer& optimizer, double (*cost)(const std::vector<double>&),
-                    std::uint64_t iterations) {
-    for (std::uint64_t k = 0; k < iterations; ++k) {
-        const std::vector<Candidate> batch = optimizer.ask();
-        std::vector<std::uint64_t> ids;
-        std::vector<double> costs;
-        for (const Candidate& candidate : batch) {
-            ids.push_back(candidate.id);
-            costs.push_back(cost(candidate.x));
-        }
-        optimizer.tell(ids, costs);
-    }
-}
-
 // The snapshots of one run: fresh, whole batch pending, after 3 iterations, after `iterations`
 // with one candidate of the next batch told, and that state restored and snapshotted again.
-SnapshotDigest digest_of_run(Optimizer& optimizer, double (*cost)(const std::vector<double>&),
+SnapshotDigest digest_of_run(Optimizer& optimizer, const CostFunction& cost,
                              std::uint64_t iterations) {
     SnapshotDigest digest;
     digest.add(optimizer.serialize());
-    const std::vector<Candidate> first = optimizer.ask();
+    optimizer.ask();
     digest.add(optimizer.serialize());
-    std::vector<std::uint64_t> ids;
-    std::vector<double> costs;
-    for (const Candidate& candidate : first) {
-        ids.push_back(candidate.id);
-        costs.push_back(cost(candidate.x));
-    }
-    optimizer.tell(ids, costs);
-    run_iterations(optimizer, cost, 2);
+    drive(optimizer, cost, ~0ULL, 3);  // re-asks the pending batch first
     digest.add(optimizer.serialize());
-    run_iterations(optimizer, cost, iterations - 3);
+    drive(optimizer, cost, ~0ULL, iterations);
     const std::vector<Candidate> pending = optimizer.ask();
     optimizer.tell({pending[0].id}, {cost(pending[0].x)});
     const std::vector<std::uint8_t> mid_batch = optimizer.serialize();
@@ -79,7 +59,7 @@ struct FormatCase {
     std::string algorithm;
     AlgorithmParameters overrides;
     bool initial_guess;
-    double (*cost)(const std::vector<double>&);
+    CostFunction cost;
     std::uint64_t iterations;
     std::uint64_t expected_bytes;
     std::uint64_t expected_checksum;
