@@ -9,11 +9,13 @@
 #include <gtest/gtest.h>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "optimizer_test_support.hpp"
 #include "test_functions.hpp"
+#include "trajswarm/core/error.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/algorithms/cma_es.hpp"
 #include "trajswarm/optim/optimizer.hpp"
@@ -65,60 +67,60 @@ struct FormatCase {
     std::uint64_t expected_checksum;
 };
 
+// The sizes and checksums were printed by this test on commit 7614407.
+const std::vector<FormatCase> kCases = {
+    {"ga", "ga", {}, true, rastrigin, 12, 14152, 978344247862089529ULL},
+    {"ga roulette rank, arithmetic",
+     "ga",
+     {{"selection", 1}, {"crossover", 0}},
+     false,
+     rastrigin,
+     9,
+     13840,
+     10556645096298772234ULL},
+    {"ga roulette cost, blx",
+     "ga",
+     {{"selection", 2}, {"crossover", 2}},
+     true,
+     sphere,
+     7,
+     13832,
+     13346616607912833612ULL},
+    {"pso", "pso", {}, true, rastrigin, 12, 21186, 5296907948552609988ULL},
+    {"pso ring", "pso", {{"topology", 1}}, false, sphere, 8, 20810, 1686037988806625173ULL},
+    {"sa", "sa", {}, true, rastrigin, 12, 4895, 17881009471558259291ULL},
+    {"sa hot", "sa", {{"initial_temperature", 5}}, false, sphere, 9, 4583, 7147826332006121605ULL},
+    {"cmaes", "cmaes", {}, true, rastrigin, 12, 7935, 11446797052664308277ULL},
+    {"cmaes restarts",
+     "cmaes",
+     {{"tol_fun", 1}, {"lambda", 6}},
+     false,
+     sphere,
+     80,
+     15672,
+     1854456299603253812ULL},
+    {"cmaes no restarts",
+     "cmaes",
+     {{"tol_fun", 1}, {"lambda", 6}, {"restarts", 0}},
+     false,
+     sphere,
+     80,
+     13972,
+     4924991842640632723ULL},
+};
+
+std::unique_ptr<Optimizer> make_case(const FormatCase& c) {
+    auto optimizer = make_optimizer(c.algorithm, box(3, -5.12, 5.12), 29, c.overrides);
+    if (c.initial_guess) {
+        optimizer->set_initial_guess({1, -1, 0.5});
+    }
+    return optimizer;
+}
+
 TEST(SnapshotFormat, EverySnapshotMatchesTheRecordedBytes) {
-    const std::vector<FormatCase> cases = {
-        {"ga", "ga", {}, true, rastrigin, 12, 14152, 978344247862089529ULL},
-        {"ga roulette rank, arithmetic",
-         "ga",
-         {{"selection", 1}, {"crossover", 0}},
-         false,
-         rastrigin,
-         9,
-         13840,
-         10556645096298772234ULL},
-        {"ga roulette cost, blx",
-         "ga",
-         {{"selection", 2}, {"crossover", 2}},
-         true,
-         sphere,
-         7,
-         13832,
-         13346616607912833612ULL},
-        {"pso", "pso", {}, true, rastrigin, 12, 21186, 5296907948552609988ULL},
-        {"pso ring", "pso", {{"topology", 1}}, false, sphere, 8, 20810, 1686037988806625173ULL},
-        {"sa", "sa", {}, true, rastrigin, 12, 4895, 17881009471558259291ULL},
-        {"sa hot",
-         "sa",
-         {{"initial_temperature", 5}},
-         false,
-         sphere,
-         9,
-         4583,
-         7147826332006121605ULL},
-        {"cmaes", "cmaes", {}, true, rastrigin, 12, 7935, 11446797052664308277ULL},
-        {"cmaes restarts",
-         "cmaes",
-         {{"tol_fun", 1}, {"lambda", 6}},
-         false,
-         sphere,
-         80,
-         15672,
-         1854456299603253812ULL},
-        {"cmaes no restarts",
-         "cmaes",
-         {{"tol_fun", 1}, {"lambda", 6}, {"restarts", 0}},
-         false,
-         sphere,
-         80,
-         13972,
-         4924991842640632723ULL},
-    };
-    for (const FormatCase& c : cases) {
+    for (const FormatCase& c : kCases) {
         SCOPED_TRACE(c.label);
-        auto optimizer = make_optimizer(c.algorithm, box(3, -5.12, 5.12), 29, c.overrides);
-        if (c.initial_guess) {
-            optimizer->set_initial_guess({1, -1, 0.5});
-        }
+        auto optimizer = make_case(c);
         const SnapshotDigest digest = digest_of_run(*optimizer, c.cost, c.iterations);
         EXPECT_EQ(digest.bytes, c.expected_bytes);
         EXPECT_EQ(digest.checksum, c.expected_checksum);
@@ -128,6 +130,25 @@ TEST(SnapshotFormat, EverySnapshotMatchesTheRecordedBytes) {
         if (c.label == "cmaes no restarts") {
             EXPECT_GT(dynamic_cast<const CmaEs&>(*optimizer).stops_detected(), 0u);
         }
+    }
+}
+
+// Every field is read with a check: any prefix of a snapshot (a file cut short anywhere) and a
+// snapshot with a byte appended are rejected with an Error, never half-restored.
+TEST(SnapshotFormat, EveryTruncationIsRejected) {
+    for (const FormatCase& c : kCases) {
+        SCOPED_TRACE(c.label);
+        auto optimizer = make_case(c);
+        digest_of_run(*optimizer, c.cost, c.iterations);  // ends with a partly told batch
+        const std::vector<std::uint8_t> snapshot = optimizer->serialize();
+        for (std::size_t size = 0; size < snapshot.size(); ++size) {
+            const std::vector<std::uint8_t> prefix(snapshot.begin(), snapshot.begin() + size);
+            ASSERT_THROW(Optimizer::restore(prefix), Error) << size << " of " << snapshot.size();
+        }
+        std::vector<std::uint8_t> extended = snapshot;
+        extended.push_back(0);
+        EXPECT_THROW(Optimizer::restore(extended), Error);
+        EXPECT_EQ(Optimizer::restore(snapshot)->serialize(), snapshot);
     }
 }
 

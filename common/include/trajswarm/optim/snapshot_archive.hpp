@@ -99,11 +99,7 @@ class SnapshotArchive {
     // A count, then every item through element(item); reading resizes `items` to the count first.
     template <typename T, typename Element>
     void sequence(std::vector<T>& items, std::uint64_t element_bytes, Element&& element) {
-        std::uint64_t count = items.size();
-        length(count, element_bytes);
-        if (reading()) {
-            items.resize(count);
-        }
+        parallel_length(element_bytes, items);
         for (T& item : items) {
             element(item);
         }
