@@ -90,6 +90,25 @@ TEST(TypedParameters, ResolvedListMatchesSpecsAndOverrides) {
     EXPECT_EQ(std::string(parameter_specs("ga")[2].name), "selection");
 }
 
+// An enum parameter's range runs from 0 to its last enumerator (enum_number in the field list).
+TEST(TypedParameters, EnumRangesEndAtTheLastEnumerator) {
+    const auto range_of = [](const std::string& algorithm, const std::string& name) {
+        for (const ParameterSpec& spec : parameter_specs(algorithm)) {
+            if (name == spec.name) {
+                return std::make_pair(spec.min_value, spec.max_value);
+            }
+        }
+        ADD_FAILURE() << algorithm << " has no parameter " << name;
+        return std::make_pair(0.0, 0.0);
+    };
+    EXPECT_EQ(range_of("ga", "selection"), std::make_pair(0.0, 2.0));
+    EXPECT_EQ(range_of("ga", "crossover"), std::make_pair(0.0, 2.0));
+    EXPECT_EQ(range_of("pso", "topology"), std::make_pair(0.0, 1.0));
+    EXPECT_EQ(enum_number(GaCrossover::blx_alpha), 2.0);
+    EXPECT_THROW(GeneticAlgorithm::parse_parameters({{"crossover", 3}}), Error);
+    EXPECT_THROW(ParticleSwarm::parse_parameters({{"topology", 2}}), Error);
+}
+
 TEST(AlgorithmRegistry, BatchSizeParameterAndBudgetHook) {
     EXPECT_STREQ(batch_size_parameter("ga"), "population");
     EXPECT_STREQ(batch_size_parameter("pso"), "swarm_size");

@@ -66,11 +66,12 @@ struct GeneticAlgorithmParameters {
     static void visit(Self& p, Visitor&& field) {
         field(p.population, "population", 2, 1e6, "members per generation");
         field(p.elites, "elites", 0, 1e6, "best members carried unchanged (< population)");
-        field(p.selection, "selection", 0, 2,
+        field(p.selection, "selection", 0, enum_number(GaSelection::roulette_cost),
               "0 tournament, 1 roulette on rank, 2 roulette on cost");
         field(p.tournament_size, "tournament_size", 1, 1e6,
               "members per tournament (<= population)");
-        field(p.crossover, "crossover", 0, 2, "0 arithmetic, 1 SBX, 2 BLX-alpha");
+        field(p.crossover, "crossover", 0, enum_number(GaCrossover::blx_alpha),
+              "0 arithmetic, 1 SBX, 2 BLX-alpha");
         field(p.crossover_probability, "crossover_probability", 0, 1,
               "probability that a pair is crossed");
         field(p.sbx_eta, "sbx_eta", 0, 1000, "SBX distribution index");

@@ -64,7 +64,7 @@ struct ParticleSwarmParameters {
         field(p.c1, "c1", 0, 10, "cognitive acceleration (towards the personal best)");
         field(p.c2, "c2", 0, 10, "social acceleration (towards the neighbourhood best)");
         field(p.velocity_clamp, "velocity_clamp", 1e-9, 2, "max speed as a fraction of the range");
-        field(p.topology, "topology", 0, 1, "0 global best, 1 ring");
+        field(p.topology, "topology", 0, enum_number(PsoTopology::ring), "0 global best, 1 ring");
     }
 };
 

@@ -58,6 +58,14 @@ constexpr bool is_integer = !std::is_floating_point_v<T>;
 
 }  // namespace typed_parameters_detail
 
+// An enumerator's integer value, as the upper bound of an enum parameter's range: the range
+// is then tied to the enum, field(p.topology, "topology", 0, enum_number(PsoTopology::ring), ...).
+template <typename E>
+constexpr double enum_number(E value) {
+    static_assert(std::is_enum_v<E>, "enum_number takes an enumerator");
+    return static_cast<double>(static_cast<std::underlying_type_t<E>>(value));
+}
+
 // Names, defaults, ranges and descriptions of P's members, in visit() order.
 template <typename P>
 const std::vector<ParameterSpec>& typed_parameter_specs() {
