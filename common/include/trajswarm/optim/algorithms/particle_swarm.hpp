@@ -64,7 +64,7 @@ struct ParticleSwarmParameters {
         field(p.c1, "c1", 0, 10, "cognitive acceleration (towards the personal best)");
         field(p.c2, "c2", 0, 10, "social acceleration (towards the neighbourhood best)");
         field(p.velocity_clamp, "velocity_clamp", 1e-9, 2, "max speed as a fraction of the range");
-        field(p.topology, "topology", 0, 1, "0 global best, 1 ring");
+        field(p.topology, "topology", 0, enum_number(PsoTopology::ring), "0 global best, 1 ring");
     }
 };
 
@@ -80,8 +80,7 @@ class ParticleSwarm : public TypedEngine<ParticleSwarmParameters> {
   protected:
     void propose(std::vector<std::vector<double>>& points) override;
     double absorb(const std::vector<Candidate>& batch, const std::vector<double>& costs) override;
-    void save_state(ByteWriter& writer) const override;
-    void load_state(ByteReader& reader) override;
+    void snapshot_fields(SnapshotArchive& archive) override;
 
   private:
     std::size_t neighbourhood_best(std::size_t particle) const;
