@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/core/snapshot_archive.hpp"
 
 namespace trajswarm::coordinator {
 
@@ -74,49 +75,41 @@ void set_run_request(PlanRequestData& request, const RunRequest& run) {
     request.stall_iterations = run.budget.stall_iterations;
 }
 
+namespace {
+
+// The request's fields, listed once for both directions (core/snapshot_archive.hpp).
+void request_fields(SnapshotArchive& archive, PlanRequestData& request) {
+    archive.field(request.request_id);
+    archive.field(request.client_id);
+    archive.field(request.scenario_yaml);
+    archive.field(request.robot_urdf);
+    archive.field(request.acceleration_limits);
+    archive.field(request.torque_limits);
+    archive.field(request.algorithm);
+    archive.sequence(request.parameter_names, 8,
+                     [&archive](std::string& name) { archive.field(name); });
+    archive.field(request.parameter_values);
+    archive.field(request.seed);
+    archive.field(request.max_evaluations);
+    archive.field(request.max_iterations);
+    archive.field(request.max_wall_seconds);
+    archive.field(request.target_cost);
+    archive.field(request.stall_iterations);
+    archive.field(request.cancel_token_digest);
+}
+
+}  // namespace
+
 void write_request(ByteWriter& writer, const PlanRequestData& request) {
-    writer.write_string(request.request_id);
-    writer.write_string(request.client_id);
-    writer.write_string(request.scenario_yaml);
-    writer.write_string(request.robot_urdf);
-    writer.write_f64_vector(request.acceleration_limits);
-    writer.write_f64_vector(request.torque_limits);
-    writer.write_string(request.algorithm);
-    writer.write_u64(request.parameter_names.size());
-    for (const std::string& name : request.parameter_names) {
-        writer.write_string(name);
-    }
-    writer.write_f64_vector(request.parameter_values);
-    writer.write_u64(request.seed);
-    writer.write_u64(request.max_evaluations);
-    writer.write_u64(request.max_iterations);
-    writer.write_f64(request.max_wall_seconds);
-    writer.write_f64(request.target_cost);
-    writer.write_u64(request.stall_iterations);
-    writer.write_string(request.cancel_token_digest);
+    SnapshotArchive archive(writer);
+    // A writing archive only reads the fields (snapshot_archive.hpp).
+    request_fields(archive, const_cast<PlanRequestData&>(request));
 }
 
 PlanRequestData read_request(ByteReader& reader) {
     PlanRequestData request;
-    request.request_id = reader.read_string();
-    request.client_id = reader.read_string();
-    request.scenario_yaml = reader.read_string();
-    request.robot_urdf = reader.read_string();
-    request.acceleration_limits = reader.read_f64_vector();
-    request.torque_limits = reader.read_f64_vector();
-    request.algorithm = reader.read_string();
-    const std::uint64_t names = reader.read_length(8);
-    for (std::uint64_t i = 0; i < names; ++i) {
-        request.parameter_names.push_back(reader.read_string());
-    }
-    request.parameter_values = reader.read_f64_vector();
-    request.seed = reader.read_u64();
-    request.max_evaluations = reader.read_u64();
-    request.max_iterations = reader.read_u64();
-    request.max_wall_seconds = reader.read_f64();
-    request.target_cost = reader.read_f64();
-    request.stall_iterations = reader.read_u64();
-    request.cancel_token_digest = reader.read_string();
+    SnapshotArchive archive(reader);
+    request_fields(archive, request);
     return request;
 }
 

@@ -1,4 +1,4 @@
-// SnapshotArchive (optim/snapshot_archive.hpp): one field list written and read back gives the
+// SnapshotArchive (core/snapshot_archive.hpp): one field list written and read back gives the
 // same values and exactly the bytes of writing the fields one by one with ByteWriter; reading
 // rejects an out-of-range enum, an implausible length and a truncated stream with an Error.
 #include <gtest/gtest.h>
@@ -11,7 +11,7 @@
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/error.hpp"
 #include "trajswarm/core/random.hpp"
-#include "trajswarm/optim/snapshot_archive.hpp"
+#include "trajswarm/core/snapshot_archive.hpp"
 
 namespace trajswarm {
 namespace {

@@ -160,31 +160,22 @@ class CoarseToFine : public Optimizer {
         return mean_of_finite(costs);
     }
 
+    // The stage, whether its engine has started, then the stage engine's own snapshot.
     void snapshot_fields(SnapshotArchive& archive) override {
-        if (archive.reading()) {
-            load_state(archive.reader());
-        } else {
-            save_state(archive.writer());
-        }
-    }
-
-  private:
-    void save_state(ByteWriter& writer) const {
-        writer.write_u8(static_cast<std::uint8_t>(stage_));
-        writer.write_u8(inner_started_ ? 1 : 0);
-        const std::size_t section = writer.begin_section();
-        (stage_ == 0 ? *coarse_ : *fine_).write_snapshot(writer);
-        writer.end_section(section);
-    }
-
-    void load_state(ByteReader& reader) {
-        const std::uint8_t stage = reader.read_u8();
+        auto stage = static_cast<std::uint8_t>(stage_);
+        archive.field(stage);
         if (stage > 1) {
             throw Error("restore: corrupt coarse-to-fine stage " + std::to_string(stage));
         }
         stage_ = stage;
-        inner_started_ = reader.read_u8() != 0;
-        const std::string bytes = reader.read_string();
+        archive.field(inner_started_);
+        if (!archive.reading()) {
+            const std::size_t section = archive.writer().begin_section();
+            inner().write_snapshot(archive.writer());
+            archive.writer().end_section(section);
+            return;
+        }
+        const std::string bytes = archive.reader().read_string();
         std::unique_ptr<Optimizer> engine =
             Optimizer::restore(std::vector<std::uint8_t>(bytes.begin(), bytes.end()));
         const std::size_t expected =
@@ -198,6 +189,7 @@ class CoarseToFine : public Optimizer {
         }
     }
 
+  private:
     static PathSpec coarse_spec(PathSpec path, int points) {
         path.free_control_points = points;
         return path;

@@ -1,11 +1,14 @@
 #include "trajswarm/planning/plan_session.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <utility>
 
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/error.hpp"
+#include "trajswarm/core/snapshot_archive.hpp"
 #include "trajswarm/optim/algorithms/algorithm_registry.hpp"
 #include "trajswarm/optim/budget_fields.hpp"
 #include "trajswarm/planning/coarse_to_fine.hpp"
@@ -30,93 +33,73 @@ double cost_of(const CostBreakdown& result) {
     return std::isnan(result.total) ? kInfinity : result.total;
 }
 
-// Doubles as f64, counts as u64, the flag as u8, in the field list's order.
-struct BreakdownWriter {
-    ByteWriter& writer;
-    void operator()(const char*, double value) const { writer.write_f64(value); }
-    void operator()(const char*, int value) const {
-        writer.write_u64(static_cast<std::uint64_t>(value));
-    }
-    void operator()(const char*, bool value) const { writer.write_u8(value ? 1 : 0); }
-};
-
-struct BreakdownReader {
-    ByteReader& reader;
-    void operator()(const char*, double& value) const { value = reader.read_f64(); }
-    void operator()(const char*, int& value) const { value = static_cast<int>(reader.read_u64()); }
-    void operator()(const char*, bool& value) const { value = reader.read_u8() != 0; }
-};
-
-// Counts as u64, seconds and costs as f64, in the field list's order.
-struct BudgetWriter {
-    ByteWriter& writer;
-    void operator()(const char*, std::uint64_t value) const { writer.write_u64(value); }
-    void operator()(const char*, double value) const { writer.write_f64(value); }
-};
-
-struct BudgetReader {
-    ByteReader& reader;
-    void operator()(const char*, std::uint64_t& value) const { value = reader.read_u64(); }
-    void operator()(const char*, double& value) const { value = reader.read_f64(); }
-};
-
-void write_breakdown(ByteWriter& writer, const CostBreakdown& b) {
-    visit_cost_breakdown_fields(b, BreakdownWriter{writer});
-}
-
-CostBreakdown read_breakdown(ByteReader& reader) {
-    CostBreakdown b;
-    visit_cost_breakdown_fields(b, BreakdownReader{reader});
-    return b;
-}
-
-void write_vector3(ByteWriter& writer, const Eigen::Vector3d& v) {
-    writer.write_f64_vector({v.x(), v.y(), v.z()});
-}
-
-Eigen::Vector3d read_vector3(ByteReader& reader) {
-    const std::vector<double> v = reader.read_f64_vector();
-    if (v.size() != 3) {
-        throw Error("restore: corrupt plan session (path vector of " + std::to_string(v.size()) +
-                    " entries)");
-    }
-    return Eigen::Vector3d(v[0], v[1], v[2]);
-}
-
-void write_path(ByteWriter& writer, const PathSpec& path) {
-    writer.write_u64(path.imposed.size());
-    for (const Pose& pose : path.imposed) {
-        write_vector3(writer, pose.position);
-        const Eigen::Quaterniond& q = pose.orientation;
-        writer.write_f64_vector({q.w(), q.x(), q.y(), q.z()});
-    }
-    writer.write_u64(static_cast<std::uint64_t>(path.degree));
-    writer.write_u64(static_cast<std::uint64_t>(path.free_control_points));
-    write_vector3(writer, path.workspace_min);
-    write_vector3(writer, path.workspace_max);
-    writer.write_f64(path.weight_min);
-    writer.write_f64(path.weight_max);
-}
-
-PathSpec read_path(ByteReader& reader) {
-    PathSpec path;
-    path.imposed.resize(reader.read_length(64));
-    for (Pose& pose : path.imposed) {
-        pose.position = read_vector3(reader);
-        const std::vector<double> q = reader.read_f64_vector();
-        if (q.size() != 4) {
-            throw Error("restore: corrupt plan session (quaternion of " + std::to_string(q.size()) +
-                        " entries)");
+// A breakdown in its field list's order: doubles as f64, counts as u64, the flag as u8.
+void breakdown_fields(SnapshotArchive& archive, CostBreakdown& breakdown) {
+    visit_cost_breakdown_fields(breakdown, [&archive](const char*, auto& value) {
+        using Value = std::decay_t<decltype(value)>;
+        if constexpr (std::is_same_v<Value, int>) {
+            auto count = static_cast<std::uint64_t>(value);
+            archive.field(count);
+            value = static_cast<int>(count);
+        } else {
+            archive.field(value);
         }
-        pose.orientation = Eigen::Quaterniond(q[0], q[1], q[2], q[3]);
+    });
+}
+
+// An int stored as u64 (path degree and control-point count).
+void int_field(SnapshotArchive& archive, int& value) {
+    auto stored = static_cast<std::uint64_t>(value);
+    archive.field(stored);
+    value = static_cast<int>(stored);
+}
+
+// A fixed-size vector stored as an f64 vector of `size` entries; reading checks the size.
+void fixed_vector_field(SnapshotArchive& archive, double* values, std::size_t size,
+                        const char* what) {
+    std::vector<double> stored(values, values + size);
+    archive.field(stored);
+    if (stored.size() != size) {
+        throw Error(std::string("restore: corrupt plan session (") + what + " of " +
+                    std::to_string(stored.size()) + " entries)");
     }
-    path.degree = static_cast<int>(reader.read_u64());
-    path.free_control_points = static_cast<int>(reader.read_u64());
-    path.workspace_min = read_vector3(reader);
-    path.workspace_max = read_vector3(reader);
-    path.weight_min = reader.read_f64();
-    path.weight_max = reader.read_f64();
-    return path;
+    std::copy(stored.begin(), stored.end(), values);
+}
+
+void path_fields(SnapshotArchive& archive, PathSpec& path) {
+    archive.sequence(path.imposed, 64, [&archive](Pose& pose) {
+        fixed_vector_field(archive, pose.position.data(), 3, "path vector");
+        // Stored w, x, y, z (Eigen keeps x, y, z, w).
+        double wxyz[4] = {pose.orientation.w(), pose.orientation.x(), pose.orientation.y(),
+                          pose.orientation.z()};
+        fixed_vector_field(archive, wxyz, 4, "quaternion");
+        pose.orientation = Eigen::Quaterniond(wxyz[0], wxyz[1], wxyz[2], wxyz[3]);
+    });
+    int_field(archive, path.degree);
+    int_field(archive, path.free_control_points);
+    fixed_vector_field(archive, path.workspace_min.data(), 3, "path vector");
+    fixed_vector_field(archive, path.workspace_max.data(), 3, "path vector");
+    archive.field(path.weight_min);
+    archive.field(path.weight_max);
+}
+
+// The overrides as name, value pairs in name order.
+void parameter_fields(SnapshotArchive& archive, AlgorithmParameters& parameters) {
+    std::uint64_t count = parameters.size();
+    archive.length(count, 16);
+    if (!archive.reading()) {
+        for (auto& [name, value] : parameters) {
+            std::string key = name;
+            archive.field(key);
+            archive.field(value);
+        }
+        return;
+    }
+    for (std::uint64_t i = 0; i < count; ++i) {
+        std::string name;
+        archive.field(name);
+        archive.field(parameters[name]);
+    }
 }
 
 }  // namespace
@@ -275,91 +258,93 @@ std::vector<std::uint8_t> PlanSession::serialize() const {
 }
 
 void PlanSession::write_snapshot(ByteWriter& writer) const {
-    writer.write_u64(kSessionMagic);
-    writer.write_u64(kSessionVersion);
-    writer.write_string(spec_.algorithm);
-    writer.write_u64(spec_.seed);
-    writer.write_u64(spec_.parameters.size());
-    for (const auto& [name, value] : spec_.parameters) {
-        writer.write_string(name);
-        writer.write_f64(value);
-    }
-    visit_budget_fields(spec_.budget, BudgetWriter{writer});
-    writer.write_f64_vector(spec_.bounds.lower);
-    writer.write_f64_vector(spec_.bounds.upper);
-    writer.write_f64_vector(spec_.initial_guess);
-    writer.write_u8(spec_.has_path ? 1 : 0);
-    if (spec_.has_path) {
-        write_path(writer, spec_.path);
-    }
+    SnapshotArchive archive(writer);
+    std::map<std::uint64_t, CostBreakdown> told;
+    // A writing archive only reads the fields (snapshot_archive.hpp).
+    const_cast<PlanSession*>(this)->snapshot_fields(archive, told);
+}
 
-    const std::size_t engine = writer.begin_section();  // read back by read_string()
-    optimizer_->write_snapshot(writer);
-    writer.end_section(engine);
-    writer.write_u64(static_cast<std::uint64_t>(stop_reason_));
-    writer.write_u8(has_best_ ? 1 : 0);
-    write_breakdown(writer, best_breakdown_);
-    writer.write_u64(static_cast<std::uint64_t>(first_feasible_));
-    writer.write_f64(elapsed_seconds_);
-    writer.write_u64(told_.size());
-    for (const auto& [id, result] : told_) {
-        writer.write_u64(id);
-        write_breakdown(writer, result);
+// The session's fields, listed once for both directions. Reading fills `told` (checked against
+// the pending iteration by restore()); writing takes told_.
+void PlanSession::snapshot_fields(SnapshotArchive& archive,
+                                  std::map<std::uint64_t, CostBreakdown>& told) {
+    std::uint64_t magic = kSessionMagic;
+    archive.field(magic);
+    if (magic != kSessionMagic) {
+        throw Error("restore: not a trajswarm plan session snapshot");
+    }
+    std::uint64_t version = kSessionVersion;
+    archive.field(version);
+    if (version != kSessionVersion && version != 1) {
+        throw Error("restore: unsupported plan session version " + std::to_string(version));
+    }
+    archive.field(spec_.algorithm);
+    archive.field(spec_.seed);
+    parameter_fields(archive, spec_.parameters);
+    visit_budget_fields(spec_.budget,
+                        [&archive](const char*, auto& value) { archive.field(value); });
+    archive.field(spec_.bounds.lower);
+    archive.field(spec_.bounds.upper);
+    archive.field(spec_.initial_guess);
+    if (version >= 2) {
+        archive.field(spec_.has_path);
+        if (spec_.has_path) {
+            path_fields(archive, spec_.path);
+        }
+    }
+    if (archive.reading()) {
+        validate_budget(spec_.budget);
+        const std::string engine = archive.reader().read_string();
+        optimizer_ =
+            Optimizer::restore(std::vector<std::uint8_t>(engine.begin(), engine.end()),
+                               plan_optimizer_factory(spec_.has_path ? &spec_.path : nullptr,
+                                                      spec_.parameters, spec_.budget));
+    } else {
+        const std::size_t engine = archive.writer().begin_section();  // read by read_string()
+        optimizer_->write_snapshot(archive.writer());
+        archive.writer().end_section(engine);
+    }
+    auto reason = static_cast<std::uint64_t>(stop_reason_);
+    archive.field(reason);
+    if (reason > static_cast<std::uint64_t>(StopReason::finished)) {
+        throw Error("restore: corrupt plan session (stop reason " + std::to_string(reason) + ")");
+    }
+    stop_reason_ = static_cast<StopReason>(reason);
+    archive.field(has_best_);
+    breakdown_fields(archive, best_breakdown_);
+    auto first_feasible = static_cast<std::uint64_t>(first_feasible_);
+    archive.field(first_feasible);
+    first_feasible_ = static_cast<std::int64_t>(first_feasible);
+    archive.field(elapsed_seconds_);
+    std::map<std::uint64_t, CostBreakdown>& results = archive.reading() ? told : told_;
+    std::uint64_t count = results.size();
+    archive.length(count, 113);
+    if (!archive.reading()) {
+        for (auto& [id, result] : results) {
+            std::uint64_t key = id;
+            archive.field(key);
+            breakdown_fields(archive, result);
+        }
+        return;
+    }
+    for (std::uint64_t i = 0; i < count; ++i) {
+        std::uint64_t id = 0;
+        archive.field(id);
+        CostBreakdown result;
+        breakdown_fields(archive, result);
+        results.emplace(id, result);  // a repeated id: the first wins
     }
 }
 
 std::unique_ptr<PlanSession> PlanSession::restore(const std::vector<std::uint8_t>& bytes) {
     ByteReader reader(bytes);
-    if (reader.read_u64() != kSessionMagic) {
-        throw Error("restore: not a trajswarm plan session snapshot");
-    }
-    const std::uint64_t version = reader.read_u64();
-    if (version != kSessionVersion && version != 1) {
-        throw Error("restore: unsupported plan session version " + std::to_string(version));
-    }
     std::unique_ptr<PlanSession> session(new PlanSession(Restoring{}));
     PlanSession& s = *session;
-    s.spec_.algorithm = reader.read_string();
-    s.spec_.seed = reader.read_u64();
-    const std::uint64_t parameter_count = reader.read_length(16);
-    for (std::uint64_t i = 0; i < parameter_count; ++i) {
-        std::string name = reader.read_string();
-        s.spec_.parameters[name] = reader.read_f64();
-    }
-    visit_budget_fields(s.spec_.budget, BudgetReader{reader});
-    s.spec_.bounds.lower = reader.read_f64_vector();
-    s.spec_.bounds.upper = reader.read_f64_vector();
-    s.spec_.initial_guess = reader.read_f64_vector();
-    if (version >= 2) {
-        s.spec_.has_path = reader.read_u8() != 0;
-        if (s.spec_.has_path) {
-            s.spec_.path = read_path(reader);
-        }
-    }
-    validate_budget(s.spec_.budget);
-
-    const std::string engine = reader.read_string();
-    s.optimizer_ =
-        Optimizer::restore(std::vector<std::uint8_t>(engine.begin(), engine.end()),
-                           plan_optimizer_factory(s.spec_.has_path ? &s.spec_.path : nullptr,
-                                                  s.spec_.parameters, s.spec_.budget));
-    const std::uint64_t reason = reader.read_u64();
-    if (reason > static_cast<std::uint64_t>(StopReason::finished)) {
-        throw Error("restore: corrupt plan session (stop reason " + std::to_string(reason) + ")");
-    }
-    s.has_best_ = reader.read_u8() != 0;
-    s.best_breakdown_ = read_breakdown(reader);
-    s.first_feasible_ = static_cast<std::int64_t>(reader.read_u64());
-    s.elapsed_seconds_ = reader.read_f64();
     std::map<std::uint64_t, CostBreakdown> told;
-    const std::uint64_t told_count = reader.read_length(113);
-    for (std::uint64_t i = 0; i < told_count; ++i) {
-        const std::uint64_t id = reader.read_u64();
-        told.emplace(id, read_breakdown(reader));
-    }
+    SnapshotArchive archive(reader);
+    s.snapshot_fields(archive, told);
     reader.expect_end();
 
-    s.stop_reason_ = static_cast<StopReason>(reason);
     if (!s.stopped()) {
         s.batch_ = s.optimizer_->ask();
         if (s.batch_.empty()) {

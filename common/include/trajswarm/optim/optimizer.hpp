@@ -35,7 +35,7 @@
 
 #include "trajswarm/core/byte_stream.hpp"
 #include "trajswarm/core/random.hpp"
-#include "trajswarm/optim/snapshot_archive.hpp"
+#include "trajswarm/core/snapshot_archive.hpp"
 
 namespace trajswarm {
 

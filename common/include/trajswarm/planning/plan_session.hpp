@@ -107,6 +107,7 @@ class PlanSession {
   private:
     struct Restoring {};
     explicit PlanSession(Restoring) {}
+    void snapshot_fields(SnapshotArchive& archive, std::map<std::uint64_t, CostBreakdown>& told);
     void start_next_iteration();
     void complete_iteration(double elapsed_seconds, const IterationCheck& check);
 
