@@ -30,6 +30,20 @@ std::vector<unsigned char> make_active_pairs(const Scenario& scenario) {
     return active;
 }
 
+// Per body, the obstacles of `obstacles` (ascending) it is checked against.
+BodyObstaclePairs make_pairs(const CollisionBroadPhase& broad, const std::vector<int>& obstacles) {
+    BodyObstaclePairs pairs;
+    pairs.begin.push_back(0);
+    for (std::size_t b = 0; b < broad.bodies().size(); ++b) {
+        for (const int o : obstacles) {
+            if (broad.active(b, static_cast<std::size_t>(o)))
+                pairs.obstacle.push_back(o);
+        }
+        pairs.begin.push_back(static_cast<int>(pairs.obstacle.size()));
+    }
+    return pairs;
+}
+
 }  // namespace
 
 CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
@@ -46,8 +60,11 @@ CostModel::CostModel(const Scenario& scenario, CollisionSearch search)
         throw Error("cost: at least 3 samples are needed for a rest-to-rest timing, got " +
                     std::to_string(scenario_.samples));
     }
+    std::vector<int> all_obstacles;
     for (std::size_t o = 0; o < obstacles_.size(); ++o)
-        all_obstacles_.push_back(static_cast<int>(o));
+        all_obstacles.push_back(static_cast<int>(o));
+    all_pairs_ = make_pairs(broad_phase_, all_obstacles);
+    near_pairs_ = make_pairs(broad_phase_, broad_phase_.near_obstacles());
     for (const JointLimits& l : scenario_.robot.limits()) {
         velocity_limits_.push_back(l.velocity);
         acceleration_limits_.push_back(l.acceleration);
@@ -88,6 +105,8 @@ CostWorkspace::CostWorkspace(const CostModel& model)
                           static_cast<std::size_t>(model.samples())),
       body_bounds(model.broad_phase().bodies().size() * model.obstacle_queries().size()),
       previous_body_bounds(body_bounds.size()),
+      chain_bounds(body_bounds.size()),
+      previous_chain_bounds(body_bounds.size()),
       body_computed(body_bounds.size(), 0),
       previous_body_computed(body_bounds.size(), 0),
       obstacle_scratch(model.obstacle_queries().size()),
@@ -167,15 +186,17 @@ struct CollisionTotals {
 };
 
 // The collision criteria of the trajectory whose sphere and body centres are in the workspace,
-// against the obstacles of `obstacles` (ascending indices). Terms are added in the order of the
-// exhaustive loop (sample; then sphere, obstacle; then the segment's sweep, sphere, obstacle),
-// skipping only pairs the broad phase shows to add nothing: at a sample, pairs whose bound is at
-// least the margin and the smallest clearance found so far (no penalty, no collision, no new
-// minimum); on a segment, pairs whose bounds at both ends already certify it
-// (f_k + f_k+1 - L > 0, rounding being monotone). So the totals equal the exhaustive ones to the
-// bit.
+// against the (body, obstacle) pairs of `pairs` (obstacles ascending per body). Terms are added in
+// the order of the exhaustive loop (sample; then sphere, obstacle; then the segment's sweep,
+// sphere, obstacle), skipping only pairs the broad phase shows to add nothing: at a sample, pairs
+// whose bound is at least the margin and the smallest clearance found so far (no penalty, no
+// collision, no new minimum); on a segment, pairs whose bounds at both ends already certify it
+// (f_k + f_k+1 - L > 0, rounding being monotone; where the exact distances were computed, their
+// smallest is the bound). So the totals equal the exhaustive ones to the bit. Computing more
+// exact distances than needed never changes them: a pair within the threshold at the previous
+// sample skips its bound and goes straight to them.
 CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
-                               const std::vector<int>& obstacles, double inv_margin) {
+                               const BodyObstaclePairs& pairs, double inv_margin) {
     const auto& spheres = model.robot().collision_spheres();
     const auto& queries = model.obstacle_queries();
     const CollisionBroadPhase& broad = model.broad_phase();
@@ -187,7 +208,8 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
     const std::size_t n_bodies = bodies.size();
     const int n = model.samples();
     int* const needed = ws.obstacle_scratch.data();
-    const unsigned char* const active = broad.active_flags();
+    const int* const pair_begin = pairs.begin.data();
+    const int* const pair_obstacle = pairs.obstacle.data();
     const ObstacleQuery* const query = queries.data();
     const CollisionSphere* const sphere = spheres.data();
     const CollisionBody* const body_list = bodies.data();
@@ -199,14 +221,15 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         const Eigen::Vector3d* body_centres = &ws.sample_body_centres[k * n_bodies];
         const Eigen::Vector3d* previous = k > 0 ? centres - n_spheres : nullptr;
         const Eigen::Vector3d* previous_body_centres = k > 0 ? body_centres - n_bodies : nullptr;
-        // Raw pointers, loaded once per sample: the flag stores (unsigned char) may alias
-        // anything, so the compiler would reload every vector's data through `ws` after each.
+        // Raw pointers, loaded once per sample.
         double* const distances = ws.pair_distances.data();
         double* const previous_distances = ws.previous_pair_distances.data();
         double* const bounds = ws.body_bounds.data();
         const double* const previous_bounds = ws.previous_body_bounds.data();
-        unsigned char* const computed = ws.body_computed.data();
-        unsigned char* const previous_computed = ws.previous_body_computed.data();
+        int* const computed = ws.body_computed.data();
+        int* const previous_computed = ws.previous_body_computed.data();
+        double* const chain = ws.chain_bounds.data();
+        const double* const previous_chain = ws.previous_chain_bounds.data();
         bool colliding = false;
         bool uncertified = false;
         for (std::size_t b = 0; b < n_bodies; ++b) {
@@ -217,28 +240,35 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                 k > 0 ? (body_centres[b] - previous_body_centres[b]).norm() + kMoveRounding
                       : std::numeric_limits<double>::infinity();
             int n_needed = 0;
-            for (const int o : obstacles) {
+            for (int i = pair_begin[b]; i < pair_begin[b + 1]; ++i) {
+                const int o = pair_obstacle[i];
                 const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
                 computed[g] = 0;
-                if (!active[g]) {
-                    bounds[g] = std::numeric_limits<double>::infinity();
-                    continue;
-                }
                 double bound = -std::numeric_limits<double>::infinity();
-                if (!exhaustive) {
+                if (!exhaustive && !(k > 0 && previous_bounds[g] < threshold)) {
+                    // (A pair whose spheres were within the threshold at the previous sample
+                    // goes straight to the exact distances: its bound would not spare them.)
                     if (k > 0)
-                        bound = previous_bounds[g] - moved;
+                        bound = previous_chain[g] - moved;
                     if (!(bound >= threshold)) {
                         bound = std::max(bound,
                                          broad.lower_bound(queries, b, static_cast<std::size_t>(o),
                                                            body_centres[b], threshold));
                     }
                 }
+                chain[g] = bound;
                 bounds[g] = bound;
                 if (bound < threshold) {
                     computed[g] = 1;
                     needed[n_needed++] = o;
                 }
+            }
+            for (int i = 0; i < n_needed; ++i) {
+                // The smallest exact distance of the body's spheres: the tightest bound for the
+                // segments on either side (not one to carry to the next sample: the spheres
+                // move farther than the body's centre when it turns).
+                bounds[b * n_obstacles + static_cast<std::size_t>(needed[i])] =
+                    std::numeric_limits<double>::infinity();
             }
             for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
                 const double radius = sphere[s].radius;
@@ -246,6 +276,8 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     const std::size_t o = static_cast<std::size_t>(needed[i]);
                     const double d = signed_distance(query[o], centres[s], radius);
                     distances[s * n_obstacles + o] = d;
+                    double& body_bound = bounds[b * n_obstacles + o];
+                    body_bound = std::min(body_bound, d);
                     out.min_clearance = std::min(out.min_clearance, d);
                     if (d < margin) {
                         const double r = 1.0 - d * inv_margin;
@@ -268,15 +300,14 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                 out.max_travel = std::max(out.max_travel, travel);
                 segment_travel = std::max(segment_travel, travel);
                 int n_needed = 0;
-                for (const int o : obstacles) {
+                for (int i = pair_begin[b]; i < pair_begin[b + 1]; ++i) {
+                    const int o = pair_obstacle[i];
                     const std::size_t g = b * n_obstacles + static_cast<std::size_t>(o);
-                    if (!active[g])
-                        continue;
                     if (!exhaustive && previous_bounds[g] + bounds[g] - travel > 0)
                         continue;
                     // The exact distances at both ends, where the sample did not need them.
                     for (int pass = 0; pass < 2; ++pass) {
-                        unsigned char& done = pass == 0 ? computed[g] : previous_computed[g];
+                        int& done = pass == 0 ? computed[g] : previous_computed[g];
                         if (done)
                             continue;
                         const Eigen::Vector3d* at = pass == 0 ? centres : previous;
@@ -314,6 +345,7 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
         std::swap(ws.pair_distances, ws.previous_pair_distances);
         std::swap(ws.body_bounds, ws.previous_body_bounds);
         std::swap(ws.body_computed, ws.previous_body_computed);
+        std::swap(ws.chain_bounds, ws.previous_chain_bounds);
         if (colliding)
             ++out.colliding_samples;
     }
@@ -406,10 +438,10 @@ CostBreakdown collision_criteria(const CostModel& model, CostWorkspace& ws) {
         const CollisionBroadPhase& broad = model.broad_phase_;
         const bool exhaustive = model.search_ == CollisionSearch::kExhaustive;
         CollisionTotals totals = collision_pass(
-            model, ws, exhaustive ? model.all_obstacles_ : broad.near_obstacles(), inv_margin);
+            model, ws, exhaustive ? model.all_pairs_ : model.near_pairs_, inv_margin);
         if (!exhaustive && !broad.dropped_obstacles().empty() &&
             !account_for_dropped(model, ws, totals)) {
-            totals = collision_pass(model, ws, model.all_obstacles_, inv_margin);
+            totals = collision_pass(model, ws, model.all_pairs_, inv_margin);
         }
         out.obstacle = totals.obstacle;
         out.min_clearance = totals.min_clearance;

@@ -55,6 +55,11 @@ struct CostBreakdown {
 
 class CostWorkspace;
 
+// (body, obstacle) pairs grouped by body: body b's obstacles are obstacle[begin[b] .. begin[b+1]).
+struct BodyObstaclePairs {
+    std::vector<int> begin, obstacle;
+};
+
 // How evaluate() finds the sphere-obstacle pairs that matter. Both give the same results to the
 // bit (tests/unit/test_collision_broad_phase.cpp); kExhaustive computes every pair at every
 // sample and is kept as the reference for tests.
@@ -100,8 +105,10 @@ class CostModel {
     CollisionBroadPhase broad_phase_;
     std::vector<double> velocity_limits_, acceleration_limits_;
     std::optional<DynamicsModel> torque_dynamics_;
-    std::vector<int> all_obstacles_;  // 0 .. n - 1
-    JointCosSin start_trig_;          // of the start joints
+    // Per body b, the obstacles it is checked against are obstacle[begin[b] .. begin[b + 1]):
+    // all of them, and those the broad phase keeps (near_obstacles()).
+    BodyObstaclePairs all_pairs_, near_pairs_;
+    JointCosSin start_trig_;  // of the start joints
     // Per sample k (u = k / (samples - 1)), what depends on u alone: the knot span and basis
     // functions (degree + 1 per sample) and the orientation, as a quaternion and a matrix.
     std::vector<int> sample_spans_;
@@ -126,11 +133,14 @@ class CostWorkspace {
     std::vector<double> pair_distances, previous_pair_distances;
     std::optional<DynamicsData> torque_data;  // when the model has torque_dynamics()
     // Collision pass: every sample's sphere centres (sample-major, spheres per sample) and body
-    // centres, and per (body, obstacle) the broad phase's bound and whether the exact distances
-    // were computed, at the current and previous sample.
+    // centres, and per (body, obstacle) at the current and previous sample: a lower bound on the
+    // distances of the body's spheres (the smallest exact one where they were computed), the
+    // broad phase's bound on the body's bounding sphere (carried from sample to sample), and
+    // whether the exact distances were computed.
     std::vector<Eigen::Vector3d> sample_sphere_centres, sample_body_centres;
     std::vector<double> body_bounds, previous_body_bounds;
-    std::vector<unsigned char> body_computed, previous_body_computed;
+    std::vector<double> chain_bounds, previous_chain_bounds;
+    std::vector<int> body_computed, previous_body_computed;  // (int: a char store aliases all)
     std::vector<int> obstacle_scratch;
     std::vector<double> segment_travel;  // per segment k - 1 -> k, the largest sphere travel
 };
