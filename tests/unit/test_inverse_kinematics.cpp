@@ -80,9 +80,9 @@ TEST(InverseKinematics, RoundTripOn100000RandomConfigurations) {
         ASSERT_LT(best, 1e-6) << "original configuration not among the solutions, sample " << n;
         // The labelled branch of q reproduces q.
         IkBranch branch = ik.branch_of(q.data());
-        double nearest[6];
-        ASSERT_TRUE(ik.solve_nearest(target, q.data(), nearest, &branch));
-        ASSERT_LT(joint_distance(model, nearest, q.data()), 1e-6);
+        const IkNearest nearest = ik.solve_nearest(target, q, branch);
+        ASSERT_TRUE(nearest.found);
+        ASSERT_LT(joint_distance(model, nearest.joints.data(), q.data()), 1e-6);
     }
     EXPECT_LT(worst_position, 1e-9);
     EXPECT_LT(worst_rotation, 1e-9);
@@ -145,9 +145,9 @@ TEST(InverseKinematics, SingularConfigurationsGiveFiniteValidSolutions) {
             EXPECT_LT(e.position, 1e-9);
             EXPECT_LT(e.rotation, 1e-8);
         }
-        double nearest[6];
-        ASSERT_TRUE(ik.solve_nearest(target, q.data(), nearest));
-        PoseError e = pose_error(model, check, nearest, target);
+        const IkNearest nearest = ik.solve_nearest(target, q);
+        ASSERT_TRUE(nearest.found);
+        PoseError e = pose_error(model, check, nearest.joints.data(), target);
         EXPECT_LT(e.position, 1e-9);
     }
 }
@@ -159,9 +159,9 @@ TEST(InverseKinematics, UnreachablePoseHasNoSolution) {
     Transform far;
     far.translation = Eigen::Vector3d(3.0, 0.0, 1.0);
     EXPECT_EQ(ik.solve(far, set), 0);
-    double q[6];
-    const double ref[6] = {0, 0, 0, 0, 0, 0};
-    EXPECT_FALSE(ik.solve_nearest(far, ref, q));
+    const IkNearest none = ik.solve_nearest(far, Joints{});
+    EXPECT_FALSE(none.found);
+    EXPECT_FALSE(none.outside_limits);
 }
 
 TEST(InverseKinematics, EightBranchesWithDistinctLabelsForAGenericPose) {
@@ -232,8 +232,8 @@ TEST(InverseKinematics, RefusesChainsWithoutClosedForm) {
 }
 
 // The cosines and sines the solver hands on agree with those of its joints up to rounding, and the
-// frames forward kinematics builds from them with the frames from the joints; the value-returning
-// solve_nearest and solve_continuous give the very joints of the pointer forms.
+// frames forward kinematics builds from them with the frames from the joints; solve_nearest on
+// the branch and solve_continuous, both from the joints themselves, give the very same joints.
 TEST(InverseKinematics, HandsOnTheCosinesAndSinesOfItsJoints) {
     const RobotModel model = test::load_kr15();
     InverseKinematics ik(model);
@@ -248,15 +248,10 @@ TEST(InverseKinematics, HandsOnTheCosinesAndSinesOfItsJoints) {
         const IkBranch branch = ik.branch_of(q.data());
         const IkContinuation next = ik.solve_continuous(data.flange, reference, branch);
         ASSERT_EQ(next.status, IkStatus::kOk) << "sample " << n;
-        double pointer_q[6];
-        ASSERT_EQ(ik.solve_continuous(data.flange, q.data(), branch, pointer_q), IkStatus::kOk);
         const IkNearest nearest = ik.solve_nearest(data.flange, reference, branch);
-        double pointer_nearest[6];
         ASSERT_TRUE(nearest.found);
-        ASSERT_TRUE(ik.solve_nearest(data.flange, q.data(), pointer_nearest, &branch));
         for (int j = 0; j < kArmJoints; ++j) {
-            ASSERT_EQ(next.joints[j], pointer_q[j]);
-            ASSERT_EQ(nearest.joints[j], pointer_nearest[j]);
+            ASSERT_EQ(next.joints[j], nearest.joints[j]);
             worst_trig =
                 std::max({worst_trig, std::abs(next.trig.cos[j] - std::cos(next.joints[j])),
                           std::abs(next.trig.sin[j] - std::sin(next.joints[j]))});

@@ -248,8 +248,9 @@ TEST(TrajectoryExport, DenseRecheckMatchesAnIndependentComputation) {
         if (k > 0) {
             const double u = static_cast<double>(k) / (t.dense.samples - 1);
             Transform target{model.path().orientation_at(u).toRotationMatrix(), curve.point(u)};
-            ASSERT_TRUE(
-                model.ik().solve_nearest(target, previous.data(), q.data(), &c.scenario.branch));
+            const IkNearest nearest = model.ik().solve_nearest(target, previous, c.scenario.branch);
+            ASSERT_TRUE(nearest.found);
+            q = nearest.joints;
         }
         for (int j = 0; j < 6; ++j) {
             worst_joint_gap = std::max(worst_joint_gap, std::abs(q[j] - t.dense_joints(j, k)));

@@ -11,12 +11,12 @@
 
 #include "test_support.hpp"
 #include "trajswarm/core/error.hpp"
-#include "trajswarm/robot/inverse_kinematics.hpp"
-#include "trajswarm/robot/kinematics.hpp"
 #include "trajswarm/planning/planner.hpp"
 #include "trajswarm/problem/scenario.hpp"
 #include "trajswarm/problem/trajectory_check.hpp"
 #include "trajswarm/problem/trajectory_export.hpp"
+#include "trajswarm/robot/inverse_kinematics.hpp"
+#include "trajswarm/robot/kinematics.hpp"
 
 namespace trajswarm::test {
 namespace {
@@ -69,9 +69,9 @@ TEST(TrajectoryTruth, PathFollowingNeverRewrapsAJoint) {
         std::array<double, 6> target_q = q;
         target_q[0] = 3.0 + 0.01 * step;  // passes 3.2289 at step 23
         forward_kinematics(robot, target_q.data(), data);
-        std::array<double, 6> out{};
-        const IkStatus status =
-            ik.solve_continuous(data.flange, previous.data(), branch, out.data());
+        const IkContinuation next = ik.solve_continuous(data.flange, previous, branch);
+        const IkStatus status = next.status;
+        const Joints out = next.joints;
         ASSERT_NE(status, IkStatus::kUnreachable);
         for (int j = 0; j < 6; ++j)
             EXPECT_LE(std::abs(out[j] - previous[j]), 0.05) << "step " << step << " joint " << j;
@@ -79,9 +79,9 @@ TEST(TrajectoryTruth, PathFollowingNeverRewrapsAJoint) {
             EXPECT_EQ(status, IkStatus::kOutsideLimits) << "step " << step;
             saw_outside = true;
             // What the old path following did: a full turn of axis 1 between two samples.
-            std::array<double, 6> wrapped{};
-            ASSERT_TRUE(ik.solve_nearest(data.flange, previous.data(), wrapped.data(), &branch));
-            EXPECT_GT(std::abs(wrapped[0] - previous[0]), 6.0);
+            const IkNearest wrapped = ik.solve_nearest(data.flange, previous, branch);
+            ASSERT_TRUE(wrapped.found);
+            EXPECT_GT(std::abs(wrapped.joints[0] - previous[0]), 6.0);
         } else {
             EXPECT_EQ(status, IkStatus::kOk) << "step " << step;
         }
@@ -228,10 +228,10 @@ TEST(TrajectoryTruth, ToolCentrePointAndVolume) {
         EXPECT_LT((with_tool.translation - expected.translation).norm(), 1e-12);
         EXPECT_LT((with_tool.rotation - expected.rotation).norm(), 1e-12);
         // The IK solves for the TCP.
-        std::array<double, 6> back{};
-        ASSERT_TRUE(ik.solve_nearest(with_tool, q.data(), back.data()));
+        const IkNearest back = ik.solve_nearest(with_tool, q);
+        ASSERT_TRUE(back.found);
         for (int j = 0; j < 6; ++j)
-            EXPECT_NEAR(back[j], q[j], 1e-7);
+            EXPECT_NEAR(back.joints[j], q[j], 1e-7);
     }
     int tool_spheres = 0;
     for (const CollisionSphere& s : robot.collision_spheres())

@@ -308,13 +308,14 @@ PoseEntry parse_start_pose(const Reader& reader, const YAML::Node& start,
         reader.fail("start.branch", "missing required field (a start pose needs its branch)",
                     start);
     scenario.branch = entry.branch;
-    const std::array<double, 6> zero{};
-    if (!ik.solve_nearest(entry.pose.to_transform(), zero.data(), scenario.start_joints.data(),
-                          &scenario.branch)) {
+    const IkNearest nearest =
+        ik.solve_nearest(entry.pose.to_transform(), Joints{}, scenario.branch);
+    if (!nearest.found) {
         reader.fail_plain("the start pose is unreachable on branch " + scenario.branch.to_string() +
                           " within the joint limits (" +
                           reachable_branches(ik, entry.pose.to_transform()) + ")");
     }
+    scenario.start_joints = nearest.joints;
     return entry;
 }
 
@@ -512,12 +513,12 @@ void check_imposed_poses(const Reader& reader, const InverseKinematics& ik, Scen
         const std::string what =
             imposed.name == "goal" ? std::string("the goal") : "via '" + imposed.name + "'";
         const Transform target = imposed.pose.to_transform();
-        std::array<double, 6> q{};
-        if (!ik.solve_nearest(target, scenario.start_joints.data(), q.data(), &scenario.branch)) {
+        const IkNearest nearest = ik.solve_nearest(target, scenario.start_joints, scenario.branch);
+        if (!nearest.found) {
             reader.fail_plain(what + " is unreachable on branch " + scenario.branch.to_string() +
                               " within the joint limits (" + reachable_branches(ik, target) + ")");
         }
-        check_clear(reader, robot, scenario.obstacles, q.data(),
+        check_clear(reader, robot, scenario.obstacles, nearest.joints.data(),
                     (imposed.name == "goal" ? std::string("goal") : "via '" + imposed.name + "'") +
                         " configuration",
                     margin, scenario.warnings);

@@ -53,12 +53,15 @@ Eigen::MatrixXd sample_joints(const CostModel& model, const NurbsCurve& curve, i
         Transform target;
         target.rotation = model.path().orientation_at(u).toRotationMatrix();
         target.translation = curve.point(u);
-        const double* previous = joints.col(k - 1).data();
-        double* q = joints.col(k).data();
-        const IkStatus st = model.ik().solve_continuous(target, previous, scenario.branch, q);
-        if (st != IkStatus::kOk) {
-            std::copy(previous, previous + 6, q);
-            status[static_cast<std::size_t>(k)] = st == IkStatus::kOutsideLimits
+        Joints previous;
+        std::copy(joints.col(k - 1).data(), joints.col(k - 1).data() + kArmJoints,
+                  previous.begin());
+        const IkContinuation ik = model.ik().solve_continuous(target, previous, scenario.branch);
+        // Off the branch or out of range: hold the previous configuration, as the cost does.
+        const Joints& q = ik.status == IkStatus::kOk ? ik.joints : previous;
+        std::copy(q.begin(), q.end(), joints.col(k).data());
+        if (ik.status != IkStatus::kOk) {
+            status[static_cast<std::size_t>(k)] = ik.status == IkStatus::kOutsideLimits
                                                       ? SampleStatus::joint_limit
                                                       : SampleStatus::unreachable;
         }

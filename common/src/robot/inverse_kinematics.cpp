@@ -444,16 +444,6 @@ IkContinuation InverseKinematics::solve_continuous(const Transform& flange, cons
     return out;
 }
 
-IkStatus InverseKinematics::solve_continuous(const Transform& flange, const double* previous,
-                                             IkBranch branch, double* q_out) const {
-    Joints from;
-    std::copy(previous, previous + kArmJoints, from.begin());
-    const IkContinuation result = solve_continuous(flange, from, branch);
-    if (result.status != IkStatus::kUnreachable)
-        std::copy(result.joints.begin(), result.joints.end(), q_out);
-    return result.status;
-}
-
 IkBranch InverseKinematics::branch_of(const double* q) const {
     KinematicsData data(*model_);
     forward_kinematics(*model_, q, data);

@@ -96,8 +96,9 @@ class InverseKinematics {
     IkNearest solve_nearest(const Transform& flange, const Joints& reference) const;
     IkNearest solve_nearest(const Transform& flange, const Joints& reference,
                             IkBranch only_branch) const;
-    // The same through pointers to 6 values (kept for callers not yet moved to Joints); if
-    // `outside_limits` is given, it is set when a solution exists but only outside the limits.
+    // The same through pointers to 6 values; if `outside_limits` is given, it is set when a
+    // solution exists but only outside the limits. Kept only for tests/unit/test_scenario.cpp,
+    // which is being split elsewhere: every other caller uses the forms above. Delete with it.
     bool solve_nearest(const Transform& flange, const double* reference, double* q_out,
                        const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr,
                        bool* outside_limits = nullptr) const;
@@ -108,9 +109,6 @@ class InverseKinematics {
     // full turn of the axis between two samples.
     IkContinuation solve_continuous(const Transform& flange, const Joints& previous,
                                     IkBranch branch) const;
-    // The same through pointers to 6 values; q_out is written for kOk and kOutsideLimits.
-    IkStatus solve_continuous(const Transform& flange, const double* previous, IkBranch branch,
-                              double* q_out) const;
 
     // The branch label of joint vector q (the branch whose solution reproduces q).
     IkBranch branch_of(const double* q) const;
