@@ -539,8 +539,13 @@ CostBreakdown evaluate(const CostModel& model, const double* x, CostWorkspace& w
             centres[s] = frames[spheres[s].link_index] * sphere_centres[s];
         Eigen::Vector3d* body_centres =
             &ws.sample_body_centres[static_cast<std::size_t>(k) * n_bodies];
-        for (std::size_t b = 0; b < n_bodies; ++b)
-            body_centres[b] = frames[bodies[b].link_index] * bodies[b].centre;
+        for (std::size_t b = 0; b < n_bodies; ++b) {
+            // A body of one sphere is centred on it (0.5 (c + c) = c exactly): the same point.
+            const CollisionBody& body = bodies[b];
+            body_centres[b] = body.end_sphere - body.first_sphere == 1
+                                  ? centres[body.first_sphere]
+                                  : frames[body.link_index] * body.centre;
+        }
     }
 
     const CostBreakdown collision = collision_criteria(model, ws);
