@@ -35,10 +35,9 @@ BodyObstaclePairs make_pairs(const CollisionBroadPhase& broad, const std::vector
     BodyObstaclePairs pairs;
     pairs.begin.push_back(0);
     for (std::size_t b = 0; b < broad.bodies().size(); ++b) {
-        for (const int o : obstacles) {
+        for (const int o : obstacles)
             if (broad.active(b, static_cast<std::size_t>(o)))
                 pairs.obstacle.push_back(o);
-        }
         pairs.begin.push_back(static_cast<int>(pairs.obstacle.size()));
     }
     return pairs;
@@ -257,18 +256,13 @@ CollisionTotals collision_pass(const CostModel& model, CostWorkspace& ws,
                     }
                 }
                 chain[g] = bound;
-                bounds[g] = bound;
+                // Where the exact distances follow, their smallest is the bound of the segments on
+                // either side (not carried on: a turning body's spheres move more than its centre).
+                bounds[g] = bound < threshold ? std::numeric_limits<double>::infinity() : bound;
                 if (bound < threshold) {
                     computed[g] = 1;
                     needed[n_needed++] = o;
                 }
-            }
-            for (int i = 0; i < n_needed; ++i) {
-                // The smallest exact distance of the body's spheres: the tightest bound for the
-                // segments on either side (not one to carry to the next sample: the spheres
-                // move farther than the body's centre when it turns).
-                bounds[b * n_obstacles + static_cast<std::size_t>(needed[i])] =
-                    std::numeric_limits<double>::infinity();
             }
             for (int s = body.first_sphere; s < body.end_sphere && n_needed > 0; ++s) {
                 const double radius = sphere[s].radius;
