@@ -69,7 +69,7 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
                                      const std::vector<Candidate>& candidates,
                                      std::uint64_t first_batch_id, std::size_t worker_threads) {
     const std::size_t batch_size = batch_size_for(candidates.size(), worker_threads);
-    begin_iteration(iteration, first_batch_id, candidates.size());
+    begin_iteration(iteration, first_batch_id);
     for (std::size_t start = 0; start < candidates.size(); start += batch_size) {
         add_batch(candidates, start, std::min(candidates.size(), start + batch_size), "");
     }
@@ -88,7 +88,7 @@ void BatchScheduler::start_iteration(std::uint64_t iteration,
         return;
     }
     const std::vector<std::size_t> share = apportion(candidates.size(), share_weights(workers));
-    begin_iteration(iteration, first_batch_id, candidates.size());
+    begin_iteration(iteration, first_batch_id);
     std::size_t begin = 0;
     for (std::size_t k = 0; k < workers.size(); ++k) {
         if (share[k] == 0)
@@ -138,14 +138,11 @@ std::vector<double> BatchScheduler::share_weights(const std::vector<WorkerSlot>&
     return weight;
 }
 
-void BatchScheduler::begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id,
-                                     std::size_t candidates) {
+void BatchScheduler::begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id) {
     batches_.clear();
-    costs_.clear();
-    batch_answered_.clear();
+    answered_ = 0;
     iteration_ = iteration;
     next_batch_id_ = std::max(next_batch_id_, first_batch_id);
-    expected_ = candidates;
 }
 
 void BatchScheduler::add_batch(const std::vector<Candidate>& candidates, std::size_t begin,
@@ -155,11 +152,12 @@ void BatchScheduler::add_batch(const std::vector<Candidate>& candidates, std::si
     batch.iteration = iteration_;
     batch.intended_worker = intended_worker;
     batch.dimension = static_cast<std::uint32_t>(candidates[begin].x.size());
+    batch.candidate_ids.reserve(end - begin);
+    batch.values.reserve((end - begin) * batch.dimension);
     for (std::size_t i = begin; i < end; ++i) {
         batch.candidate_ids.push_back(candidates[i].id);
         batch.values.insert(batch.values.end(), candidates[i].x.begin(), candidates[i].x.end());
     }
-    batch_answered_[batch.batch_id] = false;
     batches_.emplace(batch.batch_id, std::move(batch));
 }
 
@@ -181,7 +179,7 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
     // Never-sent batches first, in id order: the worker's own, then anyone's, then another's.
     int chosen_rank = 3;
     for (auto& [id, batch] : batches_) {
-        if (batch_answered_[id] || !batch.assigned_worker.empty())
+        if (batch.answered || !batch.assigned_worker.empty())
             continue;
         const int rank = batch.intended_worker == worker ? 0
                          : batch.intended_worker.empty() ? 1
@@ -199,7 +197,7 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
     // the loop above's to give).
     if (!chosen) {
         for (auto& [id, batch] : batches_) {
-            if (batch_answered_[id] || batch.assigned_worker.empty() || batch.deadline > now ||
+            if (batch.answered || batch.assigned_worker.empty() || batch.deadline > now ||
                 (!own_overdue && batch.assigned_worker == worker))
                 continue;
             if (!chosen || (chosen->assigned_worker == worker && batch.assigned_worker != worker)) {
@@ -221,31 +219,31 @@ const WorkBatch* BatchScheduler::dispatch(const std::string& worker, double now,
 
 const WorkBatch* BatchScheduler::outstanding_batch() const {
     for (const auto& [id, batch] : batches_) {
-        const auto answered = batch_answered_.find(id);
-        if (!batch.assigned_worker.empty() && answered != batch_answered_.end() &&
-            !answered->second)
+        if (!batch.assigned_worker.empty() && !batch.answered)
             return &batch;
     }
     return nullptr;
 }
 
 bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
-                            const std::vector<double>& costs, double evaluation_seconds,
-                            const std::string& worker, std::size_t worker_threads) {
+                            double evaluation_seconds, const std::string& worker,
+                            std::size_t worker_threads) {
     auto it = batches_.find(batch_id);
-    if (it == batches_.end() || batch_answered_[batch_id])
+    if (it == batches_.end() || it->second.answered)
         return false;
-    const WorkBatch& batch = it->second;
-    if (ids.size() != costs.size() || ids.size() != batch.candidate_ids.size())
+    WorkBatch& batch = it->second;
+    if (ids.size() != batch.candidate_ids.size())
         return false;
-    std::vector<std::uint64_t> sorted_answer = ids, sorted_batch = batch.candidate_ids;
-    std::sort(sorted_answer.begin(), sorted_answer.end());
-    std::sort(sorted_batch.begin(), sorted_batch.end());
-    if (sorted_answer != sorted_batch)
-        return false;
-    for (std::size_t i = 0; i < ids.size(); ++i)
-        costs_[ids[i]] = costs[i];
-    batch_answered_[batch_id] = true;
+    // Workers answer in the batch's order: sorted copies only for another order.
+    if (ids != batch.candidate_ids) {
+        std::vector<std::uint64_t> sorted_answer = ids, sorted_batch = batch.candidate_ids;
+        std::sort(sorted_answer.begin(), sorted_answer.end());
+        std::sort(sorted_batch.begin(), sorted_batch.end());
+        if (sorted_answer != sorted_batch)
+            return false;
+    }
+    batch.answered = true;
+    ++answered_;
     if (evaluation_seconds > 0 && !ids.empty()) {
         // Exponential average of the measured per-candidate time (wall time of the batch on the
         // worker); it sets the deadlines.
@@ -272,28 +270,19 @@ bool BatchScheduler::record(std::uint64_t batch_id, const std::vector<std::uint6
 
 void BatchScheduler::release_worker(const std::string& worker) {
     for (auto& [id, batch] : batches_) {
-        if (!batch_answered_[id] && batch.assigned_worker == worker)
+        if (!batch.answered && batch.assigned_worker == worker)
             batch.deadline = 0;
     }
 }
 
 bool BatchScheduler::iteration_complete() const {
-    return !batches_.empty() && costs_.size() == expected_;
-}
-
-void BatchScheduler::results(std::vector<std::uint64_t>& ids, std::vector<double>& costs) const {
-    ids.clear();
-    costs.clear();
-    for (const auto& [id, cost] : costs_) {  // std::map: candidate-id order
-        ids.push_back(id);
-        costs.push_back(cost);
-    }
+    return !batches_.empty() && answered_ == batches_.size();
 }
 
 std::size_t BatchScheduler::outstanding(const std::string& worker) const {
     std::size_t n = 0;
     for (const auto& [id, batch] : batches_) {
-        if (!batch_answered_.at(id) && batch.assigned_worker == worker)
+        if (!batch.answered && batch.assigned_worker == worker)
             ++n;
     }
     return n;
@@ -302,7 +291,7 @@ std::size_t BatchScheduler::outstanding(const std::string& worker) const {
 std::size_t BatchScheduler::undispatched() const {
     std::size_t n = 0;
     for (const auto& [id, batch] : batches_) {
-        if (!batch_answered_.at(id) && batch.assigned_worker.empty())
+        if (!batch.answered && batch.assigned_worker.empty())
             ++n;
     }
     return n;

@@ -1,7 +1,8 @@
 #pragma once
 // Splits one optimiser iteration into batches for workers, tracks which batch is where, re-issues
-// batches whose deadline passed, ignores duplicate answers, and hands the costs back in
-// candidate-id order. Pure logic: time is passed in, no transport, no threads.
+// batches whose deadline passed, and tells a first answer from a duplicate or a foreign one. The
+// costs themselves are not kept here: the PlanSession holds an iteration's results. Pure logic:
+// time is passed in, no transport, no threads.
 #include <cstdint>
 #include <map>
 #include <string>
@@ -41,6 +42,7 @@ struct WorkBatch {
     std::string overdue_holder;   // set by dispatch(): who let it pass its deadline (re-issue)
     double deadline = 0;          // absolute time
     int attempts = 0;
+    bool answered = false;  // record() accepted an answer
 };
 
 // The passes of a dispatch round, narrowest first: every worker takes its own share first, then
@@ -83,13 +85,14 @@ class BatchScheduler {
     const WorkBatch* dispatch(const std::string& worker, double now,
                               DispatchPass pass = DispatchPass::kAnyOverdue);
 
-    // Records an answer from `worker` (empty: the batch's holder), with `worker_threads`
-    // evaluation threads, whose evaluation took `evaluation_seconds`. Returns false (and changes
-    // nothing) for an unknown batch, a batch of another iteration, or a duplicate. Costs are
-    // matched to ids, not to positions.
+    // Records an answer to `batch_id` for the candidates `ids` (in any order) from `worker`
+    // (empty: the batch's holder), with `worker_threads` evaluation threads, whose evaluation
+    // took `evaluation_seconds`. Returns false (and changes nothing) for an unknown batch, a
+    // batch of another iteration, a duplicate, or ids that are not exactly the batch's: only a
+    // first, matching answer may be told to the session.
     bool record(std::uint64_t batch_id, const std::vector<std::uint64_t>& ids,
-                const std::vector<double>& costs, double evaluation_seconds,
-                const std::string& worker = {}, std::size_t worker_threads = 1);
+                double evaluation_seconds, const std::string& worker = {},
+                std::size_t worker_threads = 1);
 
     // Forgets the assignment of every batch held by `worker` (it left): they become due now.
     void release_worker(const std::string& worker);
@@ -98,11 +101,10 @@ class BatchScheduler {
     // duplicates it, so the iteration never waits for the suspect.
     const WorkBatch* outstanding_batch() const;
 
+    // Every batch of the iteration answered (the coordinator asks the PlanSession instead, which
+    // holds the results).
     bool iteration_complete() const;
     bool idle() const { return batches_.empty(); }
-    // All costs of the iteration, in candidate-id order (call when complete). The coordinator
-    // does not use these two: the PlanSession holds the results and says when it is complete.
-    void results(std::vector<std::uint64_t>& ids, std::vector<double>& costs) const;
 
     std::uint64_t next_batch_id() const { return next_batch_id_; }
     std::uint64_t iteration() const { return iteration_; }
@@ -117,8 +119,7 @@ class BatchScheduler {
 
   private:
     // Forgets the previous iteration's batches and answers.
-    void begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id,
-                         std::size_t candidates);
+    void begin_iteration(std::uint64_t iteration, std::uint64_t first_batch_id);
     // Each worker's weight in the split of an iteration (threads, or threads x measured speed).
     std::vector<double> share_weights(const std::vector<WorkerSlot>& workers) const;
     void add_batch(const std::vector<Candidate>& candidates, std::size_t begin, std::size_t end,
@@ -127,10 +128,8 @@ class BatchScheduler {
     SchedulerConfig config_;
     std::uint64_t iteration_ = 0;
     std::uint64_t next_batch_id_ = 0;
-    std::map<std::uint64_t, WorkBatch> batches_;    // this iteration's batches by id
-    std::map<std::uint64_t, double> costs_;         // candidate id -> cost received
-    std::map<std::uint64_t, bool> batch_answered_;  // batch id -> answered
-    std::size_t expected_ = 0;
+    std::map<std::uint64_t, WorkBatch> batches_;  // this iteration's batches by id
+    std::size_t answered_ = 0;                    // batches answered
     double seconds_per_candidate_;
     std::map<std::string, double> worker_thread_seconds_per_candidate_;  // exponential averages
     int reissued_ = 0;

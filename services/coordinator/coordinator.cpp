@@ -357,17 +357,13 @@ void Coordinator::Impl::on_evaluation(const trajswarm_idl::EvaluationBatch& e,
                      e.batch_id(), e.worker_id(), problem);
         return;
     }
-    std::vector<double> totals(results.size());
-    for (std::size_t i = 0; i < results.size(); ++i) {
-        totals[i] = results[i].total;
-    }
     WorkerRegistry& workers = dispatcher.workers();
     if (workers.mark_responsive(e.worker_id())) {
         spdlog::info("worker '{}' answered again: back in service", e.worker_id());
     }
     double seconds = e.evaluation_seconds();
     seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
-    if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds, e.worker_id(),
+    if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), seconds, e.worker_id(),
                              std::max<std::uint32_t>(1, workers.threads(e.worker_id())))) {
         return;  // duplicate, late (other iteration) or not matching the batch
     }

@@ -1,5 +1,5 @@
-// The coordinator's batch scheduling: splitting, dispatch, deadlines and re-issue, duplicates,
-// results in candidate-id order whatever the answer order.
+// The coordinator's batch scheduling: splitting, dispatch, deadlines and re-issue, duplicates and
+// foreign answers, whatever the answer order (the results themselves wait in the PlanSession).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -30,16 +30,9 @@ std::vector<Candidate> candidates(std::size_t n, std::uint64_t first_id = 100) {
     return out;
 }
 
-std::vector<double> costs_for(const WorkBatch& b) {
-    std::vector<double> c;
-    for (auto id : b.candidate_ids)
-        c.push_back(static_cast<double>(id) * 0.5);
-    return c;
-}
-
 }  // namespace
 
-TEST(BatchScheduler, SplitsIntoBatchesAndCompletesInIdOrder) {
+TEST(BatchScheduler, SplitsIntoBatchesAndCompletesOnceEveryBatchIsAnswered) {
     SchedulerConfig config;
     config.batch_size = 16;
     BatchScheduler s(config);
@@ -54,42 +47,58 @@ TEST(BatchScheduler, SplitsIntoBatchesAndCompletesInIdOrder) {
     EXPECT_EQ(sent[1].values.size(), 32u);
     EXPECT_EQ(sent[1].values[2], 17.0);  // candidate 17's first coordinate
     EXPECT_EQ(s.next_batch_id(), 10u);
-    // Answer in reverse order, with shuffled ids inside a batch.
+    // The batches hold every candidate once, in id order.
+    std::vector<std::uint64_t> all;
+    for (const WorkBatch& b : sent)
+        all.insert(all.end(), b.candidate_ids.begin(), b.candidate_ids.end());
+    ASSERT_EQ(all.size(), 40u);
+    for (std::size_t i = 0; i < all.size(); ++i)
+        EXPECT_EQ(all[i], 100 + i);
+    // Answer in reverse order, with shuffled ids inside a batch: the ids are matched as a set.
     std::mt19937 rng(1);
     for (auto it = sent.rbegin(); it != sent.rend(); ++it) {
         std::vector<std::uint64_t> ids = it->candidate_ids;
         std::shuffle(ids.begin(), ids.end(), rng);
-        std::vector<double> c;
-        for (auto id : ids)
-            c.push_back(static_cast<double>(id) * 0.5);
         EXPECT_FALSE(s.iteration_complete());
-        EXPECT_TRUE(s.record(it->batch_id, ids, c, 0.1));
+        EXPECT_EQ(s.outstanding("w1"), static_cast<std::size_t>(sent.rend() - it));
+        EXPECT_TRUE(s.record(it->batch_id, ids, 0.1));
     }
-    ASSERT_TRUE(s.iteration_complete());
-    std::vector<std::uint64_t> ids;
-    std::vector<double> c;
-    s.results(ids, c);
-    ASSERT_EQ(ids.size(), 40u);
-    for (std::size_t i = 0; i < ids.size(); ++i) {
-        EXPECT_EQ(ids[i], 100 + i);
-        EXPECT_EQ(c[i], static_cast<double>(ids[i]) * 0.5);
-    }
+    EXPECT_TRUE(s.iteration_complete());
+    EXPECT_EQ(s.outstanding("w1"), 0u);
+}
+
+TEST(BatchScheduler, AnswersNamingOtherCandidatesAreRefused) {
+    BatchScheduler s(batches_of_five());
+    s.start_iteration(0, candidates(10), 0);
+    const WorkBatch a = *s.dispatch("w1", 0.0);
+    const WorkBatch b = *s.dispatch("w1", 0.0);
+    std::vector<std::uint64_t> fewer(a.candidate_ids.begin(), a.candidate_ids.end() - 1);
+    EXPECT_FALSE(s.record(a.batch_id, fewer, 0.1));
+    std::vector<std::uint64_t> repeated = a.candidate_ids;
+    repeated[1] = repeated[0];
+    EXPECT_FALSE(s.record(a.batch_id, repeated, 0.1));
+    EXPECT_FALSE(s.record(a.batch_id, b.candidate_ids, 0.1));  // the other batch's candidates
+    EXPECT_EQ(s.outstanding("w1"), 2u);
+    EXPECT_TRUE(s.record(a.batch_id, a.candidate_ids, 0.1));
+    EXPECT_FALSE(s.iteration_complete());
+    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, 0.1));
+    EXPECT_TRUE(s.iteration_complete());
 }
 
 TEST(BatchScheduler, DuplicatesAndForeignAnswersAreIgnored) {
     BatchScheduler s;
     s.start_iteration(0, candidates(10), 0);
     const WorkBatch b = *s.dispatch("w1", 0.0);
-    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));
-    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));  // duplicate
-    EXPECT_FALSE(s.record(999, b.candidate_ids, costs_for(b), 0.1));         // unknown batch
+    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, 0.1));
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, 0.1));  // duplicate
+    EXPECT_FALSE(s.record(999, b.candidate_ids, 0.1));         // unknown batch
     std::vector<std::uint64_t> wrong = b.candidate_ids;
     wrong[0] = 12345;
-    EXPECT_FALSE(s.record(b.batch_id, wrong, costs_for(b), 0.1));
+    EXPECT_FALSE(s.record(b.batch_id, wrong, 0.1));
     EXPECT_TRUE(s.iteration_complete());
     // A late answer to the previous iteration's batch after a new iteration started.
     s.start_iteration(1, candidates(10, 200), s.next_batch_id());
-    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.1));
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, 0.1));
 }
 
 TEST(BatchScheduler, OverdueBatchGoesToAnotherWorkerAndFirstAnswerWins) {
@@ -99,7 +108,7 @@ TEST(BatchScheduler, OverdueBatchGoesToAnotherWorkerAndFirstAnswerWins) {
     const WorkBatch b = *s.dispatch("w1", 0.0);
     EXPECT_EQ(s.dispatch("w2", 0.5), nullptr);  // nothing new, nothing overdue
     EXPECT_EQ(s.outstanding("w1"), 2u);
-    EXPECT_TRUE(s.record(a.batch_id, a.candidate_ids, costs_for(a), 0.05));
+    EXPECT_TRUE(s.record(a.batch_id, a.candidate_ids, 0.05));
     // w1 dies holding b; after its deadline b is re-issued to w2.
     const WorkBatch* again = s.dispatch("w2", 10.0);
     ASSERT_NE(again, nullptr);
@@ -107,8 +116,8 @@ TEST(BatchScheduler, OverdueBatchGoesToAnotherWorkerAndFirstAnswerWins) {
     EXPECT_EQ(again->assigned_worker, "w2");
     EXPECT_EQ(again->attempts, 2);
     EXPECT_EQ(s.reissued(), 1);
-    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.05));
-    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, costs_for(b), 0.05));  // w1's late answer
+    EXPECT_TRUE(s.record(b.batch_id, b.candidate_ids, 0.05));
+    EXPECT_FALSE(s.record(b.batch_id, b.candidate_ids, 0.05));  // w1's late answer
     EXPECT_TRUE(s.iteration_complete());
 }
 
@@ -136,7 +145,7 @@ TEST(BatchScheduler, DeadlineFollowsMeasuredSpeed) {
     for (int i = 0; i < 10; ++i) {
         const WorkBatch b = *s.dispatch("w", 0.0);
         // 10 candidates in 2 s: 0.2 s each.
-        s.record(b.batch_id, b.candidate_ids, costs_for(b), 2.0);
+        s.record(b.batch_id, b.candidate_ids, 2.0);
     }
     EXPECT_NEAR(s.seconds_per_candidate(), 0.2, 0.01);
     EXPECT_NEAR(s.deadline_seconds(10), 8.0, 0.5);
@@ -187,7 +196,7 @@ TEST(BatchScheduler, OverdueBatchIsNotOfferedBackToItsHolderWhenAskedNotTo) {
     s.start_iteration(0, candidates(10), 0);
     const WorkBatch lost = *s.dispatch("deaf", 0.0);
     const WorkBatch answered = *s.dispatch("good", 0.0);
-    EXPECT_TRUE(s.record(answered.batch_id, answered.candidate_ids, costs_for(answered), 0.1));
+    EXPECT_TRUE(s.record(answered.batch_id, answered.candidate_ids, 0.1));
     EXPECT_EQ(s.dispatch("deaf", 5.0, DispatchPass::kOthersShares),
               nullptr);  // its own overdue batch only
     const WorkBatch* taken = s.dispatch("good", 5.0, DispatchPass::kOthersShares);
@@ -211,14 +220,14 @@ TEST(BatchScheduler, ReissuedBatchNamesTheWorkerThatLetItPassItsDeadline) {
     EXPECT_EQ(s.dispatch("good", 0.5), nullptr);
     ASSERT_NE(s.outstanding_batch(), nullptr);
     EXPECT_EQ(s.outstanding_batch()->batch_id, first.batch_id);
-    EXPECT_TRUE(s.record(second.batch_id, second.candidate_ids, costs_for(second), 0.1));
+    EXPECT_TRUE(s.record(second.batch_id, second.candidate_ids, 0.1));
     // Past the deadline the deaf worker's batch goes to the good one, naming the deaf one.
     const WorkBatch* again = s.dispatch("good", 5.0);
     ASSERT_NE(again, nullptr);
     EXPECT_EQ(again->batch_id, first.batch_id);
     EXPECT_EQ(again->overdue_holder, "deaf");
     EXPECT_EQ(again->assigned_worker, "good");
-    EXPECT_TRUE(s.record(again->batch_id, again->candidate_ids, costs_for(*again), 0.1));
+    EXPECT_TRUE(s.record(again->batch_id, again->candidate_ids, 0.1));
     EXPECT_EQ(s.outstanding_batch(), nullptr);
     EXPECT_TRUE(s.iteration_complete());
 }
@@ -250,8 +259,7 @@ std::map<std::string, std::size_t> run_iteration(
                 all_ids.insert(all_ids.end(), b->candidate_ids.begin(), b->candidate_ids.end());
                 const double rounds = static_cast<double>((n + w.threads - 1) / w.threads);
                 const double seconds = seconds_per_candidate.at(w.worker) * rounds;
-                EXPECT_TRUE(s.record(b->batch_id, b->candidate_ids, costs_for(*b), seconds,
-                                     w.worker, w.threads));
+                EXPECT_TRUE(s.record(b->batch_id, b->candidate_ids, seconds, w.worker, w.threads));
             }
         }
     }
