@@ -292,6 +292,7 @@ void Coordinator::Impl::fail(RequestRecord& r, const std::string& why) {
 
 // Final best, terminal status with summary, Problem disposed, done record written.
 void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_state forced) {
+    r.stopped_elapsed = r.elapsed(clock.now());  // the exports below are not the optimisation's
     const StopReason reason = r.session->stop_reason();
     idl_state state = forced;
     if (forced == trajswarm_idl::SUCCEEDED && reason == StopReason::cancelled) {

@@ -94,9 +94,11 @@ void RequestPublisher::publish_status(RequestRecord& r, idl_state state, const s
     r.state = state;
     r.reason = reason;
     const double now = clock_.now();
-    const trajswarm_idl::PlanStatus s = status_message(
-        r, state, reason,
-        with_summary && r.session ? std::optional<double>(r.elapsed(now)) : std::nullopt);
+    const trajswarm_idl::PlanStatus s =
+        status_message(r, state, reason,
+                       with_summary && r.session
+                           ? std::optional<double>(r.stopped_elapsed.value_or(r.elapsed(now)))
+                           : std::nullopt);
     r.last_status = s;
     r.last_status_time = now;
     write_status(s);

@@ -73,6 +73,9 @@ struct RequestRecord {
     double elapsed_offset = 0.0;  // wall time of earlier runs (from the checkpoint)
     double waiting_since = 0.0;
     double evaluation_seconds = 0.0;
+    // Wall time of the run when the optimisation stopped (set by finish(), before the final
+    // best is exported and checked): the summary's wall_seconds, like the in-process runner's.
+    std::optional<double> stopped_elapsed;
     std::uint32_t max_threads = 0;
     std::uint64_t evaluations_at_start = 0;
     std::map<std::string, std::uint64_t> answered_by;  // batches accepted per worker
