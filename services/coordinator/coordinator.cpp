@@ -410,9 +410,20 @@ void Coordinator::Impl::after_iteration(RequestRecord& r) {
     if (improved) {
         r.best_publication.pending = true;
     }
-    publisher.publish_due(r, dispatcher.workers().size());
+    publish_due(r);
     publisher.refresh_status(r);
-    save_checkpoint(r);
+}
+
+// Progress and best as their rate limits allow, and the checkpoint with each Progress, written
+// just before it: a restart never resumes behind an iteration a client was shown, and a fast
+// request is checkpointed at most every progress interval instead of after every iteration (the
+// snapshot holds the whole population: at population 256, about 300 KB encoded, checksummed and
+// written per iteration, on a core the workers share).
+void Coordinator::Impl::publish_due(RequestRecord& r) {
+    if (r.progress_publication.due(clock.now(), config.progress_interval_seconds)) {
+        save_checkpoint(r);
+    }
+    publisher.publish_due(r, dispatcher.workers().size());
 }
 
 // --- the loop --------------------------------------------------------------------------------
@@ -438,7 +449,7 @@ void Coordinator::Impl::tick() {
             continue;
         }
         update_waiting(r);
-        publisher.publish_due(r, dispatcher.workers().size());
+        publish_due(r);
         if (r.state == trajswarm_idl::WAITING_FOR_WORKERS && config.no_worker_timeout_seconds > 0 &&
             t - r.waiting_since > config.no_worker_timeout_seconds) {
             fail(r, "no worker appeared within " +

@@ -2,8 +2,8 @@
 // The coordinator service: receives plan requests over DDS, validates them, runs one PlanSession
 // per accepted request, splits every iteration into batches for the live workers (round robin
 // over the running requests), tells the results in candidate-id order, publishes status,
-// progress every iteration and the improved best (rate-limited), checkpoints after every iteration
-// and resumes unfinished requests on start. One thread: DDS listener threads only queue samples
+// progress and the improved best (rate-limited), checkpoints with every progress report and
+// resumes unfinished requests on start. One thread: DDS listener threads only queue samples
 // (docs/protocol.md).
 #include <atomic>
 #include <cstddef>

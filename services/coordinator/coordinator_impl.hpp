@@ -45,6 +45,7 @@ struct Coordinator::Impl {
                 idl_state forced = trajswarm_idl::SUCCEEDED);
     void on_evaluation(const trajswarm_idl::EvaluationBatch& e, const dds::ParticipantId& from);
     void after_iteration(RequestRecord& r);
+    void publish_due(RequestRecord& r);
     void tick();
     void retire_finished(double t);
     void on_request_writers(const std::vector<dds::WriterMatchEvent>& events);

@@ -1,5 +1,6 @@
-// The coordinator's checkpoints: one record per request, rewritten after every iteration and
-// when it finishes, and the resume of the unfinished ones when a coordinator starts.
+// The coordinator's checkpoints: one record per request, rewritten with every Progress (at most
+// every progress interval, coordinator.cpp's publish_due) and when it finishes, and the resume of
+// the unfinished ones when a coordinator starts.
 #include <exception>
 #include <memory>
 #include <utility>
