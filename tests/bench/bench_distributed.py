@@ -3,16 +3,17 @@
 
     /usr/bin/python3 tests/bench/bench_distributed.py --cli build/services/trajswarm \
         [--repeats 5] [--evaluations 64000] [--populations 64,256] [--domain 230] [--out FILE]
-        [--secure]
+        [--secure] [--executors 1,2]
 
 For each population P, plans `two_obstacles` with PSO (swarm_size = P, so every iteration is one
 batch of exactly P candidates) and the same seed in five set-ups:
   in-process with 1 and 2 threads, and over DDS (coordinator + 1 or 2 single-thread workers,
   each worker on a CPU of its own with `--cpus` and the coordinator on the last CPU, as
   docs/deploy.md recommends; and 2 workers again with no `--cpus`, where the kernel places them).
-The set-ups are interleaved within each repetition, each DDS set-up right after the in-process
-one with as many executors, so that machine noise hits them alike; every figure is the median
-over the repetitions. Ratios are given two ways: the ratio of the medians, and the median of the
+With --executors 2 only the 2-thread and 2-worker set-ups run (issue 18's line, in about half
+the time). The set-ups are interleaved within each repetition, each DDS set-up right after the
+in-process one with as many executors, so that machine noise hits them alike; every figure is the
+median over the repetitions. Ratios are given two ways: the ratio of the medians, and the median of the
 per-repetition ratios (each DDS run against the in-process run of the same repetition, seconds
 apart), which a slow phase of the machine spanning a few runs moves less.
 
@@ -130,6 +131,9 @@ def main():
     parser.add_argument("--out", help="write the markdown table here (default: stdout)")
     parser.add_argument("--secure", action="store_true",
                         help="also run 2 workers on the secure loopback profiles (DDS Security)")
+    parser.add_argument("--executors", default="1,2",
+                        help="executor counts to run (default 1,2): 2 runs only the 2-thread "
+                             "and 2-worker set-ups, the issue-18 line")
     args = parser.parse_args()
     cli = os.path.abspath(args.cli)
     deploy = pathlib.Path(args.deploy)
@@ -140,6 +144,12 @@ def main():
     setups = [("in-process", 1), ("dds", 1), ("in-process", 2), ("dds", 2), ("dds-unpinned", 2)]
     if args.secure:
         setups.insert(4, ("dds-secure", 2))
+    executors = {int(e) for e in args.executors.split(",")}
+    if not executors or not executors <= {1, 2}:
+        sys.exit("bench_distributed: --executors takes 1, 2 or 1,2")
+    if args.secure and 2 not in executors:
+        sys.exit("bench_distributed: --secure runs 2 workers: keep 2 in --executors")
+    setups = [s for s in setups if s[1] in executors]
     samples = {}  # (setup, executors, population, budget) -> list of figures
     budgets = (args.evaluations, args.evaluations // 2)
 
@@ -226,7 +236,7 @@ def main():
                       else f"{paired_ratio(kind, executors, population, full):.3f}")
             lines.append(f"| {population} | {label} | {throughput:.0f} | {ratio} | {paired} | "
                          f"{1e3 * idle:.3f} | {1e3 * steady:.3f} | {cost} |")
-    for population in populations:
+    for population in populations if 2 in executors else []:
         two_threads = median("throughput", "in-process", 2, population, full)
         lines.append("")
         for kind, how in (("dds", "with --cpus"), ("dds-unpinned", "unpinned")):
@@ -247,12 +257,15 @@ def main():
                          f"of the plain profile's throughput (median of per-repetition ratios "
                          f"{100 * statistics.median(ratios):.1f}%, from {100 * min(ratios):.1f}% "
                          f"to {100 * max(ratios):.1f}%).")
-    # The machine's own noise in this run: the same 1-thread in-process plan, repetition by
-    # repetition (its spread bounds how far any ratio above can be trusted).
+    # The machine's own noise in this run: the same in-process plan (1 thread, or 2 with
+    # --executors 2), repetition by repetition (its spread bounds how far any ratio above can be
+    # trusted).
     lines.append("")
+    fewest = min(executors)
     for population in populations:
-        reference = [s["throughput"] for s in samples[("in-process", 1, population, full)]]
-        lines.append(f"Machine noise, population {population}: in-process 1 thread from "
+        reference = [s["throughput"] for s in samples[("in-process", fewest, population, full)]]
+        lines.append(f"Machine noise, population {population}: in-process {fewest} "
+                     f"thread{'s' if fewest > 1 else ''} from "
                      f"{min(reference):.0f} to {max(reference):.0f} evaluations/s over the "
                      f"repetitions ({100 * (max(reference) / min(reference) - 1):.0f}% spread).")
     text = "\n".join(lines) + "\n"
