@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <optional>
 
 #include <spdlog/spdlog.h>
 
@@ -11,7 +10,8 @@ namespace trajswarm::coordinator {
 
 std::size_t verify_best_claims(const CostModel& model, const PlanSession& session,
                                const std::vector<std::uint64_t>& ids,
-                               std::vector<CostBreakdown>& results, const std::string& request_id) {
+                               std::vector<CostBreakdown>& results, const std::string& request_id,
+                               std::unique_ptr<CostWorkspace>& workspace) {
     constexpr double kInfinity = std::numeric_limits<double>::infinity();
     const BestPoint& best = session.optimizer().best();
     const double to_beat = best.x.empty() ? kInfinity : best.cost;
@@ -46,7 +46,6 @@ std::size_t verify_best_claims(const CostModel& model, const PlanSession& sessio
     // candidate for the best itself.
     double floor = to_beat;
     std::size_t corrected = 0;
-    std::optional<CostWorkspace> workspace;
     for (const std::size_t i : order) {
         if (!(rank(i) < floor)) {
             break;  // no claim left that would become the best
@@ -56,7 +55,7 @@ std::size_t verify_best_claims(const CostModel& model, const PlanSession& sessio
             break;
         }
         if (!workspace) {
-            workspace.emplace(model);
+            workspace = std::make_unique<CostWorkspace>(model);
         }
         const CostBreakdown actual = evaluate(model, x->data(), *workspace);
         if (results[i].total == actual.total ||

@@ -325,6 +325,7 @@ void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_st
     running.erase(std::remove(running.begin(), running.end(), r.data.request_id), running.end());
     r.finished_at = clock.now();
     r.scheduler.reset();
+    r.claim_workspace.reset();  // before the model it belongs to
     r.model.reset();
     r.session.reset();
     r.checkpoint = Checkpoint();  // its buffers: the record on disk is final
@@ -375,7 +376,7 @@ void Coordinator::Impl::on_evaluation(const trajswarm_idl::EvaluationBatch& e,
     const PlanSession& session = *r.session;
     const auto verify = [&](const std::vector<std::uint64_t>& ids,
                             std::vector<CostBreakdown>& claims) {
-        verify_best_claims(*r.model, session, ids, claims, r.data.request_id);
+        verify_best_claims(*r.model, session, ids, claims, r.data.request_id, r.claim_workspace);
     };
     bool completed = false;
     try {

@@ -66,6 +66,7 @@ struct RequestRecord {
     // The run, while active (accepted, not finished).
     std::unique_ptr<CostModel> model;
     std::unique_ptr<PlanSession> session;
+    std::unique_ptr<CostWorkspace> claim_workspace;  // verify_best_claims', for `model`
     // The iteration's batches and who answered them; the answers themselves wait in the session.
     std::unique_ptr<BatchScheduler> scheduler;
     std::uint64_t revision = 1;
