@@ -21,6 +21,14 @@ ExportOptions interim_export_options() {
     return options;
 }
 
+TrajectoryVerdictSummary verdict_of(const ExportedTrajectory& t) {
+    TrajectoryVerdictSummary v;
+    v.feasible = t.verdict.feasible;
+    v.reason = t.verdict.reasons.empty() ? std::string() : t.verdict.reasons.front();
+    v.duration = t.duration;
+    return v;
+}
+
 // The optimiser ranks a NaN cost as +inf.
 bool same_cost(double total, double ranked) {
     return total == ranked || (std::isnan(total) && std::isinf(ranked));
@@ -64,8 +72,16 @@ trajswarm_idl::PlanStatus RequestPublisher::status_message(
     return s;
 }
 
-// Exports the final best and checks its rows, once per request (about 0.1-0.5 s): the summary's
-// feasible is the same verdict `trajswarm plan` writes to result.json.
+void RequestPublisher::keep_verdict(RequestRecord& r, TrajectoryVerdictSummary v) {
+    spdlog::info("request '{}': exported best {} ({:.4f} s){}{}", r.data.request_id,
+                 v.feasible ? "feasible" : "NOT feasible", v.duration, v.reason.empty() ? "" : ": ",
+                 v.reason);
+    r.trajectory_verdict = std::move(v);
+}
+
+// The verdict on the final best's dense export, once per request: the summary's feasible is the
+// same verdict `trajswarm plan` writes to result.json. The final publish_best() exports it
+// already and keeps its verdict; exported here only if that did not happen (about 25 ms).
 void RequestPublisher::check_final_trajectory(RequestRecord& r) {
     if (r.trajectory_verdict || !r.model || !r.session)
         return;
@@ -74,17 +90,11 @@ void RequestPublisher::check_final_trajectory(RequestRecord& r) {
         return;
     TrajectoryVerdictSummary v;
     try {
-        const ExportedTrajectory t = export_trajectory(*r.model, x);
-        v.feasible = t.verdict.feasible;
-        v.reason = t.verdict.reasons.empty() ? std::string() : t.verdict.reasons.front();
-        v.duration = t.duration;
+        v = verdict_of(export_trajectory(*r.model, x));
     } catch (const Error& e) {
         v.reason = std::string("the best could not be exported: ") + e.what();
     }
-    spdlog::info("request '{}': exported best {} ({:.4f} s){}{}", r.data.request_id,
-                 v.feasible ? "feasible" : "NOT feasible", v.duration, v.reason.empty() ? "" : ": ",
-                 v.reason);
-    r.trajectory_verdict = std::move(v);
+    keep_verdict(r, std::move(v));
 }
 
 void RequestPublisher::publish_status(RequestRecord& r, idl_state state, const std::string& reason,
@@ -128,6 +138,9 @@ void RequestPublisher::publish_best(RequestRecord& r, bool final_export) {
     try {
         const ExportedTrajectory trajectory = export_trajectory(
             *r.model, best.x, final_export ? ExportOptions{} : interim_export_options());
+        if (final_export && !r.trajectory_verdict) {
+            keep_verdict(r, verdict_of(trajectory));  // check_final_trajectory()'s export
+        }
         message = best_trajectory_message(r.data.request_id, optimizer.iteration(),
                                           optimizer.evaluations(), best.cost, r.best_breakdown,
                                           best.x, trajectory);

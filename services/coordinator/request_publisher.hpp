@@ -53,6 +53,7 @@ class RequestPublisher {
 
   private:
     static void check_final_trajectory(RequestRecord& r);
+    static void keep_verdict(RequestRecord& r, TrajectoryVerdictSummary v);
 
     PublicationIntervals intervals_;
     const CoordinatorClock& clock_;
