@@ -144,12 +144,12 @@ def main():
     setups = [("in-process", 1), ("dds", 1), ("in-process", 2), ("dds", 2), ("dds-unpinned", 2)]
     if args.secure:
         setups.insert(4, ("dds-secure", 2))
-    executors = {int(e) for e in args.executors.split(",")}
-    if not executors or not executors <= {1, 2}:
+    executor_counts = {int(e) for e in args.executors.split(",")}
+    if not executor_counts or not executor_counts <= {1, 2}:
         sys.exit("bench_distributed: --executors takes 1, 2 or 1,2")
-    if args.secure and 2 not in executors:
+    if args.secure and 2 not in executor_counts:
         sys.exit("bench_distributed: --secure runs 2 workers: keep 2 in --executors")
-    setups = [s for s in setups if s[1] in executors]
+    setups = [s for s in setups if s[1] in executor_counts]
     samples = {}  # (setup, executors, population, budget) -> list of figures
     budgets = (args.evaluations, args.evaluations // 2)
 
@@ -236,7 +236,7 @@ def main():
                       else f"{paired_ratio(kind, executors, population, full):.3f}")
             lines.append(f"| {population} | {label} | {throughput:.0f} | {ratio} | {paired} | "
                          f"{1e3 * idle:.3f} | {1e3 * steady:.3f} | {cost} |")
-    for population in populations if 2 in executors else []:
+    for population in populations if 2 in executor_counts else []:
         two_threads = median("throughput", "in-process", 2, population, full)
         lines.append("")
         for kind, how in (("dds", "with --cpus"), ("dds-unpinned", "unpinned")):
@@ -261,7 +261,7 @@ def main():
     # --executors 2), repetition by repetition (its spread bounds how far any ratio above can be
     # trusted).
     lines.append("")
-    fewest = min(executors)
+    fewest = min(executor_counts)
     for population in populations:
         reference = [s["throughput"] for s in samples[("in-process", fewest, population, full)]]
         lines.append(f"Machine noise, population {population}: in-process {fewest} "
