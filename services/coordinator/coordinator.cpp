@@ -292,6 +292,7 @@ void Coordinator::Impl::fail(RequestRecord& r, const std::string& why) {
 
 // Final best, terminal status with summary, Problem disposed, done record written.
 void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_state forced) {
+    r.stopped_elapsed = r.elapsed(clock.now());  // the exports below are not the optimisation's
     const StopReason reason = r.session->stop_reason();
     idl_state state = forced;
     if (forced == trajswarm_idl::SUCCEEDED && reason == StopReason::cancelled) {
@@ -324,6 +325,7 @@ void Coordinator::Impl::finish(RequestRecord& r, const std::string& note, idl_st
     running.erase(std::remove(running.begin(), running.end(), r.data.request_id), running.end());
     r.finished_at = clock.now();
     r.scheduler.reset();
+    r.claim_workspace.reset();  // before the model it belongs to
     r.model.reset();
     r.session.reset();
     r.checkpoint = Checkpoint();  // its buffers: the record on disk is final
@@ -357,17 +359,13 @@ void Coordinator::Impl::on_evaluation(const trajswarm_idl::EvaluationBatch& e,
                      e.batch_id(), e.worker_id(), problem);
         return;
     }
-    std::vector<double> totals(results.size());
-    for (std::size_t i = 0; i < results.size(); ++i) {
-        totals[i] = results[i].total;
-    }
     WorkerRegistry& workers = dispatcher.workers();
     if (workers.mark_responsive(e.worker_id())) {
         spdlog::info("worker '{}' answered again: back in service", e.worker_id());
     }
     double seconds = e.evaluation_seconds();
     seconds = std::isfinite(seconds) ? std::clamp(seconds, 0.0, kMaxBatchSeconds) : 0.0;
-    if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), totals, seconds, e.worker_id(),
+    if (!r.scheduler->record(e.batch_id(), e.candidate_ids(), seconds, e.worker_id(),
                              std::max<std::uint32_t>(1, workers.threads(e.worker_id())))) {
         return;  // duplicate, late (other iteration) or not matching the batch
     }
@@ -378,7 +376,7 @@ void Coordinator::Impl::on_evaluation(const trajswarm_idl::EvaluationBatch& e,
     const PlanSession& session = *r.session;
     const auto verify = [&](const std::vector<std::uint64_t>& ids,
                             std::vector<CostBreakdown>& claims) {
-        verify_best_claims(*r.model, session, ids, claims, r.data.request_id);
+        verify_best_claims(*r.model, session, ids, claims, r.data.request_id, r.claim_workspace);
     };
     bool completed = false;
     try {
@@ -413,9 +411,20 @@ void Coordinator::Impl::after_iteration(RequestRecord& r) {
     if (improved) {
         r.best_publication.pending = true;
     }
-    publisher.publish_due(r, dispatcher.workers().size());
+    publish_due(r);
     publisher.refresh_status(r);
-    save_checkpoint(r);
+}
+
+// Progress and best as their rate limits allow, and the checkpoint with each Progress, written
+// just before it: a restart never resumes behind an iteration a client was shown, and a fast
+// request is checkpointed at most every progress interval instead of after every iteration (the
+// snapshot holds the whole population: at population 256, about 300 KB encoded, checksummed and
+// written per iteration, on a core the workers share).
+void Coordinator::Impl::publish_due(RequestRecord& r) {
+    if (r.progress_publication.due(clock.now(), config.progress_interval_seconds)) {
+        save_checkpoint(r);
+    }
+    publisher.publish_due(r, dispatcher.workers().size());
 }
 
 // --- the loop --------------------------------------------------------------------------------
@@ -441,7 +450,7 @@ void Coordinator::Impl::tick() {
             continue;
         }
         update_waiting(r);
-        publisher.publish_due(r, dispatcher.workers().size());
+        publish_due(r);
         if (r.state == trajswarm_idl::WAITING_FOR_WORKERS && config.no_worker_timeout_seconds > 0 &&
             t - r.waiting_since > config.no_worker_timeout_seconds) {
             fail(r, "no worker appeared within " +

@@ -66,6 +66,7 @@ struct RequestRecord {
     // The run, while active (accepted, not finished).
     std::unique_ptr<CostModel> model;
     std::unique_ptr<PlanSession> session;
+    std::unique_ptr<CostWorkspace> claim_workspace;  // verify_best_claims', for `model`
     // The iteration's batches and who answered them; the answers themselves wait in the session.
     std::unique_ptr<BatchScheduler> scheduler;
     std::uint64_t revision = 1;
@@ -73,6 +74,9 @@ struct RequestRecord {
     double elapsed_offset = 0.0;  // wall time of earlier runs (from the checkpoint)
     double waiting_since = 0.0;
     double evaluation_seconds = 0.0;
+    // Wall time of the run when the optimisation stopped (set by finish(), before the final
+    // best is exported and checked): the summary's wall_seconds, like the in-process runner's.
+    std::optional<double> stopped_elapsed;
     std::uint32_t max_threads = 0;
     std::uint64_t evaluations_at_start = 0;
     std::map<std::string, std::uint64_t> answered_by;  // batches accepted per worker
