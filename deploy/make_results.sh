@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the comparison behind docs/results.md: 3 scenarios x 3 algorithms x 10 seeds, each with
+# Runs the comparison behind docs/results.md: 3 scenarios x 4 algorithms (GA, PSO, SA, CMA-ES) x
+# 10 seeds, each with
 # the planner's defaults and a budget of 20,000 evaluations, into out/results/SCENARIO/ALGORITHM/
 # seedN/, then writes docs/results.md from their result.json files; then plans the scenario
 # suite (tests/support/run_suite.py: shipped + deploy/scenarios/suite/, GA/PSO/SA, seeds 1-3, each
@@ -14,6 +15,8 @@
 #   RICHNESS_BENCH=P  bench_path_richness binary (default build/tests/bench/bench_path_richness)
 #   ONLY=richer_paths rewrite only the richer-paths section of docs/results.md (replaced in
 #                     place, the rest of the file kept)
+#   ONLY=main         rerun only the main comparison (GA, PSO, SA, CMA-ES) and rewrite only the
+#                     part of docs/results.md before the suite's section (the rest kept)
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -24,8 +27,8 @@ richness_bench=${RICHNESS_BENCH:-build/tests/bench/bench_path_richness}
 only=${ONLY:-}
 evaluations=20000
 out=out/results
-[ -z "$only" ] || [ "$only" = richer_paths ] ||
-    { echo "make_results.sh: ONLY must be empty or richer_paths, got '$only'" >&2; exit 2; }
+[ -z "$only" ] || [ "$only" = richer_paths ] || [ "$only" = main ] ||
+    { echo "make_results.sh: ONLY must be empty, main or richer_paths, got '$only'" >&2; exit 2; }
 [ -x "$richness_bench" ] ||
     { echo "make_results.sh: no bench_path_richness binary at '$richness_bench'" >&2; exit 2; }
 
@@ -86,7 +89,7 @@ fi
 
 rm -rf "$out"
 for scenario in free one_obstacle two_obstacles; do
-    for algorithm in ga pso sa; do
+    for algorithm in ga pso sa cmaes; do
         for seed in $seeds; do
             dir="$out/$scenario/$algorithm/seed$seed"
             mkdir -p "$dir"
@@ -106,6 +109,16 @@ done
 command="deploy/make_results.sh"
 [ "$threads" = 2 ] || command="THREADS=$threads $command"
 [ "$seeds" = "1 2 3 4 5 6 7 8 9 10" ] || command="SEEDS=\"$seeds\" $command"
+if [ "$only" = main ]; then
+    # Keep everything from the suite's section on (the sections below are appended after it).
+    rest=$(sed -n '/^## The scenario suite/,$p' docs/results.md)
+    [ -n "$rest" ] || { echo "make_results.sh: no suite section in docs/results.md" >&2; exit 1; }
+    /usr/bin/python3 deploy/tools/results_table.py "$out" --command "$command" >docs/results.md.new
+    printf '\n%s\n' "$rest" >>docs/results.md.new
+    mv docs/results.md.new docs/results.md
+    echo "wrote the main tables of docs/results.md"
+    exit 0
+fi
 /usr/bin/python3 deploy/tools/results_table.py "$out" --command "$command" >docs/results.md
 
 suite_status=0

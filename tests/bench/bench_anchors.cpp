@@ -26,6 +26,7 @@
 #include <cstdlib>
 #include <exception>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <memory>
@@ -87,6 +88,15 @@ struct Options {
                                 {"de1220", "15"},     {"de1220", "30"}, {"sade", "15"}};
     std::vector<std::string> shipped{"free", "one_obstacle", "two_obstacles"};
     std::vector<std::string> scenario_dirs;
+    // Best known cost per scenario (tests/bench/data/best_known.tsv): the gap column.
+    std::string best_known_file =
+        std::string(TRAJSWARM_DEPLOY_DIR) + "/../tests/bench/data/best_known.tsv";
+};
+
+// A scenario's best known cost and what found it (a line of best_known.tsv).
+struct BestKnown {
+    double cost = 0;
+    std::string found_by;  // algorithm, seed, evaluations
 };
 
 struct RunOutcome {
@@ -271,19 +281,22 @@ void usage(const char* program) {
         stderr,
         "usage: %s [--budgets LIST] [--seeds N] [--first-seed N] [--ours LIST]\n"
         "          [--anchors LIST] [--scenarios LIST] [--scenario-dir DIR]...\n"
+        "          [--best-known FILE]\n"
         "  --budgets LIST      comma-separated evaluation budgets (default 9901,20000,100000)\n"
         "  --seeds N           runs per scenario, budget and engine (default 10)\n"
         "  --first-seed N      seeds are N, N+1, ... (default 1)\n"
         "  --ours LIST         our engines, subset of %s (default all), each optionally\n"
         "                      with planner parameters ENGINE:NAME=VALUE[:NAME=VALUE...],\n"
-        "                      e.g. cmaes,cmaes:lambda=28\n"
+        "                      e.g. cmaes,cmaes:lambda=28; 'none' for the anchors only\n"
         "  --anchors LIST      pagmo anchors ALGORITHM:POPULATION, ALGORITHM one of cmaes, xnes,\n"
         "                      de1220, sade; POPULATION a number, 'default' (4 + floor(3 ln n))\n"
         "                      or '2x' (default cmaes:default,cmaes:2x,xnes:default,de1220:15,\n"
-        "                      de1220:30,sade:15)\n"
+        "                      de1220:30,sade:15; 'none' for ours only)\n"
         "  --scenarios LIST    shipped scenarios to run (default free,one_obstacle,two_obstacles;\n"
         "                      'none' for none)\n"
         "  --scenario-dir DIR  also every *.yaml of DIR (repeatable)\n"
+        "  --best-known FILE   best known cost per scenario, for the gap column (default\n"
+        "                      tests/bench/data/best_known.tsv; 'none' for no gap column)\n"
         "Prints a markdown report on stdout, progress on stderr.\n",
         program, available_algorithm_list().c_str());
 }
@@ -304,7 +317,9 @@ Options parse_options(int argc, char** argv) {
         } else if (flag == "--ours") {
             o.ours.clear();
             const std::vector<std::string> known = available_algorithms();
-            for (const std::string& text : split(value, ',')) {
+            // 'none': anchors only (they do not depend on our engines, so their figures can be
+            // measured once and compared with several runs of ours).
+            for (const std::string& text : split(value == "none" ? "" : value, ',')) {
                 const std::vector<std::string> parts = split(text, ':');
                 if (parts.empty() ||
                     std::find(known.begin(), known.end(), parts[0]) == known.end()) {
@@ -332,7 +347,7 @@ Options parse_options(int argc, char** argv) {
             }
         } else if (flag == "--anchors") {
             o.anchors.clear();
-            for (const std::string& text : split(value, ',')) {
+            for (const std::string& text : split(value == "none" ? "" : value, ',')) {
                 const std::size_t colon = text.find(':');
                 Anchor anchor{text.substr(0, colon),
                               colon == std::string::npos ? "default" : text.substr(colon + 1)};
@@ -348,6 +363,8 @@ Options parse_options(int argc, char** argv) {
             }
         } else if (flag == "--scenarios") {
             o.shipped = value == "none" ? std::vector<std::string>{} : split(value, ',');
+        } else if (flag == "--best-known") {
+            o.best_known_file = value == "none" ? "" : value;
         } else if (flag == "--scenario-dir") {
             o.scenario_dirs.push_back(value);
         } else {
@@ -357,8 +374,8 @@ Options parse_options(int argc, char** argv) {
     });
     if (o.budgets.empty())
         args.bad_usage("--budgets is empty");
-    if (o.ours.empty() || o.anchors.empty())
-        args.bad_usage("--ours and --anchors need one");
+    if (o.ours.empty() && o.anchors.empty())
+        args.bad_usage("--ours and --anchors are both 'none'");
     return o;
 }
 
@@ -392,6 +409,35 @@ std::vector<NamedScenario> load_scenarios(const Options& o) {
     return scenarios;
 }
 
+// best_known.tsv: '#' comments and lines "scenario<TAB>cost<TAB>algorithm<TAB>seed<TAB>
+// evaluations[<TAB>...]". A missing file is no gap column; a malformed line is an error.
+std::map<std::string, BestKnown> read_best_known(const std::string& path) {
+    std::map<std::string, BestKnown> known;
+    if (path.empty())
+        return known;
+    std::ifstream in(path);
+    if (!in) {
+        std::fprintf(stderr, "bench_anchors: no best-known file %s: no gap column\n", path.c_str());
+        return known;
+    }
+    std::string line;
+    int number = 0;
+    while (std::getline(in, line)) {
+        ++number;
+        if (line.empty() || line[0] == '#')
+            continue;
+        const std::vector<std::string> fields = bench::split(line, '\t', bench::EmptyParts::keep);
+        char* end = nullptr;
+        const double cost = fields.size() >= 5 ? std::strtod(fields[1].c_str(), &end) : 0.0;
+        if (fields.size() < 5 || end == fields[1].c_str() || *end != '\0' || !std::isfinite(cost)) {
+            throw Error(path + ":" + std::to_string(number) +
+                        ": expected scenario, cost, algorithm, seed, evaluations (tab-separated)");
+        }
+        known[fields[0]] = {cost, fields[2] + " seed " + fields[3] + ", " + fields[4] + " evals"};
+    }
+    return known;
+}
+
 std::vector<double> costs_of(const std::vector<RunOutcome>& runs) {
     std::vector<double> costs;
     for (const RunOutcome& run : runs)
@@ -401,6 +447,7 @@ std::vector<double> costs_of(const std::vector<RunOutcome>& runs) {
 
 int run_benchmark(const Options& o) {
     const std::vector<NamedScenario> scenarios = load_scenarios(o);
+    const std::map<std::string, BestKnown> best_known = read_best_known(o.best_known_file);
     for (const NamedScenario& s : scenarios) {
         for (const Anchor& anchor : o.anchors) {
             const std::size_t population =
@@ -458,12 +505,16 @@ int run_benchmark(const Options& o) {
         "(sigma0 0.5 of the bounds), force_bounds; de1220 and sade pagmo defaults; all "
         "ftol=xtol=1e-6, re-evolved when they stop early. Score: lowest cost within the "
         "first N evaluations; p: two-sided exact Wilcoxon rank-sum p-value of the row's "
-        "scores against those of the anchor with the lowest median (marked *).\n\n",
+        "scores against those of the anchor with the lowest median (marked *); gap: the "
+        "median's distance to the scenario's best known cost (%s).\n\n",
         o.seeds, static_cast<unsigned long long>(o.first_seed),
-        static_cast<unsigned long long>(o.first_seed + o.seeds - 1));
+        static_cast<unsigned long long>(o.first_seed + o.seeds - 1),
+        o.best_known_file.empty() ? "not read" : o.best_known_file.c_str());
     for (std::size_t s = 0; s < scenarios.size(); ++s) {
+        const auto known = best_known.find(scenarios[s].name);
         for (std::size_t b = 0; b < o.budgets.size(); ++b) {
             const auto& cell = results[s][b];
+            const bool has_anchor = !o.anchors.empty();
             std::size_t best_anchor = o.ours.size();
             for (std::size_t e = o.ours.size(); e < engines; ++e) {
                 if (bench::summarise_seeds(cell[e]).median_cost <
@@ -474,10 +525,14 @@ int run_benchmark(const Options& o) {
             std::printf("### %s, %llu evaluations (dimension %d)\n\n", scenarios[s].name.c_str(),
                         static_cast<unsigned long long>(o.budgets[b]),
                         scenarios[s].model->dimension());
+            if (known != best_known.end()) {
+                std::printf("Best known cost %.4f (%s).\n\n", known->second.cost,
+                            known->second.found_by.c_str());
+            }
             std::printf(
                 "| engine | median | best | worst | feasible | evaluations | vs best "
-                "anchor: median | p |\n|---|---|---|---|---|---|---|---|\n");
-            const bench::SeedSummary reference = bench::summarise_seeds(cell[best_anchor]);
+                "anchor: median | p | median vs best known |\n"
+                "|---|---|---|---|---|---|---|---|---|\n");
             for (std::size_t e = 0; e < engines; ++e) {
                 const bool ours = e < o.ours.size();
                 const bench::SeedSummary sum = bench::summarise_seeds(cell[e]);
@@ -490,16 +545,23 @@ int run_benchmark(const Options& o) {
                 }
                 char comparison[64] = "";
                 char p_value[32] = "";
-                if (ours) {
+                char gap[32] = "";
+                if (ours && has_anchor) {
+                    const bench::SeedSummary reference = bench::summarise_seeds(cell[best_anchor]);
                     const double difference = sum.median_cost - reference.median_cost;
                     std::snprintf(comparison, sizeof comparison, "%+.4f (%+.1f%%)", difference,
                                   100.0 * difference / reference.median_cost);
                     std::snprintf(p_value, sizeof p_value, "%.3g",
                                   rank_sum_p_value(costs_of(cell[e]), costs_of(cell[best_anchor])));
                 }
-                std::printf("| %s | %.4f | %.4f | %.4f | %d/%d | %s | %s | %s |\n", label.c_str(),
-                            sum.median_cost, sum.best_cost, sum.worst_cost, sum.feasible, o.seeds,
-                            evaluations.c_str(), comparison, p_value);
+                if (known != best_known.end()) {
+                    std::snprintf(
+                        gap, sizeof gap, "%+.2f%%",
+                        100.0 * (sum.median_cost - known->second.cost) / known->second.cost);
+                }
+                std::printf("| %s | %.4f | %.4f | %.4f | %d/%d | %s | %s | %s | %s |\n",
+                            label.c_str(), sum.median_cost, sum.best_cost, sum.worst_cost,
+                            sum.feasible, o.seeds, evaluations.c_str(), comparison, p_value, gap);
             }
             std::printf("\n");
         }

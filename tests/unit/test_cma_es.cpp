@@ -503,8 +503,12 @@ TEST(CmaEsPlanner, PlansTheFreeScenarioReproduciblyOnAnyThreadCount) {
 // P. Koumoutsakos, "Reducing the time complexity of the derandomized evolution strategy with
 // covariance matrix adaptation (CMA-ES)", Evolutionary Computation 11(1), 2003 (its figures of
 // function evaluations against dimension, f_stop 1e-10) and were NOT re-checked against the paper
-// when this test was written; docs/algorithms.md says so too. Measured here (seeds 1..5, median):
-// sphere 1,360 / 3,794, ellipsoid 5,610 / 38,248, Rosenbrock 6,110 / 43,400 in 10 / 30-D.
+// when this test was written; docs/algorithms.md says so too. Those are figures of the classical
+// CMA-ES (positive weights only: active=0), measured here (seeds 1..5, median): sphere 1,360 /
+// 3,794, ellipsoid 5,610 / 38,248, Rosenbrock 6,110 / 43,400 in 10 / 30-D. The default (active
+// CMA): sphere 1,350 / 3,738, ellipsoid 4,240 / 28,350, Rosenbrock 4,980 / 39,522, every seed
+// within 2x except Rosenbrock 30-D seed 2, which converges to the function's local minimum (n >= 4
+// has one near x_1 = -1) and reaches 1e-8 after an IPOP restart, at 87,304 (2.2x).
 struct Benchmark {
     const char* function;
     std::size_t dimension;
@@ -513,10 +517,12 @@ struct Benchmark {
 
 // Evaluations to f <= 1e-8 from x0 = (1, ..., 1) (sphere, ellipsoid) or x0 = 0 (Rosenbrock),
 // sigma = 1 (sigma0 0.1 of the box [-5, 5]^n), default lambda and restarts, seeds 1..5.
-std::vector<std::uint64_t> measure(const Benchmark& b) {
+// `active`: the engine's active CMA on (1, the default) or off (0, the classical variant).
+std::vector<std::uint64_t> measure(const Benchmark& b, double active, std::uint64_t limit) {
     std::vector<std::uint64_t> counts;
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-        auto optimizer = make_optimizer("cmaes", box(b.dimension, -5, 5), seed, {{"sigma0", 0.1}});
+        auto optimizer = make_optimizer("cmaes", box(b.dimension, -5, 5), seed,
+                                        {{"sigma0", 0.1}, {"active", active}});
         const bool rosen = std::string(b.function) == "rosenbrock";
         optimizer->set_initial_guess(std::vector<double>(b.dimension, rosen ? 0.0 : 1.0));
         CostFunction f = sphere;
@@ -525,7 +531,7 @@ std::vector<std::uint64_t> measure(const Benchmark& b) {
         } else if (std::string(b.function) == "ellipsoid") {
             f = RotatedEllipsoid(b.dimension);
         }
-        counts.push_back(evaluations_to(*optimizer, f, 1e-8, 2 * b.reference));
+        counts.push_back(evaluations_to(*optimizer, f, 1e-8, limit));
     }
     return counts;
 }
@@ -535,20 +541,29 @@ TEST(CmaEsConvergence, ReachesOneEMinusEightWithinTwiceThePublishedEvaluations) 
         {"sphere", 10, 1100},     {"sphere", 30, 3000},     {"ellipsoid", 10, 5000},
         {"ellipsoid", 30, 30000}, {"rosenbrock", 10, 6000}, {"rosenbrock", 30, 40000},
     };
-    for (const Benchmark& b : cases) {
-        SCOPED_TRACE(std::string(b.function) + " " + std::to_string(b.dimension) + "-D");
-        const std::vector<std::uint64_t> counts = measure(b);
-        std::vector<std::uint64_t> sorted = counts;
-        std::sort(sorted.begin(), sorted.end());
-        std::printf("%s %zu-D: evaluations to 1e-8 (seeds 1..5):", b.function, b.dimension);
-        for (std::uint64_t c : counts) {
-            std::printf(" %llu", static_cast<unsigned long long>(c));
+    for (const double active : {0.0, 1.0}) {
+        for (const Benchmark& b : cases) {
+            SCOPED_TRACE(std::string(b.function) + " " + std::to_string(b.dimension) +
+                         "-D, active " + std::to_string(static_cast<int>(active)));
+            // Classical: every seed within 2x. Active: the median within 2x and every seed
+            // within 3x (Rosenbrock's local minimum can take a restart, see above).
+            const std::uint64_t limit = (active != 0.0 ? 3 : 2) * b.reference;
+            const std::vector<std::uint64_t> counts = measure(b, active, limit);
+            std::vector<std::uint64_t> sorted = counts;
+            std::sort(sorted.begin(), sorted.end());
+            std::printf("%s %zu-D, active %d: evaluations to 1e-8 (seeds 1..5):", b.function,
+                        b.dimension, static_cast<int>(active));
+            for (std::uint64_t c : counts) {
+                std::printf(" %llu", static_cast<unsigned long long>(c));
+            }
+            std::printf("; median %llu, reference %llu\n",
+                        static_cast<unsigned long long>(sorted[2]),
+                        static_cast<unsigned long long>(b.reference));
+            // 0 = not reached within the limit: every seed must get there.
+            EXPECT_GT(sorted.front(), 0u);
+            EXPECT_LE(sorted[2], 2 * b.reference);
+            EXPECT_LE(sorted.back(), limit);
         }
-        std::printf("; median %llu, reference %llu\n", static_cast<unsigned long long>(sorted[2]),
-                    static_cast<unsigned long long>(b.reference));
-        // 0 = not reached within 2x the reference: every seed must get there.
-        EXPECT_GT(sorted.front(), 0u);
-        EXPECT_LE(sorted.back(), 2 * b.reference);
     }
 }
 

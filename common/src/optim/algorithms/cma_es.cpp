@@ -98,6 +98,8 @@ void CmaEs::fit_to_budget(AlgorithmParameters& parameters, const AlgorithmParame
     // (docs/algorithms.md): at 9,901 and 20,000 evaluations 42 put our best median at or
     // below the best pagmo anchor's in 4 of 6 cells, 14 and 28 in 3; at 2,000 and 4,000 the
     // engine's 14 was 5 to 54% lower than 42. Without max_evaluations: the engine's value.
+    // (Those figures are of the classical update; with active CMA, the default since, 42 is at
+    // or below the best anchor in all 6 cells: docs/algorithms.md.)
     constexpr double kGenerationsAtLeast = 235;
     parameters["lambda"] = budget.max_evaluations > 0
                                ? std::clamp(std::floor(static_cast<double>(budget.max_evaluations) /
@@ -162,6 +164,31 @@ void CmaEs::set_strategy_parameters(std::size_t lambda) {
     c_1_ = 2.0 / ((n + 1.3) * (n + 1.3) + mu_eff_);
     c_mu_ = std::min(1.0 - c_1_,
                      2.0 * (mu_eff_ - 2.0 + 1.0 / mu_eff_) / ((n + 2.0) * (n + 2.0) + mu_eff_));
+    // Active CMA: w'_i = ln((lambda + 1) / 2) - ln i for the worst lambda - mu ranks, scaled to
+    // sum to -min(1 + c_1 / c_mu, 1 + 2 mu_eff^- / (mu_eff + 2), (1 - c_1 - c_mu) / (n c_mu)).
+    negative_weights_.clear();
+    negative_sum_ = 0.0;
+    if (params_.active && lambda > mu_) {
+        double raw_sum = 0.0, raw_squares = 0.0;
+        for (std::size_t i = mu_; i < lambda; ++i) {
+            const double w = log_half - portable_log(static_cast<double>(i + 1));
+            negative_weights_.push_back(w);
+            raw_sum += w;
+            raw_squares += w * w;
+        }
+        if (raw_sum < 0.0) {
+            const double mu_eff_negative = raw_sum * raw_sum / raw_squares;
+            const double scale =
+                std::min({1.0 + c_1_ / c_mu_, 1.0 + 2.0 * mu_eff_negative / (mu_eff_ + 2.0),
+                          (1.0 - c_1_ - c_mu_) / (n * c_mu_)});
+            for (double& w : negative_weights_) {
+                w *= scale / -raw_sum;
+                negative_sum_ += w;
+            }
+        } else {
+            negative_weights_.clear();
+        }
+    }
     chi_n_ = std::sqrt(n) * (1.0 - 1.0 / (4.0 * n) + 1.0 / (21.0 * n * n));
     eigen_gap_ = 1.0 / (10.0 * n * (c_1_ + c_mu_));
 
@@ -170,6 +197,7 @@ void CmaEs::set_strategy_parameters(std::size_t lambda) {
     y_.resize(dim, static_cast<Eigen::Index>(lambda));
     repair_squared_.resize(lambda);
     ranked_costs_.resize(lambda);
+    ranked_negative_.resize(negative_weights_.size());
     order_.resize(lambda);
     if (scratch_.size() < lambda) {
         scratch_.resize(lambda);
@@ -319,14 +347,26 @@ void CmaEs::update_distribution() {
     for (Eigen::Index d = 0; d < dim; ++d) {
         path_c_(d) = (1.0 - c_c_) * path_c_(d) + c_factor * y_w_(d);
     }
+    // Active CMA: the negative weights of the worst ranks, times n / |C^-1/2 y_k|^2 = n / |z_k|^2
+    // (tutorial, eq. 46), so that a long unlucky step cannot shrink C too much.
+    for (std::size_t k = 0; k < negative_weights_.size(); ++k) {
+        const Eigen::Index col = static_cast<Eigen::Index>(order_[mu_ + k]);
+        const double z_squared = z_.col(col).squaredNorm();
+        ranked_negative_[k] = z_squared > 0.0 ? negative_weights_[k] * n / z_squared : 0.0;
+    }
     // Rank-one and rank-mu updates, lower triangle computed and mirrored.
-    const double keep = 1.0 - c_1_ - c_mu_ + (h_sigma ? 0.0 : c_1_ * c_c_ * (2.0 - c_c_));
+    const double keep =
+        1.0 - c_1_ - c_mu_ * (1.0 + negative_sum_) + (h_sigma ? 0.0 : c_1_ * c_c_ * (2.0 - c_c_));
     for (Eigen::Index j = 0; j < dim; ++j) {
         for (Eigen::Index i = j; i < dim; ++i) {
             double rank_mu = 0.0;
             for (std::size_t k = 0; k < mu_; ++k) {
                 const Eigen::Index col = static_cast<Eigen::Index>(order_[k]);
                 rank_mu += weights_[k] * y_(i, col) * y_(j, col);
+            }
+            for (std::size_t k = 0; k < negative_weights_.size(); ++k) {
+                const Eigen::Index col = static_cast<Eigen::Index>(order_[mu_ + k]);
+                rank_mu += ranked_negative_[k] * y_(i, col) * y_(j, col);
             }
             const double value =
                 keep * covariance_(i, j) + c_1_ * path_c_(i) * path_c_(j) + c_mu_ * rank_mu;

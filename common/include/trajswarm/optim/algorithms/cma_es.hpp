@@ -16,12 +16,15 @@
 //   p_c   <- (1 - c_c) p_c + h_s sqrt(c_c (2 - c_c) mu_eff) y_w
 //   C     <- (1 - c_1 - c_mu + c_1 (1 - h_s) c_c (2 - c_c)) C + c_1 p_c p_c^T
 //            + c_mu sum w_i y_i y_i^T                                 (rank-one and rank-mu)
+//            (active CMA, the default: the sum also runs over the lambda - mu worst with
+//            negative weights w_i n / |z_i|^2, and the first factor has c_mu sum_all w_i)
 //   sigma <- sigma exp((c_s / d_s) (|p_s| / E|N(0, I)| - 1))      (cumulative step-size control)
-// with the tutorial's default c_s, d_s, c_c, c_1, c_mu (Table 1, positive weights only) and h_s
-// its stall indicator of p_c. B and D are recomputed (symmetric_eigen.hpp) when more than
-// 1 / (10 n (c_1 + c_mu)) generations have passed since the last decomposition (the tutorial's
-// lazy update; every generation for n = 33, every third for n = 129). If the best and the
-// ceil(0.7 lambda)-th cost are equal, sigma is multiplied by exp(0.2 + c_s / d_s) (flat fitness).
+// with the tutorial's default c_s, d_s, c_c, c_1, c_mu (Table 1; mu_eff from the positive
+// weights) and h_s its stall indicator of p_c. B and D are recomputed (symmetric_eigen.hpp) when
+// more than 1 / (10 n (c_1 + c_mu)) generations have passed since the last decomposition (the
+// tutorial's lazy update; every generation for n = 33, every third for n = 129). If the best and
+// the ceil(0.7 lambda)-th cost are equal, sigma is multiplied by exp(0.2 + c_s / d_s) (flat
+// fitness).
 //
 // Bound handling (the box is hard: the cost is only defined inside it): a sample u_k outside
 // [0, 1]^n is repaired by projection onto the box, and the repaired point is what is evaluated.
@@ -59,6 +62,10 @@
 //  population_growth: 2 [1, 10]       lambda factor per restart.
 //  tol_fun: 1e-12 [0, 1e300]          see tol_fun above (absolute, in cost units).
 //  tol_x: 1e-12 [0, 1]                see tol_x above (relative to sigma0).
+//  active: 1 [0, 1]                   active CMA (tutorial, eqs. 49-53 and 47): the lambda - mu
+//                                     worst candidates enter the rank-mu update with negative
+//                                     weights w_i n / |z_i|^2 (scaled down to keep C positive
+//                                     definite); the mean's update is unchanged.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -94,6 +101,7 @@ struct CmaEsParameters {
     double population_growth = 2;
     double tol_fun = 1e-12;
     double tol_x = 1e-12;
+    bool active = true;
 
     static constexpr const char* kAlgorithm = "cmaes";
     static constexpr double kMaxLambda = 1e6;
@@ -107,6 +115,8 @@ struct CmaEsParameters {
         field(p.population_growth, "population_growth", 1, 10, "lambda factor at each restart");
         field(p.tol_fun, "tol_fun", 0, 1e300, "restart when recent costs vary less than this");
         field(p.tol_x, "tol_x", 0, 1, "restart when the steps fall below this times sigma0");
+        field(p.active, "active", 0, 1,
+              "active CMA: the worst half's negative weights in C's update: 1 on, 0 off");
     }
 };
 
@@ -166,6 +176,8 @@ class CmaEs : public TypedEngine<CmaEsParameters> {
     std::size_t lambda_ = 0;
     std::size_t mu_ = 0;
     std::vector<double> weights_;
+    std::vector<double> negative_weights_;  // ranks mu + 1 .. lambda (active CMA), else empty
+    double negative_sum_ = 0;               // their sum (<= 0)
     double mu_eff_ = 0, c_sigma_ = 0, d_sigma_ = 0, c_c_ = 0, c_1_ = 0, c_mu_ = 0;
     double chi_n_ = 0;      // E|N(0, I)|
     double eigen_gap_ = 0;  // generations between decompositions
@@ -192,6 +204,7 @@ class CmaEs : public TypedEngine<CmaEsParameters> {
     // Scratch (sized with lambda or n, never serialised).
     SymmetricEigen eigen_;
     std::vector<double> ranked_costs_;
+    std::vector<double> ranked_negative_;  // this generation's active weights, by rank
     std::vector<std::size_t> order_;
     mutable std::vector<double> scratch_;
     Eigen::VectorXd y_w_, z_w_, step_;
