@@ -509,7 +509,7 @@ int run_benchmark(const Options& o) {
         "median's distance to the scenario's best known cost (%s).\n\n",
         o.seeds, static_cast<unsigned long long>(o.first_seed),
         static_cast<unsigned long long>(o.first_seed + o.seeds - 1),
-        o.best_known_file.empty() ? "not read" : o.best_known_file.c_str());
+        best_known.empty() ? "none read" : o.best_known_file.c_str());
     for (std::size_t s = 0; s < scenarios.size(); ++s) {
         const auto known = best_known.find(scenarios[s].name);
         for (std::size_t b = 0; b < o.budgets.size(); ++b) {
