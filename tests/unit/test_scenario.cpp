@@ -65,12 +65,12 @@ Sweep sweep(const Scenario& scenario, const Eigen::VectorXd& x) {
         trajswarm::Pose pose;
         pose.position = curve.point(u);
         pose.orientation = path.orientation_at(u);
-        std::array<double, 6> next{};
-        if (!ik.solve_nearest(pose.to_transform(), q.data(), next.data(), &scenario.branch)) {
+        const trajswarm::IkNearest next = ik.solve_nearest(pose.to_transform(), q, scenario.branch);
+        if (!next.found) {
             ++result.unreachable;
             continue;
         }
-        q = next;
+        q = next.joints;
         trajswarm::forward_kinematics(scenario.robot, q.data(), data);
         trajswarm::compute_jacobian(scenario.robot, data);
         result.min_manipulability =
@@ -197,9 +197,10 @@ TEST(ShippedScenarios, ImposedPosesAreReachableAndWellConditioned) {
     KinematicsData data(s.robot);
     for (const ImposedPose& imposed : s.imposed) {
         SCOPED_TRACE(imposed.name);
-        std::array<double, 6> q{};
-        ASSERT_TRUE(ik.solve_nearest(imposed.pose.to_transform(), s.start_joints.data(), q.data(),
-                                     &s.branch));
+        const trajswarm::IkNearest nearest =
+            ik.solve_nearest(imposed.pose.to_transform(), s.start_joints, s.branch);
+        ASSERT_TRUE(nearest.found);
+        const std::array<double, 6> q = nearest.joints;
         const trajswarm::Transform dh = trajswarm::test::kr15_dh_flange(q.data());
         EXPECT_LT((dh.translation - imposed.pose.position).norm(), 1e-9);
         trajswarm::forward_kinematics(s.robot, q.data(), data);

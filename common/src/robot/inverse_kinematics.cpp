@@ -400,21 +400,6 @@ IkNearest InverseKinematics::solve_nearest(const Transform& flange, const Joints
     return nearest(flange, reference.data(), 1 << only_branch.bits);
 }
 
-bool InverseKinematics::solve_nearest(const Transform& flange, const double* reference,
-                                      double* q_out, const IkBranch* only_branch,
-                                      IkBranch* branch_out, bool* outside_limits) const {
-    const IkNearest result =
-        nearest(flange, reference, only_branch ? 1 << only_branch->bits : 0xFF);
-    if (outside_limits)
-        *outside_limits = result.outside_limits;
-    if (!result.found)
-        return false;
-    std::copy(result.joints.begin(), result.joints.end(), q_out);
-    if (branch_out)
-        *branch_out = result.branch;
-    return true;
-}
-
 IkContinuation InverseKinematics::solve_continuous(const Transform& flange, const Joints& previous,
                                                    IkBranch branch) const {
     std::array<IkSolution, 8> raw;

@@ -96,12 +96,6 @@ class InverseKinematics {
     IkNearest solve_nearest(const Transform& flange, const Joints& reference) const;
     IkNearest solve_nearest(const Transform& flange, const Joints& reference,
                             IkBranch only_branch) const;
-    // The same through pointers to 6 values; if `outside_limits` is given, it is set when a
-    // solution exists but only outside the limits. Kept only for tests/unit/test_scenario.cpp,
-    // which is being split elsewhere: every other caller uses the forms above. Delete with it.
-    bool solve_nearest(const Transform& flange, const double* reference, double* q_out,
-                       const IkBranch* only_branch = nullptr, IkBranch* branch_out = nullptr,
-                       bool* outside_limits = nullptr) const;
 
     // Path following: the solution on `branch` that continues `previous`. Each joint is the 2*pi
     // equivalent nearest its previous value, |q_j - previous_j| <= pi, and is never re-wrapped to
