@@ -3,7 +3,9 @@
 // engine variant is run with a fixed seed and snapshotted at several points of its life (fresh,
 // with a whole batch pending, mid-run with a partly told batch, later); the sizes and an FNV-1a
 // checksum of those snapshots are compared with the values recorded from the field-by-field
-// writer the snapshots had before they were listed once per engine (commit 7614407). The engines'
+// writer the snapshots had before they were listed once per engine (commit 7614407); the CMA-ES
+// cases were recorded again when active CMA became its default (the resolved parameters gained
+// `active`, and the run follows the other update), with the same single-list writer. The engines'
 // arithmetic is that of the project's platform (Debian 12, x86-64, GCC -O2): on another libm the
 // checksums may differ although the format is the same.
 #include <gtest/gtest.h>
@@ -90,23 +92,23 @@ const std::vector<FormatCase> kCases = {
     {"pso ring", "pso", {{"topology", 1}}, false, sphere, 8, 20810, 1686037988806625173ULL},
     {"sa", "sa", {}, true, rastrigin, 12, 4895, 17881009471558259291ULL},
     {"sa hot", "sa", {{"initial_temperature", 5}}, false, sphere, 9, 4583, 7147826332006121605ULL},
-    {"cmaes", "cmaes", {}, true, rastrigin, 12, 7935, 11446797052664308277ULL},
+    {"cmaes", "cmaes", {}, true, rastrigin, 12, 8045, 14332584348129043835ULL},
     {"cmaes restarts",
      "cmaes",
      {{"tol_fun", 1}, {"lambda", 6}},
      false,
      sphere,
      80,
-     15672,
-     1854456299603253812ULL},
+     20406,
+     3613228118348809949ULL},
     {"cmaes no restarts",
      "cmaes",
      {{"tol_fun", 1}, {"lambda", 6}, {"restarts", 0}},
      false,
      sphere,
      80,
-     13972,
-     4924991842640632723ULL},
+     14082,
+     15334177325598550570ULL},
 };
 
 std::unique_ptr<Optimizer> make_case(const FormatCase& c) {
