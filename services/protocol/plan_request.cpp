@@ -75,9 +75,6 @@ void set_run_request(PlanRequestData& request, const RunRequest& run) {
     request.stall_iterations = run.budget.stall_iterations;
 }
 
-namespace {
-
-// The request's fields, listed once for both directions (core/snapshot_archive.hpp).
 void request_fields(SnapshotArchive& archive, PlanRequestData& request) {
     archive.field(request.request_id);
     archive.field(request.client_id);
@@ -97,8 +94,6 @@ void request_fields(SnapshotArchive& archive, PlanRequestData& request) {
     archive.field(request.stall_iterations);
     archive.field(request.cancel_token_digest);
 }
-
-}  // namespace
 
 void write_request(ByteWriter& writer, const PlanRequestData& request) {
     SnapshotArchive archive(writer);

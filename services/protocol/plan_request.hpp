@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "trajswarm/core/byte_stream.hpp"
+#include "trajswarm/core/snapshot_archive.hpp"
 #include "trajswarm/planning/run_request.hpp"
 
 namespace trajswarm::coordinator {
@@ -47,6 +48,10 @@ void set_run_request(PlanRequestData& request, const RunRequest& run);
 
 // A value as errors print it: 17 significant digits, so the number the user sent is recognisable.
 std::string number(double value);
+
+// The request's fields, listed once for both directions (core/snapshot_archive.hpp): what
+// write_request and read_request write and read, for records that embed a request.
+void request_fields(SnapshotArchive& archive, PlanRequestData& request);
 
 void write_request(ByteWriter& writer, const PlanRequestData& request);
 PlanRequestData read_request(ByteReader& reader);
